@@ -1,0 +1,3 @@
+//! Shared pieces of the benchmarks and the launcher: latency histograms and their reports.
+
+pub mod histogram;

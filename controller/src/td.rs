@@ -1,0 +1,340 @@
+//! Hyperbolic-sine tracking differentiator, eq. (15): reconstructs joint velocity from sampled
+//! joint angles.
+//!
+//! Per joint, with input q(t), position estimate y and velocity estimate ω (rad, rad/s):
+//!
+//! ```text
+//! ẏ = ω
+//! ω̇ = −p0² (p1 sinh(s1 (y − q)) + p2 sinh(s2 ω / p0))
+//! ```
+//!
+//! Linearised, this is y = H(s) q with H(s) = a/(s² + b s + a), a = p0² p1 s1, b = p0 p2 s2. With
+//! the paper's gains (p = 18, s = 9) the poles are near −18 and −2900 1/s, and the sinh terms make
+//! the system far stiffer still for large errors (the effective damping grows like cosh). Explicit
+//! integrators at a 1 ms period are unstable (h·λ ≈ −2.9 already in the linear regime), so each
+//! sub-step is an implicit (backward) Euler step — L-stable, so the fast pole is damped rather than
+//! rung — solved exactly by a safeguarded Newton iteration on one scalar, ω:
+//!
+//! ```text
+//! g(ω₁) = ω₁ − ω₀ + h p0² (p1 sinh(s1 (y₀ + h ω₁ − q₁)) + p2 sinh(s2 ω₁ / p0)) = 0,  y₁ = y₀ + h ω₁
+//! ```
+//!
+//! g is strictly increasing with g′ ≥ 1, so the root is unique and lies within |g(ω₀)| of ω₀:
+//! that bracket makes a Newton iteration with bisection fallback always converge. The sinh
+//! arguments are saturated at ±[`SINH_ARGUMENT_LIMIT`] so that nothing overflows for any finite
+//! input (g stays increasing with g′ ≥ 1), and the saturation is reported.
+
+/// Largest |argument| passed to sinh/cosh (sinh(40) ≈ 1.2e17). Reached only for angle errors
+/// above 40/s1 rad or velocity estimates above 40·p0/s2 rad/s (4.4 rad, 80 rad/s with the paper's
+/// gains), far outside any physical motion of the arm.
+pub const SINH_ARGUMENT_LIMIT: f64 = 40.0;
+
+/// Newton iterations allowed per sub-step; the usual count is 2–4.
+const MAX_ITERATIONS: u32 = 100;
+
+/// Gains of one joint's tracking differentiator (all > 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TdGains {
+    /// p0, 1/s: overall bandwidth.
+    pub p0: f64,
+    /// p1, dimensionless: position-error gain.
+    pub p1: f64,
+    /// p2, dimensionless: velocity damping gain.
+    pub p2: f64,
+    /// s1, 1/rad: position-error sinh scale.
+    pub s1: f64,
+    /// s2, dimensionless: velocity sinh scale.
+    pub s2: f64,
+}
+
+impl TdGains {
+    /// The paper's gains: p0 = p1 = p2 = 18, s1 = s2 = 9.
+    pub const PAPER: Self = Self { p0: 18.0, p1: 18.0, p2: 18.0, s1: 9.0, s2: 9.0 };
+
+    /// a = p0² p1 s1 of the linearised transfer function H(s) = a/(s² + b s + a), 1/s².
+    pub fn linear_stiffness(&self) -> f64 {
+        self.p0 * self.p0 * self.p1 * self.s1
+    }
+
+    /// b = p0 p2 s2 of the linearised transfer function, 1/s.
+    pub fn linear_damping(&self) -> f64 {
+        self.p0 * self.p2 * self.s2
+    }
+}
+
+/// sinh(x), cosh(x) by their Taylor series to x¹⁴, accurate to 1e-16 relative for |x| ≤ 0.5.
+#[inline(always)]
+fn sinh_cosh_polynomial(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    // sinh = x Σ x^(2n)/(2n+1)!, cosh = Σ x^(2n)/(2n)!, n ≤ 7, Horner in x² (constant
+    // coefficients: no division).
+    const S: [f64; 7] = [
+        1.0 / 6.0,
+        1.0 / 120.0,
+        1.0 / 5040.0,
+        1.0 / 362880.0,
+        1.0 / 39916800.0,
+        1.0 / 6227020800.0,
+        1.0 / 1307674368000.0,
+    ];
+    const C: [f64; 7] =
+        [1.0 / 2.0, 1.0 / 24.0, 1.0 / 720.0, 1.0 / 40320.0, 1.0 / 3628800.0, 1.0 / 479001600.0, 1.0 / 87178291200.0];
+    let s = 1.0 + x2 * (S[0] + x2 * (S[1] + x2 * (S[2] + x2 * (S[3] + x2 * (S[4] + x2 * (S[5] + x2 * S[6]))))));
+    let c = 1.0 + x2 * (C[0] + x2 * (C[1] + x2 * (C[2] + x2 * (C[3] + x2 * (C[4] + x2 * (C[5] + x2 * C[6]))))));
+    (x * s, c)
+}
+
+/// sinh(x) and cosh(x) with x saturated at ±[`SINH_ARGUMENT_LIMIT`]; the returned slope is 0 where
+/// saturated (the derivative of the saturated function).
+///
+/// For |x| ≤ 0.5, the usual case near steady state, a Taylor polynomial (truncation below 1e-16
+/// relative) replaces `exp` and its reciprocal: cheaper, and free of the cancellation in
+/// (eˣ − e⁻ˣ)/2 near zero.
+#[inline]
+fn guarded_sinh_cosh(x: f64) -> (f64, f64, bool) {
+    let saturated = x.abs() > SINH_ARGUMENT_LIMIT;
+    let xc = x.clamp(-SINH_ARGUMENT_LIMIT, SINH_ARGUMENT_LIMIT);
+    let (sinh, cosh) = if xc.abs() <= 0.5 {
+        sinh_cosh_polynomial(xc)
+    } else {
+        let e = xc.exp();
+        let inv = 1.0 / e;
+        (0.5 * (e - inv), 0.5 * (e + inv))
+    };
+    (sinh, if saturated { 0.0 } else { cosh }, saturated)
+}
+
+/// State of one joint's differentiator.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TdState {
+    /// y: estimate of the joint angle, rad.
+    pub position: f64,
+    /// ω: estimate of the joint velocity, rad/s.
+    pub velocity: f64,
+}
+
+/// One backward-Euler step of eq. (15) over `h` seconds towards input `q_end` (the input at the
+/// end of the step). Returns the new state and whether a sinh argument saturated.
+///
+/// Real-time safe: no allocation; bounded iterations; finite for finite inputs.
+pub fn backward_euler_step(g: &TdGains, state: TdState, q_end: f64, h: f64) -> (TdState, bool) {
+    let (y0, w0) = (state.position, state.velocity);
+    let k = h * g.p0 * g.p0;
+    let mut saturated = false;
+    // Residual g(ω) and its slope g′(ω) ≥ 1.
+    let mut residual = |w: f64| {
+        let (sa, ca, s1) = guarded_sinh_cosh(g.s1 * (y0 + h * w - q_end));
+        let (sb, cb, s2) = guarded_sinh_cosh(g.s2 * w / g.p0);
+        saturated |= s1 | s2;
+        let value = w - w0 + k * (g.p1 * sa + g.p2 * sb);
+        let slope = 1.0 + k * (g.p1 * g.s1 * h * ca + g.p2 * g.s2 / g.p0 * cb);
+        (value, slope)
+    };
+
+    let (g0, slope0) = residual(w0);
+    // Bracket from g′ ≥ 1: the root is within |g(ω₀)| of ω₀, on the side opposite g's sign.
+    let (mut lo, mut hi) = if g0 > 0.0 { (w0 - g0, w0) } else { (w0, w0 - g0) };
+    let (mut w, mut value, mut slope) = (w0, g0, slope0);
+    // Size of the previous Newton step; 0 when there was none, which disables the estimate.
+    let mut previous_step = 0.0;
+    for _ in 0..MAX_ITERATIONS {
+        if value == 0.0 {
+            break;
+        }
+        if value > 0.0 {
+            hi = w;
+        } else {
+            lo = w;
+        }
+        let newton = w - value / slope;
+        // Take the Newton step when it stays strictly inside the bracket, else bisect.
+        let (next, is_newton) = if newton > lo && newton < hi { (newton, true) } else { (0.5 * (lo + hi), false) };
+        let step = (next - w).abs();
+        let tolerance = 1e-13 * (1.0 + next.abs());
+        // Quadratic convergence: the following Newton step would be about step²/previous_step,
+        // so once that is below tolerance the next evaluation can be skipped.
+        let converged =
+            step <= tolerance || hi - lo <= tolerance || (is_newton && step * step <= tolerance * previous_step);
+        w = next;
+        if converged {
+            break;
+        }
+        // The quadratic estimate only holds between two Newton steps.
+        previous_step = if is_newton { step } else { 0.0 };
+        (value, slope) = residual(w);
+    }
+    (TdState { position: y0 + h * w, velocity: w }, saturated)
+}
+
+/// g(ω) and g′(ω) with the polynomial sinh/cosh, plus whether both arguments were in the
+/// polynomial's range (|x| ≤ 0.5). Branch-free so six joints interleave.
+#[inline(always)]
+fn residual_small(g: &TdGains, y0: f64, w0: f64, q_end: f64, h: f64, w: f64) -> (f64, f64, bool) {
+    let k = h * g.p0 * g.p0;
+    let xa = g.s1 * (y0 + h * w - q_end);
+    let xb = g.s2 * w / g.p0;
+    let (sa, ca) = sinh_cosh_polynomial(xa);
+    let (sb, cb) = sinh_cosh_polynomial(xb);
+    let value = w - w0 + k * (g.p1 * sa + g.p2 * sb);
+    let slope = 1.0 + k * (g.p1 * g.s1 * h * ca + g.p2 * g.s2 / g.p0 * cb);
+    (value, slope, xa.abs() <= 0.5 && xb.abs() <= 0.5)
+}
+
+/// [`backward_euler_step`] for six joints at once, with a fast path for the common case.
+///
+/// Fast path: two Newton evaluations from ω₀ with the polynomial sinh (both arguments small),
+/// accepted when the second step is below tolerance or, by quadratic convergence, the third
+/// would be; the joints' independent chains interleave. Any joint the fast path cannot vouch
+/// for is solved again by the general safeguarded iteration. Both paths solve the same equation
+/// to the same tolerance, and which one runs is a function of the inputs alone, so runs remain
+/// reproducible bit for bit.
+#[inline]
+pub fn backward_euler_step_all(gains: &[TdGains; 6], states: &mut [TdState; 6], q_end: &[f64; 6], h: f64) -> bool {
+    let mut w1 = [0.0; 6];
+    let mut w2 = [0.0; 6];
+    let mut accepted = [false; 6];
+    for j in 0..6 {
+        let (y0, w0) = (states[j].position, states[j].velocity);
+        let (v0, s0, ok0) = residual_small(&gains[j], y0, w0, q_end[j], h, w0);
+        w1[j] = w0 - v0 / s0;
+        let (v1, s1, ok1) = residual_small(&gains[j], y0, w0, q_end[j], h, w1[j]);
+        w2[j] = w1[j] - v1 / s1;
+        let step1 = (w1[j] - w0).abs();
+        let step2 = (w2[j] - w1[j]).abs();
+        let tolerance = 1e-13 * (1.0 + w2[j].abs());
+        accepted[j] = ok0 && ok1 && (step2 <= tolerance || step2 * step2 <= tolerance * step1);
+    }
+    let mut saturated = false;
+    for j in 0..6 {
+        if accepted[j] {
+            states[j] = TdState { position: states[j].position + h * w2[j], velocity: w2[j] };
+        } else {
+            let (next, sat) = backward_euler_step(&gains[j], states[j], q_end[j], h);
+            states[j] = next;
+            saturated |= sat;
+        }
+    }
+    saturated
+}
+
+/// Six joints' differentiators integrated together at the controller's sample period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackingDifferentiator {
+    gains: [TdGains; 6],
+    substeps: u32,
+    states: [TdState; 6],
+    last_input: [f64; 6],
+}
+
+impl TrackingDifferentiator {
+    /// A differentiator with per-joint gains, taking `substeps` (≥ 1) backward-Euler steps per
+    /// sample interval. Starts at rest at q = 0; call [`reset`](Self::reset) with the first sample.
+    pub fn new(gains: [TdGains; 6], substeps: u32) -> Self {
+        Self { gains, substeps: substeps.max(1), states: [TdState::default(); 6], last_input: [0.0; 6] }
+    }
+
+    /// Starts the estimate at y = q0, ω = 0 (the paper's q̇(0) = 0).
+    pub fn reset(&mut self, q0: &[f64; 6]) {
+        for (state, &q) in self.states.iter_mut().zip(q0) {
+            *state = TdState { position: q, velocity: 0.0 };
+        }
+        self.last_input = *q0;
+    }
+
+    /// Advances every joint by `dt` seconds to the new sample `q`, interpolating the input
+    /// linearly from the previous sample across the sub-steps (first-order hold: the sampled
+    /// signal is assumed to move steadily between samples). Returns whether any sinh saturated.
+    ///
+    /// Real-time safe: no allocation, no lock, bounded work.
+    pub fn advance(&mut self, dt: f64, q: &[f64; 6]) -> bool {
+        let n = self.substeps;
+        let h = dt / f64::from(n);
+        let mut saturated = false;
+        for step in 1..=n {
+            let fraction = f64::from(step) / f64::from(n);
+            let q_end: [f64; 6] = std::array::from_fn(|j| self.last_input[j] + (q[j] - self.last_input[j]) * fraction);
+            saturated |= backward_euler_step_all(&self.gains, &mut self.states, &q_end, h);
+        }
+        self.last_input = *q;
+        saturated
+    }
+
+    /// Current estimates y (rad) and ω (rad/s) of every joint.
+    pub fn states(&self) -> &[TdState; 6] {
+        &self.states
+    }
+
+    /// Current velocity estimates ω, rad/s.
+    pub fn velocities(&self) -> [f64; 6] {
+        self.states.map(|s| s.velocity)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn guarded_sinh_matches_std_and_saturates_beyond_the_limit() {
+        for x in [-30.0, -2.0, -1e-6, 0.0, 3e-6, 0.5, 12.0, 39.0] {
+            let (s, c, sat) = guarded_sinh_cosh(x);
+            assert!((s - f64::sinh(x)).abs() <= 1e-15 * (1.0 + f64::sinh(x).abs()), "x = {x}");
+            assert!((c - f64::cosh(x)).abs() <= 1e-15 * f64::cosh(x), "x = {x}");
+            assert!(!sat);
+        }
+        let (s, c, sat) = guarded_sinh_cosh(1e6);
+        assert!((s / f64::sinh(SINH_ARGUMENT_LIMIT) - 1.0).abs() < 1e-15);
+        assert_eq!((c, sat), (0.0, true));
+    }
+
+    #[test]
+    fn one_step_solves_the_implicit_equation_to_machine_precision() {
+        let g = TdGains::PAPER;
+        let state = TdState { position: 0.1, velocity: -2.0 };
+        let h = 1e-3;
+        let (next, _) = backward_euler_step(&g, state, 1.0, h);
+        let residual = next.velocity - state.velocity
+            + h * g.p0
+                * g.p0
+                * (g.p1 * (g.s1 * (next.position - 1.0)).sinh() + g.p2 * (g.s2 * next.velocity / g.p0).sinh());
+        assert!(residual.abs() < 1e-9 * (1.0 + next.velocity.abs()), "residual {residual}");
+        assert_eq!(next.position, state.position + h * next.velocity);
+    }
+
+    #[test]
+    fn the_six_joint_fast_path_agrees_with_the_general_solver() {
+        // Deterministic pseudo-random small states (xorshift), where the fast path applies.
+        let mut seed = 0x9E3779B97F4A7C15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let gains = [TdGains::PAPER; 6];
+        for _ in 0..1000 {
+            let mut states: [TdState; 6] =
+                std::array::from_fn(|_| TdState { position: next(), velocity: next() * 0.5 });
+            let q: [f64; 6] = std::array::from_fn(|j| states[j].position + next() * 0.05);
+            let expected: [TdState; 6] =
+                std::array::from_fn(|j| backward_euler_step(&gains[j], states[j], q[j], 1e-3).0);
+            backward_euler_step_all(&gains, &mut states, &q, 1e-3);
+            for j in 0..6 {
+                assert!(
+                    (states[j].velocity - expected[j].velocity).abs() < 1e-11,
+                    "{:?} vs {:?}",
+                    states[j],
+                    expected[j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_huge_input_jump_saturates_but_stays_finite() {
+        let (next, saturated) = backward_euler_step(&TdGains::PAPER, TdState::default(), 1e9, 1e-3);
+        assert!(saturated);
+        assert!(next.position.is_finite() && next.velocity.is_finite());
+        assert!(next.velocity > 0.0);
+    }
+}

@@ -1,0 +1,159 @@
+//! Every validation rule refuses a bad value with a message naming the key, the value and what is
+//! allowed.
+
+use controller::{ConfigError, ControlLaw, ControllerScenario, InitialConditionError};
+
+const S1: &str = include_str!("../../scenarios/s1.toml");
+
+/// S1 with one `key = value` line replaced (the key must appear once, at a line start).
+fn s1_with(key: &str, value: &str) -> String {
+    let mut found = false;
+    let text: Vec<String> = S1
+        .lines()
+        .map(|line| {
+            if line.trim_start().starts_with(&format!("{key} ")) || line.trim_start().starts_with(&format!("{key}=")) {
+                found = true;
+                format!("{key} = {value}")
+            } else {
+                line.to_owned()
+            }
+        })
+        .collect();
+    assert!(found, "{key} not in s1.toml");
+    text.join("\n")
+}
+
+fn refused(text: &str) -> (ConfigError, String) {
+    let err = ControllerScenario::from_toml_str(text).expect_err("must be refused");
+    let msg = err.to_string();
+    (err, msg)
+}
+
+#[test]
+fn the_s1_file_is_accepted() {
+    ControllerScenario::from_toml_str(S1).unwrap();
+}
+
+#[test]
+fn delta_outside_the_open_unit_interval_is_refused() {
+    for bad in ["1.0", "0.0", "-0.2", "nan"] {
+        let (err, msg) = refused(&s1_with("delta", bad));
+        assert!(matches!(err, ConfigError::OutOfRange { ref field, .. } if field == "controller.delta"), "{msg}");
+        assert!(msg.contains("controller.delta") && msg.contains("0 < value < 1"), "{msg}");
+    }
+}
+
+#[test]
+fn gamma_outside_the_open_unit_interval_is_refused() {
+    let (_, msg) = refused(&s1_with("gamma", "1.5"));
+    assert_eq!(msg, "controller.gamma = 1.5 is out of range: allowed 0 < value < 1");
+}
+
+#[test]
+fn an_initial_width_not_above_the_steady_width_is_refused_naming_the_joint() {
+    let (_, msg) = refused(&s1_with("initial", "[1.32, 1.32, 0.005, 1.32, 1.32, 1.32]"));
+    assert!(msg.starts_with("controller.funnel_q.initial[3] = 0.005 is out of range"), "{msg}");
+    assert!(msg.contains("> controller.funnel_q.steady[3] = 0.01"), "{msg}");
+}
+
+#[test]
+fn a_non_positive_steady_width_is_refused() {
+    let (_, msg) = refused(&s1_with("steady", "0.0"));
+    assert_eq!(msg, "controller.funnel_q.steady[1] = 0 is out of range: allowed a finite number > 0");
+}
+
+#[test]
+fn a_non_positive_gain_k_is_refused_naming_the_joint() {
+    let (_, msg) = refused(&s1_with("k", "[3.0, 25.0, 6.0, -8.0, 25.0, 5.0]"));
+    assert_eq!(msg, "controller.k[4] = -8 is out of range: allowed a finite number > 0");
+}
+
+#[test]
+fn xi_not_above_the_largest_decay_rate_is_refused_with_the_bound() {
+    let (err, msg) = refused(&s1_with("xi", "0.4"));
+    match err {
+        ConfigError::XiTooSmall { xi, required } => {
+            assert_eq!(xi, 0.4);
+            assert!((required - 0.4018).abs() < 5e-4, "{required}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(msg.contains("controller.xi = 0.4 must exceed max_t H_q(t) = 0.4018"), "{msg}");
+}
+
+#[test]
+fn other_positive_quantities_are_checked_too() {
+    for (key, value, field) in [
+        ("settling_time_s", "0.0", "controller.settling_time_s"),
+        ("torque_limit_nm", "-1.0", "controller.torque_limit_nm[1]"),
+        ("p0", "0.0", "controller.td.p0[1]"),
+        ("s2", "-9.0", "controller.td.s2[1]"),
+        ("period_s", "0.0", "controller.period_s"),
+        ("substeps", "0", "controller.td.substeps"),
+    ] {
+        let (_, msg) = refused(&s1_with(key, value));
+        assert!(msg.starts_with(&format!("{field} = ")), "{key}: {msg}");
+        assert!(msg.contains("allowed"), "{key}: {msg}");
+    }
+}
+
+#[test]
+fn a_misspelt_key_and_a_wrong_array_length_are_parse_errors_with_the_location() {
+    let (err, msg) = refused(&S1.replace("xi = 0.6", "ksi = 0.6"));
+    assert!(matches!(err, ConfigError::Parse { .. }));
+    assert!(msg.contains("ksi"), "{msg}");
+    let (_, msg) = refused(&s1_with("k", "[3.0, 25.0]"));
+    assert!(msg.contains("an array of exactly 6 numbers"), "{msg}");
+}
+
+#[test]
+fn traditional_ppc_without_its_decay_rate_is_refused() {
+    let (err, msg) = refused(&S1.replace("law = \"ptppc\"", "law = \"traditional_ppc\""));
+    assert!(matches!(err, ConfigError::Inconsistent { .. }));
+    assert!(msg.contains("decay_rate_per_s"), "{msg}");
+}
+
+#[test]
+fn a_set_point_needs_exactly_one_of_radians_or_degrees() {
+    let text = S1.replace("q_deg = [30.0, 30.0, 30.0, 10.0, 30.0, 15.0]", "");
+    let (_, msg) = refused(&text);
+    assert!(msg.contains("exactly one of q_rad or q_deg"), "{msg}");
+}
+
+fn start_error(q0: [f64; 6], text: &str) -> InitialConditionError {
+    let mut law: Box<dyn ControlLaw> = ControllerScenario::from_toml_str(text).unwrap().build().unwrap();
+    law.start(0.0, &q0).expect_err("start must be refused")
+}
+
+#[test]
+fn a_first_angle_error_outside_the_q_funnel_is_refused_naming_the_joint_and_both_numbers() {
+    // Joint 2 starts 1.5 rad beyond its 30° target: |q~(0)| = 1.5 > α⁰_q = 1.32.
+    let q0 = [0.0, 30f64.to_radians() + 1.5, 0.0, 0.0, 0.0, 0.0];
+    let err = start_error(q0, S1);
+    match err {
+        InitialConditionError::AngleOutsideFunnel { joint, abs_error, alpha0 } => {
+            assert_eq!(joint, 2);
+            assert!((abs_error - 1.5).abs() < 1e-12);
+            assert_eq!(alpha0, 1.32);
+        }
+        other => panic!("{other:?}"),
+    }
+    let msg = err.to_string();
+    assert!(msg.starts_with("joint 2: initial angle error |q~(0)| = 1.5") && msg.contains("(it is 1.32)"), "{msg}");
+}
+
+#[test]
+fn a_first_auxiliary_state_outside_the_x_funnel_is_refused_naming_the_joint_and_both_numbers() {
+    // With ξ = 2 (allowed: > 0.402), joint 1's x(0) = 2·(−0.5236) = −1.047, outside α⁰_x = 0.9.
+    let text = s1_with("xi", "2.0").replace("initial = 1.72", "initial = 0.9");
+    let err = start_error([0.0; 6], &text);
+    match err {
+        InitialConditionError::AuxiliaryOutsideFunnel { joint, abs_x, alpha0 } => {
+            assert_eq!(joint, 1);
+            assert!((abs_x - 2.0 * 30f64.to_radians()).abs() < 1e-12);
+            assert_eq!(alpha0, 0.9);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(err.to_string().contains("controller.funnel_x.initial must exceed it"));
+}

@@ -1,0 +1,84 @@
+//! Bad input and a θ pushed outside Ω both give finite torques and the right status bits.
+
+use controller::{ControlLaw, ControllerScenario};
+use ipc_types::status;
+
+fn started_s1() -> Box<dyn ControlLaw> {
+    let text = include_str!("../../scenarios/s1.toml");
+    let mut law = ControllerScenario::from_toml_str(text).unwrap().build().unwrap();
+    law.start(0.0, &[0.0; 6]).unwrap();
+    law
+}
+
+#[test]
+fn nan_and_infinite_inputs_give_the_safe_output_and_leave_the_state_alone() {
+    let mut law = started_s1();
+    let before = *law.diagnostics();
+    for (t, q) in [
+        (0.001, [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        (0.001, [0.0, 0.0, 0.0, 0.0, 0.0, f64::INFINITY]),
+        (f64::NAN, [0.0; 6]),
+        (f64::INFINITY, [0.0; 6]),
+    ] {
+        let out = law.step(t, &q);
+        assert_eq!(out.tau_nm, [0.0; 6]);
+        assert!(out.status.contains(status::REJECTED_NON_FINITE), "{:#x}", out.status.0);
+        assert!(out.status.is_rejected());
+    }
+    assert_eq!(*law.diagnostics(), before);
+    assert_eq!(law.counters().rejected_non_finite, 4);
+    // The next good sample is processed normally.
+    let out = law.step(0.001, &[0.0; 6]);
+    assert!(!out.status.is_rejected() && out.tau_nm.iter().all(|t| t.is_finite() && *t != 0.0));
+}
+
+#[test]
+fn a_sample_not_later_than_the_previous_one_is_rejected_as_out_of_order() {
+    let mut law = started_s1();
+    law.step(0.002, &[0.0; 6]);
+    for t in [0.002, 0.001] {
+        let out = law.step(t, &[0.0; 6]);
+        assert_eq!(out.status.0, status::REJECTED_OUT_OF_ORDER);
+        assert_eq!(out.tau_nm, [0.0; 6]);
+    }
+    assert_eq!(law.counters().rejected_out_of_order, 2);
+}
+
+#[test]
+fn a_step_before_start_reports_not_started() {
+    let text = include_str!("../../scenarios/s1.toml");
+    let mut law = ControllerScenario::from_toml_str(text).unwrap().build().unwrap();
+    let out = law.step(0.0, &[0.0; 6]);
+    assert_eq!(out.status.0, status::NOT_STARTED);
+    assert_eq!(out.tau_nm, [0.0; 6]);
+}
+
+#[test]
+fn a_theta_pushed_outside_omega_is_clamped_flagged_per_joint_counted_and_finite() {
+    let mut law = started_s1();
+    // Joint 3 jumps 2 rad past its target: θ_q far outside Ω; x follows.
+    let mut q = [0.0; 6];
+    q[2] = 30f64.to_radians() + 2.0;
+    let out = law.step(0.001, &q);
+    assert!(out.tau_nm.iter().all(|t| t.is_finite()));
+    assert!(out.status.contains(status::CLAMP_Q_JOINT0 << 2), "{:#x}", out.status.0);
+    assert_eq!(out.status.0 & status::CLAMP_Q_MASK, status::CLAMP_Q_JOINT0 << 2, "only joint 3's q bit");
+    assert!(out.status.contains(status::CLAMP_X_JOINT0 << 2), "{:#x}", out.status.0);
+    assert!(out.status.contains(status::TORQUE_SATURATED));
+    assert_eq!(out.tau_nm[2], -100.0, "pushed back at the torque limit");
+    assert_eq!(law.counters().q_clamps, [0, 0, 1, 0, 0, 0]);
+    assert_eq!(law.counters().x_clamps, [0, 0, 1, 0, 0, 0]);
+    assert_eq!(law.counters().funnel_clamps(), 2);
+}
+
+#[test]
+fn an_absurd_jump_saturates_the_td_but_every_output_stays_finite() {
+    let mut law = started_s1();
+    let mut t = 0.0;
+    for jump in [1e3, -1e6, 1e12, 0.0] {
+        t += 0.001;
+        let out = law.step(t, &[jump; 6]);
+        assert!(out.tau_nm.iter().all(|v| v.is_finite()), "{:?}", out.tau_nm);
+        assert!(law.diagnostics().velocity_estimate_rad_s.iter().all(|v| v.is_finite()));
+    }
+}

@@ -1,0 +1,117 @@
+//! One telemetry record per plant step, and its CSV form for the run logs.
+
+use std::io::{self, Write};
+
+/// CSV header of [`TelemetryRecord<6>`] (the paper's 6-joint arm). Column meanings: `plant/README.md`.
+pub const CSV_HEADER: &str = "t_s,\
+base_px_m,base_py_m,base_pz_m,\
+base_qw,base_qx,base_qy,base_qz,\
+base_vx_mps,base_vy_mps,base_vz_mps,\
+base_wx_radps,base_wy_radps,base_wz_radps,\
+q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,\
+qd1_radps,qd2_radps,qd3_radps,qd4_radps,qd5_radps,qd6_radps,\
+tau1_nm,tau2_nm,tau3_nm,tau4_nm,tau5_nm,tau6_nm,\
+base_tau_x_nm,base_tau_y_nm,base_tau_z_nm";
+
+/// What one plant step reports.
+///
+/// The state columns are the state at the **start** of the step, `t` (the sample the controller saw);
+/// the force columns are the mean generalized force applied over `[t, t + h]` (the RK4-weighted mean
+/// over all sub-steps, i.e. the force the integration actually used).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TelemetryRecord<const N: usize> {
+    /// Step start time (s).
+    pub t: f64,
+    /// Base frame origin in world coordinates (m).
+    pub base_position: [f64; 3],
+    /// Base orientation, base-to-world unit quaternion, as `[w, x, y, z]`.
+    pub base_orientation_wxyz: [f64; 4],
+    /// Base origin's linear velocity in base coordinates (m/s).
+    pub base_linear_velocity: [f64; 3],
+    /// Base angular velocity in base coordinates (rad/s).
+    pub base_angular_velocity: [f64; 3],
+    /// Joint angles (rad).
+    pub q: [f64; N],
+    /// Joint rates (rad/s).
+    pub qd: [f64; N],
+    /// Total joint torque over the step: controller torque + disturbance (N m).
+    pub joint_torque: [f64; N],
+    /// Total torque on the base over the step: attitude PD + disturbance (N m, base coordinates).
+    /// The base has no force channel: its applied linear force is always zero.
+    pub base_torque: [f64; 3],
+}
+
+impl<const N: usize> TelemetryRecord<N> {
+    /// Number of CSV columns: `17 + 3N`.
+    pub const COLUMNS: usize = 17 + 3 * N;
+
+    /// Writes the CSV header line (with `\n`) for `N` joints; for `N = 6` it is [`CSV_HEADER`].
+    pub fn write_csv_header(out: &mut impl Write) -> io::Result<()> {
+        out.write_all(
+            b"t_s,base_px_m,base_py_m,base_pz_m,base_qw,base_qx,base_qy,base_qz,\
+base_vx_mps,base_vy_mps,base_vz_mps,base_wx_radps,base_wy_radps,base_wz_radps",
+        )?;
+        for (prefix, unit) in [("q", "rad"), ("qd", "radps"), ("tau", "nm")] {
+            for i in 1..=N {
+                write!(out, ",{prefix}{i}_{unit}")?;
+            }
+        }
+        out.write_all(b",base_tau_x_nm,base_tau_y_nm,base_tau_z_nm\n")
+    }
+
+    /// Writes this record as one CSV line (with `\n`).
+    ///
+    /// Numbers are printed in the shortest form that parses back to the same `f64` (plain decimal for
+    /// magnitudes in [1e-4, 1e15), exponent form otherwise). No heap allocation: pass a buffered writer
+    /// or a preallocated `Vec<u8>`.
+    pub fn write_csv_row(&self, out: &mut impl Write) -> io::Result<()> {
+        write_number(out, self.t)?;
+        let groups: [&[f64]; 8] = [
+            &self.base_position,
+            &self.base_orientation_wxyz,
+            &self.base_linear_velocity,
+            &self.base_angular_velocity,
+            &self.q,
+            &self.qd,
+            &self.joint_torque,
+            &self.base_torque,
+        ];
+        for group in groups {
+            for &v in group {
+                out.write_all(b",")?;
+                write_number(out, v)?;
+            }
+        }
+        out.write_all(b"\n")
+    }
+}
+
+/// Shortest round-trip form, switching to exponent notation far from 1 so a line stays short.
+fn write_number(out: &mut impl Write, v: f64) -> io::Result<()> {
+    let a = v.abs();
+    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() { write!(out, "{v}") } else { write!(out, "{v:e}") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_generic_header_equals_the_documented_constant_for_six_joints() {
+        let mut buf = Vec::new();
+        TelemetryRecord::<6>::write_csv_header(&mut buf).expect("writing to a Vec cannot fail");
+        assert_eq!(String::from_utf8(buf).expect("ASCII"), format!("{CSV_HEADER}\n"));
+        assert_eq!(CSV_HEADER.split(',').count(), TelemetryRecord::<6>::COLUMNS);
+    }
+
+    #[test]
+    fn numbers_round_trip_through_the_row_format() {
+        for v in [0.0, -0.0, 1.0, 0.1, 1e-4, 9.99e-5, 1.234e-12, -3.5e20, 123456.789, f64::MIN_POSITIVE] {
+            let mut buf = Vec::new();
+            write_number(&mut buf, v).expect("writing to a Vec cannot fail");
+            let text = String::from_utf8(buf).expect("ASCII");
+            assert_eq!(text.parse::<f64>().expect("parses"), v, "{text}");
+            assert!(text.len() <= 24, "{text}");
+        }
+    }
+}

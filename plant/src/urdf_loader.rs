@@ -1,0 +1,362 @@
+//! URDF → [`ArmModel`]: parse with urdf-rs, merge fixed joints, check the chain, read the armature.
+//!
+//! Rules (each broken rule is one [`ModelLoadError`] variant):
+//! - exactly one root link; every other link is the child of exactly one joint; all links reachable;
+//! - joint types `revolute` and `continuous` (both move; limits are ignored: the simulator has no joint
+//!   stops) and `fixed` (merged into the parent body); any other type is refused; `<mimic>` is refused;
+//! - after merging, each body has at most one moving child joint (a serial chain), and there are exactly
+//!   `N` moving joints;
+//! - a moving joint's axis has length > 1e-9 (it is normalised; any direction is allowed);
+//! - every link's mass is ≥ 0; a link with mass > 0 has a positive-definite inertia tensor; a link with
+//!   mass 0 must have zero inertia (a massless frame) and is allowed only where another link of the same
+//!   body carries mass (or as the root of a fixed-base model);
+//! - all numbers finite.
+//!
+//! **Armature extension.** urdf-rs keeps `<dynamics damping friction>` only, so the loader reads one
+//! more attribute from the same XML: `<joint …><dynamics armature="10.0"/></joint>`, the reflected rotor
+//! inertia in kg m² added to that joint's diagonal of the mass matrix (the name follows MuJoCo's and
+//! Pinocchio's `armature`). Absent means 0. Parsers that do not know the attribute (urdfdom, Pinocchio,
+//! urdf-rs) ignore it, so the file stays a valid URDF. It is ignored on fixed joints.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use urdf_rs::JointType;
+
+use crate::error::ModelLoadError;
+use crate::math::{Matrix3, Matrix6, Vector3, rigid_body_inertia};
+use crate::model::{ArmModel, BaseKind, JointBody, rpy_matrix};
+
+/// Loads URDF models (builder: set options, then `load_file` or `load_str`).
+///
+/// ```
+/// use plant::model::{ArmModel, BaseKind, ModelLoader};
+/// let urdf = r#"<robot name="one">
+///   <link name="world"/>
+///   <link name="bar"><inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+///     <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial></link>
+///   <joint name="hinge" type="continuous"><parent link="world"/><child link="bar"/>
+///     <axis xyz="0 0 1"/><dynamics armature="0.5"/></joint>
+/// </robot>"#;
+/// let model: ArmModel<1> = ModelLoader::new().base(BaseKind::Fixed).load_str(urdf)?;
+/// assert_eq!(model.armature(), [0.5]);
+/// # Ok::<(), plant::error::ModelLoadError>(())
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ModelLoader {
+    base: BaseKind,
+}
+
+/// Mass properties of one link in its own frame, after validation.
+struct LinkMass {
+    mass: f64,
+    com: Vector3,
+    inertia_com: Matrix3,
+}
+
+/// A moving joint found while walking the chain, in the parent body's frame.
+struct MovingJoint {
+    name: String,
+    child: usize,
+    parent_rot: Matrix3,
+    origin: Vector3,
+    axis: Vector3,
+}
+
+impl ModelLoader {
+    /// A loader for floating-base models.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Chooses a floating (default) or fixed base.
+    pub fn base(mut self, base: BaseKind) -> Self {
+        self.base = base;
+        self
+    }
+
+    /// Reads and loads a URDF file.
+    pub fn load_file<const N: usize>(&self, path: impl AsRef<Path>) -> Result<ArmModel<N>, ModelLoadError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ModelLoadError::FileRead { path: path.display().to_string(), reason: e.to_string() })?;
+        self.load_str(&text)
+    }
+
+    /// Loads a URDF given as text.
+    pub fn load_str<const N: usize>(&self, urdf: &str) -> Result<ArmModel<N>, ModelLoadError> {
+        let robot = urdf_rs::read_from_string(urdf).map_err(|e| ModelLoadError::UrdfParse { reason: e.to_string() })?;
+        let armature = read_armature_attributes(urdf)?;
+        build_model(&robot, &armature, self.base)
+    }
+}
+
+/// Reads `armature` of `<joint><dynamics armature="…"/></joint>` for every joint that has one (as text).
+fn read_armature_attributes(urdf: &str) -> Result<HashMap<String, String>, ModelLoadError> {
+    let doc = roxmltree::Document::parse(urdf).map_err(|e| ModelLoadError::UrdfParse { reason: e.to_string() })?;
+    let mut out = HashMap::new();
+    for joint in doc.root_element().children().filter(|n| n.has_tag_name("joint")) {
+        let Some(name) = joint.attribute("name") else {
+            continue;
+        };
+        let value = joint.children().filter(|n| n.has_tag_name("dynamics")).find_map(|d| d.attribute("armature"));
+        if let Some(value) = value {
+            out.insert(name.to_owned(), value.to_owned());
+        }
+    }
+    Ok(out)
+}
+
+fn finite3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Checks one body's mass properties (shared with [`ArmModel::from_specs`]).
+///
+/// `needs_mass`: the body must carry mass (a moving body, or a floating base).
+pub(crate) fn validate_mass_properties(
+    name: &str,
+    mass: f64,
+    com: &Vector3,
+    inertia_com: &Matrix3,
+    needs_mass: bool,
+) -> Result<(), ModelLoadError> {
+    let element = || format!("link '{name}'");
+    if !mass.is_finite() {
+        return Err(ModelLoadError::NonFinite { element: element(), field: "mass" });
+    }
+    if !com.iter().all(|v| v.is_finite()) {
+        return Err(ModelLoadError::NonFinite { element: element(), field: "inertial origin" });
+    }
+    if !inertia_com.iter().all(|v| v.is_finite()) {
+        return Err(ModelLoadError::NonFinite { element: element(), field: "inertia" });
+    }
+    if mass < 0.0 || (mass == 0.0 && (needs_mass || inertia_com.norm() != 0.0)) {
+        return Err(ModelLoadError::NonPositiveMass { link: name.to_owned(), mass });
+    }
+    if mass > 0.0 {
+        let sym = (inertia_com + inertia_com.transpose()) * 0.5;
+        let min_eigenvalue = sym.symmetric_eigenvalues().min();
+        if !(min_eigenvalue > 0.0) {
+            return Err(ModelLoadError::InertiaNotPositiveDefinite { link: name.to_owned(), min_eigenvalue });
+        }
+    }
+    Ok(())
+}
+
+/// Mass properties of a URDF link in the link frame: `c` = inertial origin, `Ī_c = R I Rᵀ`.
+fn link_mass(link: &urdf_rs::Link) -> Result<LinkMass, ModelLoadError> {
+    let inertial = &link.inertial;
+    let element = || format!("link '{}'", link.name);
+    if !finite3(&inertial.origin.xyz) || !finite3(&inertial.origin.rpy) {
+        return Err(ModelLoadError::NonFinite { element: element(), field: "inertial origin" });
+    }
+    let i = &inertial.inertia;
+    let tensor = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, //
+        i.ixy, i.iyy, i.iyz, //
+        i.ixz, i.iyz, i.izz,
+    );
+    let rot = rpy_matrix(&Vector3::from(inertial.origin.rpy.0));
+    let inertia_com = rot * tensor * rot.transpose();
+    let com = Vector3::from(inertial.origin.xyz.0);
+    let mass = inertial.mass.value;
+    // The tensor is checked in its own axes; the rotation cannot make it definite or indefinite.
+    validate_mass_properties(&link.name, mass, &com, &tensor, false)?;
+    Ok(LinkMass { mass, com, inertia_com })
+}
+
+/// Builds the model from a parsed robot; see the module doc for the rules.
+fn build_model<const N: usize>(
+    robot: &urdf_rs::Robot,
+    armature: &HashMap<String, String>,
+    base_kind: BaseKind,
+) -> Result<ArmModel<N>, ModelLoadError> {
+    if robot.links.is_empty() {
+        return Err(ModelLoadError::NoLinks);
+    }
+    let mut link_index = HashMap::new();
+    for (i, link) in robot.links.iter().enumerate() {
+        if link_index.insert(link.name.as_str(), i).is_some() {
+            return Err(ModelLoadError::UrdfParse { reason: format!("link name '{}' is defined twice", link.name) });
+        }
+    }
+    let masses = robot.links.iter().map(link_mass).collect::<Result<Vec<_>, _>>()?;
+
+    // Parent joint of every link, and child joints of every link.
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    let mut joint_names = HashMap::new();
+    for (j, joint) in robot.joints.iter().enumerate() {
+        if joint_names.insert(joint.name.as_str(), j).is_some() {
+            return Err(ModelLoadError::UrdfParse { reason: format!("joint name '{}' is used twice", joint.name) });
+        }
+        match joint.joint_type {
+            JointType::Revolute | JointType::Continuous | JointType::Fixed => {}
+            ref other => {
+                return Err(ModelLoadError::UnsupportedJointType {
+                    joint: joint.name.clone(),
+                    joint_type: format!("{other:?}").to_lowercase(),
+                });
+            }
+        }
+        if joint.mimic.is_some() {
+            return Err(ModelLoadError::MimicJoint { joint: joint.name.clone() });
+        }
+        if !finite3(&joint.origin.xyz) || !finite3(&joint.origin.rpy) {
+            return Err(ModelLoadError::NonFinite { element: format!("joint '{}'", joint.name), field: "origin" });
+        }
+        let lookup = |name: &str| {
+            link_index
+                .get(name)
+                .copied()
+                .ok_or_else(|| ModelLoadError::UnknownLink { joint: joint.name.clone(), link: name.to_owned() })
+        };
+        let parent = lookup(&joint.parent.link)?;
+        let child = lookup(&joint.child.link)?;
+        if let Some(previous) = parent_joint[child] {
+            return Err(ModelLoadError::NotSerial {
+                reason: format!(
+                    "link '{}' is the child of two joints, '{}' and '{}'",
+                    joint.child.link, robot.joints[previous].name, joint.name
+                ),
+            });
+        }
+        parent_joint[child] = Some(j);
+        child_joints[parent].push(j);
+    }
+
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    if roots.len() != 1 {
+        let names: Vec<&str> = roots.iter().map(|&l| robot.links[l].name.as_str()).collect();
+        return Err(ModelLoadError::NotSerial {
+            reason: if names.is_empty() {
+                "every link is the child of a joint (a loop), so there is no root link".to_owned()
+            } else {
+                format!("{} root links ({})", names.len(), names.join(", "))
+            },
+        });
+    }
+
+    // Walk body by body from the root. Within a body, links hang on fixed joints; the walk keeps each
+    // link's pose in the body frame and sums the links' spatial inertias there.
+    let mut visited = vec![false; robot.links.len()];
+    let mut bodies: Vec<(usize, Matrix6)> = Vec::new(); // (first link, spatial inertia)
+    let mut moving: Vec<MovingJoint> = Vec::new();
+    let mut body_root = roots[0];
+    loop {
+        let mut inertia = Matrix6::zeros();
+        let mut next: Option<MovingJoint> = None;
+        // (link, rotation of link axes in body frame, link origin in body frame)
+        let mut stack = vec![(body_root, Matrix3::identity(), Vector3::zeros())];
+        while let Some((link, rot, pos)) = stack.pop() {
+            visited[link] = true;
+            let m = &masses[link];
+            if m.mass > 0.0 {
+                let com = pos + rot * m.com;
+                let inertia_com = rot * m.inertia_com * rot.transpose();
+                inertia += rigid_body_inertia(m.mass, &com, &inertia_com);
+            }
+            for &j in &child_joints[link] {
+                let joint = &robot.joints[j];
+                let child = link_index[joint.child.link.as_str()];
+                let origin_rot = rot * rpy_matrix(&Vector3::from(joint.origin.rpy.0));
+                let origin = pos + rot * Vector3::from(joint.origin.xyz.0);
+                if joint.joint_type == JointType::Fixed {
+                    stack.push((child, origin_rot, origin));
+                    continue;
+                }
+                let axis = Vector3::from(joint.axis.xyz.0);
+                if !axis.iter().all(|v| v.is_finite()) {
+                    return Err(ModelLoadError::NonFinite {
+                        element: format!("joint '{}'", joint.name),
+                        field: "axis",
+                    });
+                }
+                let norm = axis.norm();
+                if norm <= 1e-9 {
+                    return Err(ModelLoadError::ZeroLengthAxis { joint: joint.name.clone() });
+                }
+                if let Some(other) = &next {
+                    return Err(ModelLoadError::NotSerial {
+                        reason: format!(
+                            "body of link '{}' has two moving child joints, '{}' and '{}'",
+                            robot.links[body_root].name, other.name, joint.name
+                        ),
+                    });
+                }
+                next = Some(MovingJoint {
+                    name: joint.name.clone(),
+                    child,
+                    parent_rot: origin_rot,
+                    origin,
+                    axis: axis / norm,
+                });
+            }
+        }
+        bodies.push((body_root, inertia));
+        match next {
+            Some(joint) => {
+                body_root = joint.child;
+                moving.push(joint);
+            }
+            None => break,
+        }
+    }
+
+    let unreachable: Vec<&str> =
+        (0..robot.links.len()).filter(|&l| !visited[l]).map(|l| robot.links[l].name.as_str()).collect();
+    if !unreachable.is_empty() {
+        return Err(ModelLoadError::NotSerial {
+            reason: format!(
+                "links not connected to the root '{}': {}",
+                robot.links[roots[0]].name,
+                unreachable.join(", ")
+            ),
+        });
+    }
+    if moving.len() != N {
+        return Err(ModelLoadError::JointCountMismatch {
+            expected: N,
+            found: moving.len(),
+            joints: moving.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
+        });
+    }
+
+    // Bodies that move (and a floating base) must carry mass.
+    for (b, (first_link, inertia)) in bodies.iter().enumerate() {
+        let needs_mass = b > 0 || base_kind == BaseKind::Floating;
+        if needs_mass && !(inertia[(3, 3)] > 0.0) {
+            return Err(ModelLoadError::NonPositiveMass {
+                link: robot.links[*first_link].name.clone(),
+                mass: inertia[(3, 3)],
+            });
+        }
+    }
+
+    let mut joints =
+        [JointBody::new(Matrix3::identity(), Vector3::zeros(), Vector3::z(), Matrix6::zeros(), 0.0, 0.0); N];
+    for (i, joint) in moving.iter().enumerate() {
+        let armature = match armature.get(&joint.name) {
+            None => 0.0,
+            Some(text) => match text.trim().parse::<f64>() {
+                Ok(a) if a.is_finite() && a >= 0.0 => a,
+                _ => {
+                    return Err(ModelLoadError::InvalidArmature { joint: joint.name.clone(), value: text.clone() });
+                }
+            },
+        };
+        let inertia = bodies[i + 1].1;
+        joints[i] = JointBody::new(joint.parent_rot, joint.origin, joint.axis, inertia, inertia[(3, 3)], armature);
+    }
+    let base_inertia = bodies[0].1;
+    Ok(ArmModel::from_parts(
+        robot.name.clone(),
+        robot.links[roots[0]].name.clone(),
+        moving.into_iter().map(|j| j.name).collect(),
+        base_kind,
+        base_inertia,
+        base_inertia[(3, 3)],
+        joints,
+    ))
+}
