@@ -1,6 +1,9 @@
 //! HDR latency histograms in nanoseconds, with the percentile summary every report prints.
 
+use hdrhistogram::serialization::interval_log::{IntervalLogWriterBuilder, Tag};
+use hdrhistogram::serialization::V2DeflateSerializer;
 use hdrhistogram::Histogram;
+use std::io::{self, Write};
 
 /// Highest value a latency histogram tracks, ns (10 s); larger samples are clamped to it.
 pub const MAX_TRACKABLE_NS: u64 = 10_000_000_000;
@@ -63,6 +66,51 @@ impl LatencyHistogram {
     pub fn histogram(&self) -> &Histogram<u64> {
         &self.inner
     }
+
+    /// Writes the percentile distribution in HdrHistogram's `.hgrm` text format (values in µs,
+    /// as HdrHistogram's own tools print them), readable by its plotters.
+    pub fn write_hgrm(&self, out: &mut impl Write) -> io::Result<()> {
+        let h = &self.inner;
+        writeln!(out, "{:>12} {:>14} {:>10} {:>14}", "Value", "Percentile", "TotalCount", "1/(1-Percentile)")?;
+        writeln!(out)?;
+        let mut total = 0u64;
+        for v in h.iter_quantiles(5) {
+            total += v.count_since_last_iteration();
+            let q = v.quantile_iterated_to();
+            let value_us = h.highest_equivalent(v.value_iterated_to()) as f64 / 1e3;
+            if q < 1.0 {
+                writeln!(out, "{value_us:>12.3} {q:>14.12} {total:>10} {:>14.2}", 1.0 / (1.0 - q))?;
+            } else {
+                writeln!(out, "{value_us:>12.3} {q:>14.12} {total:>10}")?;
+            }
+        }
+        writeln!(out, "#[Mean    = {:>12.3}, StdDeviation   = {:>12.3}]", h.mean() / 1e3, h.stdev() / 1e3)?;
+        writeln!(out, "#[Max     = {:>12.3}, Total count    = {:>12}]", h.max() as f64 / 1e3, h.len())?;
+        writeln!(out, "#[Buckets = {:>12}, SubBuckets     = {:>12}]", h.buckets(), h.distinct_values())?;
+        Ok(())
+    }
+}
+
+/// Writes named histograms as one HdrHistogram interval log (V2-deflate, base64), one tagged
+/// interval per histogram: the format HdrHistogram's Java, Python (`hdrh`), Go and C log readers
+/// take. Values are nanoseconds.
+pub fn write_interval_log(histograms: &[(&str, &LatencyHistogram)], duration_s: f64, out: &mut impl Write) -> io::Result<()> {
+    let mut serializer = V2DeflateSerializer::new();
+    let mut builder = IntervalLogWriterBuilder::new();
+    builder.add_comment("space-arm loop latencies, values in ns, one tagged interval per histogram");
+    let mut writer = builder.begin_log_with(out, &mut serializer)?;
+    for (name, h) in histograms {
+        let tag = Tag::new(name).ok_or_else(|| io::Error::other(format!("histogram name {name:?} is not a valid tag")))?;
+        writer
+            .write_histogram(
+                h.histogram(),
+                std::time::Duration::ZERO,
+                std::time::Duration::from_secs_f64(duration_s.max(0.0)),
+                Some(tag),
+            )
+            .map_err(|e| io::Error::other(e.to_string()))?;
+    }
+    Ok(())
 }
 
 /// Formats nanoseconds for a table: `850 ns`, `12.3 µs`, `1.20 ms`.
@@ -89,6 +137,64 @@ mod tests {
         assert!((p.p50 as i64 - 5_000).abs() <= 5, "{p:?}");
         assert!((p.p99 as i64 - 9_900).abs() <= 10, "{p:?}");
         assert!((p.max as i64 - 10_000).abs() <= 10, "{p:?}");
+    }
+
+    #[test]
+    fn the_interval_log_deserializes_back_to_the_same_histograms() {
+        use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
+        use hdrhistogram::serialization::Deserializer;
+        let mut a = LatencyHistogram::new();
+        let mut b = LatencyHistogram::new();
+        for v in 1..1000u64 {
+            a.record(v * 1000);
+            b.record(v * 7);
+        }
+        let mut buf = Vec::new();
+        write_interval_log(&[("round_trip", &a), ("compute", &b)], 40.0, &mut buf).unwrap();
+        let text = String::from_utf8(buf.clone()).unwrap();
+        let mut seen = Vec::new();
+        for entry in IntervalLogIterator::new(&buf) {
+            if let Ok(LogEntry::Interval(ilh)) = entry {
+                let bytes = base64_decode(ilh.encoded_histogram());
+                let h: Histogram<u64> = Deserializer::new().deserialize(&mut bytes.as_slice()).unwrap();
+                seen.push((ilh.tag().unwrap().as_str().to_owned(), h));
+            }
+        }
+        assert_eq!(seen.len(), 2, "{text}");
+        assert_eq!(seen[0].0, "round_trip");
+        assert_eq!(&seen[0].1, a.histogram());
+        assert_eq!(&seen[1].1, b.histogram());
+    }
+
+    /// Minimal base64 (standard alphabet) decoder for the test.
+    fn base64_decode(s: &str) -> Vec<u8> {
+        let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        let mut out = Vec::new();
+        let (mut acc, mut bits) = (0u32, 0);
+        for c in s.bytes().filter(|c| *c != b'=') {
+            acc = (acc << 6) | alphabet.iter().position(|a| *a == c).unwrap() as u32;
+            bits += 6;
+            if bits >= 8 {
+                bits -= 8;
+                out.push((acc >> bits) as u8);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_hgrm_text_ends_at_the_maximum_with_the_total_count() {
+        let mut h = LatencyHistogram::new();
+        for v in [1000u64, 2000, 3000, 1_000_000] {
+            h.record(v);
+        }
+        let mut buf = Vec::new();
+        h.write_hgrm(&mut buf).unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        assert!(text.starts_with("       Value     Percentile TotalCount 1/(1-Percentile)"), "{text}");
+        assert!(text.contains("Total count    =            4]"), "{text}");
+        let last_row = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).last().unwrap();
+        assert!(last_row.contains("1.000000000000          4"), "{last_row}");
     }
 
     #[test]

@@ -1,3 +1,5 @@
 //! Shared pieces of the benchmarks and the launcher: latency histograms and their reports.
 
 pub mod histogram;
+pub mod run_folder;
+pub mod summary;

@@ -83,10 +83,6 @@ impl Default for TdConfig {
 /// Default torque limit per joint, N m. The paper has none; its S1 torques stay below 15 N m.
 pub const DEFAULT_TORQUE_LIMIT_NM: f64 = 100.0;
 
-fn default_period() -> f64 {
-    0.001
-}
-
 fn default_torque_limit() -> PerJoint {
     PerJoint::all(DEFAULT_TORQUE_LIMIT_NM)
 }
@@ -98,9 +94,6 @@ pub struct ControllerConfig {
     /// Control law; default `ptppc`.
     #[serde(default)]
     pub law: LawKind,
-    /// Control period h, s; default 0.001.
-    #[serde(default = "default_period")]
-    pub period_s: f64,
     /// Overshoot index δ ∈ (0, 1).
     pub delta: f64,
     /// Decrease-rate index γ ∈ (0, 1) of eq. (6).
@@ -281,13 +274,6 @@ impl ControllerConfig {
     /// Checks every rule; the first broken one is returned, naming the key, its value and the
     /// allowed range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(self.period_s > 0.0 && self.period_s <= 1.0) {
-            return Err(ConfigError::OutOfRange {
-                field: "controller.period_s".into(),
-                value: self.period_s,
-                allowed: "0 < value ≤ 1 (seconds)".into(),
-            });
-        }
         open_interval("controller.delta", self.delta, 0.0, 1.0)?;
         open_interval("controller.gamma", self.gamma, 0.0, 1.0)?;
         positive("controller.settling_time_s", self.settling_time_s)?;

@@ -19,6 +19,7 @@
 //! ```
 
 pub mod config;
+pub mod diagnostics_log;
 pub mod funnel;
 pub mod law;
 pub mod per_joint;

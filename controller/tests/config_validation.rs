@@ -88,7 +88,6 @@ fn other_positive_quantities_are_checked_too() {
         ("torque_limit_nm", "-1.0", "controller.torque_limit_nm[1]"),
         ("p0", "0.0", "controller.td.p0[1]"),
         ("s2", "-9.0", "controller.td.s2[1]"),
-        ("period_s", "0.0", "controller.period_s"),
         ("substeps", "0", "controller.td.substeps"),
     ] {
         let (_, msg) = refused(&s1_with(key, value));

@@ -13,9 +13,21 @@
 //!
 //! Units are in the field names: `_s` seconds, `_ns` nanoseconds of `CLOCK_MONOTONIC`,
 //! `_rad` radians, `_nm` newton metres.
+//!
+//! Besides the contract, this crate holds the little that both processes need at the boundary
+//! (the workspace's top level is fixed, so it lives here, each piece behind a feature):
+//! the shared [`clock`], Ctrl-C handling ([`shutdown`]), the iceoryx2 pair transport with its
+//! wait strategies (`transport`, feature `zero-copy`) and the real-time setup (`realtime`,
+//! feature `realtime`). With `default-features = false` only the layouts and status bits remain.
 
+pub mod clock;
+#[cfg(feature = "realtime")]
+pub mod realtime;
 pub mod service;
+pub mod shutdown;
 pub mod status;
+#[cfg(feature = "zero-copy")]
+pub mod transport;
 
 #[cfg(feature = "zero-copy")]
 use iceoryx2::prelude::ZeroCopySend;

@@ -52,10 +52,12 @@ pub struct PlantConfig {
 
 /// Default RK4 steps per control period.
 ///
-/// At the 1 ms control period one RK4 step per period already integrates the S1 plant to ~1e-10 rad
-/// (measured against 40 substeps over 40 s of S1 motion; see the plant README): the plant's own
-/// dynamics are slow (base PD at 0.5 Hz, arm rates of a few rad/s, armature-dominated joints), and the
-/// fast part of the loop (the controller's differentiator) lives in the controller, not here.
+/// One RK4 step per 1 ms period is already converged for this plant: over 40 s of S1-like motion (a joint
+/// PD driving the arm to the S1 set-point, base PD and disturbance on) the joint angles with 1, 2, 4 and 10
+/// sub-steps differ from a 40-sub-step reference by at most 5e-14 rad (round-off); the plant's own
+/// dynamics are slow (base PD ≤ 0.5 Hz, joint rates of a few rad/s, armature-dominated joints), and the
+/// stiff part of the loop (the controller's differentiator) lives in the controller. More sub-steps
+/// cost ≈ 9 µs each in release and buy nothing here; raise `substeps` for models with much faster motion.
 pub const DEFAULT_SUBSTEPS: u32 = 1;
 
 impl Default for PlantConfig {

@@ -1,5 +1,6 @@
 //! What acts on the arm besides the controller: the base's attitude control and the disturbance.
 
+use crate::math::kernel::{V3, joint_vector};
 use crate::math::{JointVector, UnitQuaternion, Vector3};
 
 /// Base attitude PD loop holding a reference attitude (the spacecraft's attitude control system).
@@ -10,8 +11,11 @@ use crate::math::{JointVector, UnitQuaternion, Vector3};
 /// Evaluated continuously (at every integrator stage), like an analogue loop.
 ///
 /// Default gains: `K_p = 300 N m/rad`, `K_d = 190 N m s/rad`. On the 30 kg m² base alone that is
-/// `ω_n = √(K_p/I) = 3.16 rad/s` (0.50 Hz) and `ζ = K_d / (2√(K_p I)) = 1.0`; with the arm's inertia
-/// added (up to ≈ 100 kg m² about some axes) the loop stays well damped (`ζ` ≥ 0.55, `ω_n` ≥ 0.27 Hz).
+/// `ω_n = √(K_p/I) = 3.16 rad/s` (0.50 Hz) and `ζ = K_d / (2√(K_p I)) = 1.0`. With the arm locked, the
+/// whole system's inertia about its centre of mass is 32–142 kg m² depending on axis and pose (142 about
+/// y and z with the arm stretched out at q = 0, 101–105 at the S1 set-point), so the loop the base feels
+/// ranges from 0.50 Hz, ζ = 0.97 down to 0.23 Hz, ζ = 0.46: damped everywhere (ζ ≥ 0.46), and far below
+/// the 1 kHz sampling.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BaseAttitudePd {
     /// Proportional gain (N m/rad).
@@ -25,9 +29,19 @@ impl BaseAttitudePd {
     /// reference `reference` (base-to-world) and base angular velocity `omega` (rad/s, base coordinates).
     #[inline]
     pub fn torque(&self, reference: &UnitQuaternion, orientation: &UnitQuaternion, omega: &Vector3) -> Vector3 {
-        let error = reference.inverse() * orientation;
-        let sign = if error.w < 0.0 { -1.0 } else { 1.0 };
-        -(error.imag() * (2.0 * sign * self.kp)) - omega * self.kd
+        self.torque_kernel(reference, orientation, &V3::from_na(omega)).to_na()
+    }
+
+    /// [`BaseAttitudePd::torque`] on kernel types (the integrator's stage path).
+    #[inline]
+    pub(crate) fn torque_kernel(&self, reference: &UnitQuaternion, orientation: &UnitQuaternion, omega: &V3) -> V3 {
+        // δQ = Q_ref* ⊗ Q: w = w₁w₂ + v₁·v₂, ε = w₁v₂ − w₂v₁ − v₁ × v₂.
+        let (w1, v1) = (reference.w, V3([reference.i, reference.j, reference.k]));
+        let (w2, v2) = (orientation.w, V3([orientation.i, orientation.j, orientation.k]));
+        let w = w1 * w2 + v1.dot(&v2);
+        let eps = v2 * w1 - v1 * w2 - v1.cross(&v2);
+        let sign = if w < 0.0 { -1.0 } else { 1.0 };
+        -(eps * (2.0 * sign * self.kp)) - *omega * self.kd
     }
 }
 
@@ -73,10 +87,21 @@ impl<const N: usize> Disturbance<N> {
     /// Disturbance torques at time `t` (s): on the joints (N m) and on the base (N m, base coordinates).
     #[inline]
     pub fn at(&self, t: f64) -> (JointVector<N>, Vector3) {
+        let (joints, base) = self.at_kernel(t);
+        (joint_vector(joints), base.to_na())
+    }
+
+    /// [`Disturbance::at`] on kernel types (the integrator's stage path).
+    #[inline]
+    pub(crate) fn at_kernel(&self, t: f64) -> ([f64; N], V3) {
         let wt = self.angular_frequency * t;
-        let joints = JointVector::<N>::from_fn(|k, _| self.amplitude * (wt + self.joint_phase[k]).sin());
-        let base = Vector3::from_fn(|k, _| self.amplitude * (wt + self.base_phase[k]).sin());
-        (joints, base)
+        let mut joints = [0.0; N];
+        for (d, phase) in joints.iter_mut().zip(&self.joint_phase) {
+            *d = self.amplitude * (wt + phase).sin();
+        }
+        let [bx, by, bz] = self.base_phase;
+        let a = self.amplitude;
+        (joints, V3([a * (wt + bx).sin(), a * (wt + by).sin(), a * (wt + bz).sin()]))
     }
 }
 

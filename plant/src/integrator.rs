@@ -10,9 +10,10 @@
 //! of each step the quaternion is renormalised (a projection that moves it by O(h⁵)). This is simpler
 //! than a Lie-group (Munthe-Kaas) RK4 and as accurate at the step sizes used here.
 
-use crate::math::{JointVector, Vector3, Vector6, angular, linear};
-use crate::state::{GeneralizedAcceleration, GeneralizedForce, State};
 use nalgebra::{Quaternion, UnitQuaternion};
+
+use crate::math::kernel::{SV, V3, joint_array, joint_vector};
+use crate::state::{GeneralizedAcceleration, GeneralizedForce, State};
 
 /// What the dynamics return for one stage: the accelerations and the generalized force that was
 /// applied (kept so the step can report the force it integrated).
@@ -24,62 +25,97 @@ pub struct StageEvaluation<const N: usize> {
     pub applied: GeneralizedForce<N>,
 }
 
-/// The state in the embedding the integrator works in (orientation as an unnormalised quaternion).
+/// The state in the embedding the integrator works in (orientation as an unnormalised quaternion
+/// `[w, x, y, z]`), as plain arrays so the step costs little in unoptimised builds too.
 #[derive(Debug, Clone, Copy)]
 struct Embedded<const N: usize> {
-    p: Vector3,
-    quat: Quaternion<f64>,
-    nu: Vector6,
-    q: JointVector<N>,
-    qd: JointVector<N>,
+    p: [f64; 3],
+    quat: [f64; 4],
+    nu: [f64; 6],
+    q: [f64; N],
+    qd: [f64; N],
 }
 
-/// Time derivative of [`Embedded`].
-#[derive(Debug, Clone, Copy)]
-struct Derivative<const N: usize> {
-    p: Vector3,
-    quat: Quaternion<f64>,
-    nu: Vector6,
-    q: JointVector<N>,
-    qd: JointVector<N>,
+/// `x + h k`, component-wise.
+#[inline(always)]
+fn axpy<const L: usize>(x: &[f64; L], k: &[f64; L], h: f64) -> [f64; L] {
+    let mut out = *x;
+    for (o, d) in out.iter_mut().zip(k) {
+        *o += h * d;
+    }
+    out
+}
+
+/// `x + s (k1 + 2 k2 + 2 k3 + k4)`, component-wise.
+#[inline(always)]
+fn rk4_sum<const L: usize>(x: &[f64; L], k: [&[f64; L]; 4], s: f64) -> [f64; L] {
+    let mut out = *x;
+    for i in 0..L {
+        out[i] += s * (k[0][i] + 2.0 * (k[1][i] + k[2][i]) + k[3][i]);
+    }
+    out
 }
 
 impl<const N: usize> Embedded<N> {
     fn from_state(s: &State<N>) -> Self {
-        Self { p: s.base_position, quat: *s.base_orientation.quaternion(), nu: s.base_velocity, q: s.q, qd: s.qd }
+        let q = s.base_orientation;
+        Self {
+            p: V3::from_na(&s.base_position).0,
+            quat: [q.w, q.i, q.j, q.k],
+            nu: s.base_velocity.data.0[0],
+            q: joint_array(&s.q),
+            qd: joint_array(&s.qd),
+        }
     }
 
     /// The state this point stands for (orientation normalised).
     fn to_state(self) -> State<N> {
+        let [w, x, y, z] = self.quat;
         State {
-            base_position: self.p,
-            base_orientation: UnitQuaternion::new_normalize(self.quat),
-            base_velocity: self.nu,
-            q: self.q,
-            qd: self.qd,
+            base_position: V3(self.p).to_na(),
+            base_orientation: UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z)),
+            base_velocity: SV {
+                ang: V3([self.nu[0], self.nu[1], self.nu[2]]),
+                lin: V3([self.nu[3], self.nu[4], self.nu[5]]),
+            }
+            .to_na(),
+            q: joint_vector(self.q),
+            qd: joint_vector(self.qd),
         }
     }
 
     /// `self + h k`.
-    fn advanced(&self, k: &Derivative<N>, h: f64) -> Self {
+    fn advanced(&self, k: &Embedded<N>, h: f64) -> Self {
         Self {
-            p: self.p + k.p * h,
-            quat: self.quat + k.quat * h,
-            nu: self.nu + k.nu * h,
-            q: self.q + k.q * h,
-            qd: self.qd + k.qd * h,
+            p: axpy(&self.p, &k.p, h),
+            quat: axpy(&self.quat, &k.quat, h),
+            nu: axpy(&self.nu, &k.nu, h),
+            q: axpy(&self.q, &k.q, h),
+            qd: axpy(&self.qd, &k.qd, h),
         }
     }
 }
 
-fn derivative<const N: usize>(x: &Embedded<N>, state: &State<N>, eval: &StageEvaluation<N>) -> Derivative<N> {
-    let omega = angular(&x.nu);
-    Derivative {
-        p: state.base_orientation.transform_vector(&linear(&x.nu)),
-        quat: x.quat * Quaternion::from_imag(omega) * 0.5,
-        nu: eval.acceleration.base,
+/// Time derivative at `x`, whose normalised form is `state`, given the dynamics' evaluation there.
+fn derivative<const N: usize>(x: &Embedded<N>, state: &State<N>, eval: &StageEvaluation<N>) -> Embedded<N> {
+    let [w, qx, qy, qz] = x.quat;
+    let omega = V3([x.nu[0], x.nu[1], x.nu[2]]);
+    let u = V3([qx, qy, qz]);
+    // Q̇ = ½ Q ⊗ (0, ω) = ½ (−u·ω, w ω + u × ω)
+    let vec = omega * w + u.cross(&omega);
+    let quat_dot = [-0.5 * u.dot(&omega), 0.5 * vec.0[0], 0.5 * vec.0[1], 0.5 * vec.0[2]];
+    // ṗ = R v with R from the normalised quaternion: v + 2 ŵ (û × v) + 2 û × (û × v).
+    let q = state.base_orientation;
+    let (wn, un) = (q.w, V3([q.i, q.j, q.k]));
+    let v = V3([x.nu[3], x.nu[4], x.nu[5]]);
+    let t = un.cross(&v) * 2.0;
+    let p_dot = v + t * wn + un.cross(&t);
+    Embedded {
+        p: p_dot.0,
+        quat: quat_dot,
+        nu: eval.acceleration.base.data.0[0],
         q: x.qd,
-        qd: eval.acceleration.joints,
+        qd: joint_array(&eval.acceleration.joints),
     }
 }
 
@@ -115,15 +151,17 @@ where
 
     let sixth = h / 6.0;
     let x_next = Embedded {
-        p: x0.p + (k1.p + (k2.p + k3.p) * 2.0 + k4.p) * sixth,
-        quat: x0.quat + (k1.quat + (k2.quat + k3.quat) * 2.0 + k4.quat) * sixth,
-        nu: x0.nu + (k1.nu + (k2.nu + k3.nu) * 2.0 + k4.nu) * sixth,
-        q: x0.q + (k1.q + (k2.q + k3.q) * 2.0 + k4.q) * sixth,
-        qd: x0.qd + (k1.qd + (k2.qd + k3.qd) * 2.0 + k4.qd) * sixth,
+        p: rk4_sum(&x0.p, [&k1.p, &k2.p, &k3.p, &k4.p], sixth),
+        quat: rk4_sum(&x0.quat, [&k1.quat, &k2.quat, &k3.quat, &k4.quat], sixth),
+        nu: rk4_sum(&x0.nu, [&k1.nu, &k2.nu, &k3.nu, &k4.nu], sixth),
+        q: rk4_sum(&x0.q, [&k1.q, &k2.q, &k3.q, &k4.q], sixth),
+        qd: rk4_sum(&x0.qd, [&k1.qd, &k2.qd, &k3.qd, &k4.qd], sixth),
     };
+    let base = |e: &StageEvaluation<N>| e.applied.base.data.0[0];
+    let joints = |e: &StageEvaluation<N>| joint_array(&e.applied.joints);
     let mean = GeneralizedForce {
-        base: (e1.applied.base + (e2.applied.base + e3.applied.base) * 2.0 + e4.applied.base) / 6.0,
-        joints: (e1.applied.joints + (e2.applied.joints + e3.applied.joints) * 2.0 + e4.applied.joints) / 6.0,
+        base: nalgebra::Vector6::from(rk4_sum(&[0.0; 6], [&base(&e1), &base(&e2), &base(&e3), &base(&e4)], 1.0 / 6.0)),
+        joints: joint_vector(rk4_sum(&[0.0; N], [&joints(&e1), &joints(&e2), &joints(&e3), &joints(&e4)], 1.0 / 6.0)),
     };
     (x_next.to_state(), mean)
 }
@@ -131,6 +169,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::{JointVector, Vector3, Vector6};
 
     /// A free rigid body spinning about a fixed axis at constant rate: the orientation after time T must
     /// be the rotation by ω T, and the quaternion must stay unit.

@@ -21,6 +21,7 @@ pub mod integrator;
 pub mod math;
 pub mod model;
 mod plant;
+pub mod run_config;
 pub mod state;
 pub mod telemetry;
 mod urdf_loader;

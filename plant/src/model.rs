@@ -8,7 +8,8 @@
 use std::path::Path;
 
 use crate::error::ModelLoadError;
-use crate::math::{Matrix3, Matrix6, Transform, Vector3, axis_angle_rotation, skew};
+use crate::math::kernel::{M3, Rigid, Sym6, V3};
+use crate::math::{Axis, Matrix3, Matrix6, Rotation, Transform, Vector3, axis_angle_rotation, skew};
 pub use crate::urdf_loader::ModelLoader;
 
 /// How the base (body 0) moves.
@@ -24,20 +25,23 @@ pub enum BaseKind {
 /// One revolute joint and the body it moves, with everything precomputed for the step path.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointBody {
-    /// `Eᵀ` of the tree transform: the joint frame's axes expressed in the parent body frame (ᵖR_j).
-    pub(crate) parent_rot: Matrix3,
-    /// `ᵖR_j [a]×`, so that the child's axes at angle q are `ᵖR_j + sin q · this + (1 − cos q) · rot_k2`.
-    pub(crate) rot_k1: Matrix3,
-    /// `ᵖR_j [a]×²`.
-    pub(crate) rot_k2: Matrix3,
+    /// `(ᵖR_j)ᵀ`: transpose of the joint frame's axes expressed in the parent body frame.
+    pub(crate) rot0_t: M3,
+    /// `(ᵖR_j [a]×)ᵀ`, so that `E(q) = rot0_t + sin q · rot1_t + (1 − cos q) · rot2_t`.
+    pub(crate) rot1_t: M3,
+    /// `(ᵖR_j [a]×²)ᵀ`.
+    pub(crate) rot2_t: M3,
+    /// `Some(k)` when `ᵖR_j = 1` and the joint axis is coordinate axis `k`: then `E(q) = R_k(q)ᵀ` is a
+    /// plane rotation and the transform takes the cheap form.
+    pub(crate) planar: Option<Axis>,
     /// Joint frame origin in the parent body frame (m).
-    pub(crate) origin: Vector3,
+    pub(crate) origin: V3,
     /// Unit joint axis in the child body frame (equal to the joint frame).
-    pub(crate) axis: Vector3,
+    pub(crate) axis: V3,
     /// Spatial inertia of the child body at its frame origin, in its frame (kg, kg m, kg m²).
-    pub(crate) inertia: Matrix6,
-    /// Mass of the child body (kg).
-    pub(crate) mass: f64,
+    pub(crate) inertia: Sym6,
+    /// The same inertia in structured form.
+    pub(crate) rigid: Rigid,
     /// Armature: reflected rotor inertia added to this joint's diagonal of the mass matrix (kg m²).
     pub(crate) armature: f64,
 }
@@ -47,40 +51,55 @@ impl JointBody {
     ///
     /// `parent_rot` = ᵖR_j (joint frame axes in the parent frame), `origin` (m, parent frame), `axis`
     /// unit (joint frame), `inertia` spatial at the child origin (child frame), `armature` (kg m²).
-    pub(crate) fn new(
-        parent_rot: Matrix3,
-        origin: Vector3,
-        axis: Vector3,
-        inertia: Matrix6,
-        mass: f64,
-        armature: f64,
-    ) -> Self {
+    pub(crate) fn new(parent_rot: Matrix3, origin: Vector3, axis: Vector3, inertia: Matrix6, armature: f64) -> Self {
         let k = skew(&axis);
-        Self { parent_rot, rot_k1: parent_rot * k, rot_k2: parent_rot * k * k, origin, axis, inertia, mass, armature }
+        let inertia = Sym6::from_na(&inertia);
+        let planar = if parent_rot == Matrix3::identity() {
+            [(Vector3::x(), Axis::X), (Vector3::y(), Axis::Y), (Vector3::z(), Axis::Z)]
+                .into_iter()
+                .find_map(|(unit, k)| (axis == unit).then_some(k))
+        } else {
+            None
+        };
+        Self {
+            rot0_t: M3::from_na(&parent_rot.transpose()),
+            rot1_t: M3::from_na(&(parent_rot * k).transpose()),
+            rot2_t: M3::from_na(&(parent_rot * k * k).transpose()),
+            planar,
+            origin: V3::from_na(&origin),
+            axis: V3::from_na(&axis),
+            inertia,
+            rigid: Rigid::from_sym(&inertia),
+            armature,
+        }
     }
 
     /// Plücker transform `ⁱX_λ(q)` from the parent body frame to the child body frame at joint angle
-    /// `q` (rad): `E = (ᵖR_j R(a, q))ᵀ` by Rodrigues' formula, `r` = joint origin in the parent frame.
-    #[inline]
+    /// `q` (rad): `E = (ᵖR_j R(a, q))ᵀ` with Rodrigues' `R(a, q) = 1 + sin q [a]× + (1 − cos q)[a]×²`,
+    /// `r` = joint origin in the parent frame (m).
+    #[inline(always)]
     pub fn transform(&self, q: f64) -> Transform {
         let (s, c) = q.sin_cos();
-        let child_axes_in_parent = self.parent_rot + self.rot_k1 * s + self.rot_k2 * (1.0 - c);
-        Transform { rot: child_axes_in_parent.transpose(), trans: self.origin }
+        let e = match self.planar {
+            Some(axis) => Rotation::Planar { axis, c, s },
+            None => Rotation::General(self.rot0_t + self.rot1_t * s + self.rot2_t * (1.0 - c)),
+        };
+        Transform { e, r: self.origin }
     }
 
     /// Unit joint axis in the child body frame; the joint's motion subspace is `S = [axis; 0]`.
     pub fn axis(&self) -> Vector3 {
-        self.axis
+        self.axis.to_na()
     }
 
     /// Spatial inertia of the child body at its frame origin, in its frame (kg, kg m, kg m²).
-    pub fn inertia(&self) -> &Matrix6 {
-        &self.inertia
+    pub fn inertia(&self) -> Matrix6 {
+        self.inertia.to_na()
     }
 
     /// Mass of the child body (kg).
     pub fn mass(&self) -> f64 {
-        self.mass
+        self.rigid.mass
     }
 
     /// Armature of this joint (kg m²).
@@ -90,12 +109,12 @@ impl JointBody {
 
     /// Joint origin in the parent body frame (m).
     pub fn origin(&self) -> Vector3 {
-        self.origin
+        self.origin.to_na()
     }
 
     /// Axes of the joint frame at zero angle, expressed in the parent body frame (ᵖR_j).
     pub fn origin_rotation(&self) -> Matrix3 {
-        self.parent_rot
+        self.rot0_t.to_na().transpose()
     }
 }
 
@@ -109,8 +128,8 @@ pub struct ArmModel<const N: usize> {
     pub(crate) base_link: String,
     pub(crate) joint_names: Vec<String>,
     pub(crate) base_kind: BaseKind,
-    pub(crate) base_inertia: Matrix6,
-    pub(crate) base_mass: f64,
+    pub(crate) base_inertia: Sym6,
+    pub(crate) base_rigid: Rigid,
     pub(crate) joints: [JointBody; N],
     pub(crate) gravity: Vector3,
 }
@@ -133,10 +152,19 @@ impl<const N: usize> ArmModel<N> {
         joint_names: Vec<String>,
         base_kind: BaseKind,
         base_inertia: Matrix6,
-        base_mass: f64,
         joints: [JointBody; N],
     ) -> Self {
-        Self { name, base_link, joint_names, base_kind, base_inertia, base_mass, joints, gravity: Vector3::zeros() }
+        let base_inertia = Sym6::from_na(&base_inertia);
+        Self {
+            name,
+            base_link,
+            joint_names,
+            base_kind,
+            base_inertia,
+            base_rigid: Rigid::from_sym(&base_inertia),
+            joints,
+            gravity: Vector3::zeros(),
+        }
     }
 
     /// The robot's name from the URDF.
@@ -160,13 +188,13 @@ impl<const N: usize> ArmModel<N> {
     }
 
     /// Spatial inertia of the base body at the base frame origin, base frame (kg, kg m, kg m²).
-    pub fn base_inertia(&self) -> &Matrix6 {
-        &self.base_inertia
+    pub fn base_inertia(&self) -> Matrix6 {
+        self.base_inertia.to_na()
     }
 
     /// Mass of the base body including links fixed to it (kg).
     pub fn base_mass(&self) -> f64 {
-        self.base_mass
+        self.base_rigid.mass
     }
 
     /// Joint `i` (0-based, chain order) and the body it moves.
@@ -176,7 +204,7 @@ impl<const N: usize> ArmModel<N> {
 
     /// Total mass of all bodies (kg).
     pub fn total_mass(&self) -> f64 {
-        self.base_mass + self.joints.iter().map(|j| j.mass).sum::<f64>()
+        self.base_mass() + self.joints.iter().map(JointBody::mass).sum::<f64>()
     }
 
     /// Armature of every joint (kg m²).
@@ -210,87 +238,6 @@ impl<const N: usize> ArmModel<N> {
         self.gravity = gravity;
         self
     }
-
-    /// Builds a model in code: a base and `N` revolute joints described by [`JointSpec`].
-    ///
-    /// Validates like the URDF loader (unit axes, positive masses, positive-definite inertias).
-    pub fn from_specs(base_kind: BaseKind, base: &BodySpec, joints: &[JointSpec; N]) -> Result<Self, ModelLoadError> {
-        let base_inertia = base.spatial_inertia("base", base_kind == BaseKind::Floating)?;
-        let mut names = Vec::with_capacity(N);
-        let mut bodies =
-            [JointBody::new(Matrix3::identity(), Vector3::zeros(), Vector3::z(), Matrix6::zeros(), 0.0, 0.0); N];
-        for (i, spec) in joints.iter().enumerate() {
-            let name = format!("joint_{}", i + 1);
-            let norm = spec.axis.norm();
-            if !norm.is_finite() {
-                return Err(ModelLoadError::NonFinite { element: format!("joint '{name}'"), field: "axis" });
-            }
-            if norm <= 1e-9 {
-                return Err(ModelLoadError::ZeroLengthAxis { joint: name });
-            }
-            let inertia = spec.body.spatial_inertia(&name, true)?;
-            let armature = spec.armature;
-            if !(armature.is_finite() && armature >= 0.0) {
-                return Err(ModelLoadError::InvalidArmature { joint: name, value: armature.to_string() });
-            }
-            if !(spec.origin.iter().all(|v| v.is_finite()) && spec.origin_rpy.iter().all(|v| v.is_finite())) {
-                return Err(ModelLoadError::NonFinite { element: format!("joint '{name}'"), field: "origin" });
-            }
-            bodies[i] = JointBody::new(
-                rpy_matrix(&spec.origin_rpy),
-                spec.origin,
-                spec.axis / norm,
-                inertia,
-                spec.body.mass,
-                armature,
-            );
-            names.push(name);
-        }
-        Ok(Self::from_parts(
-            "from_specs".to_owned(),
-            "base".to_owned(),
-            names,
-            base_kind,
-            base_inertia,
-            base.mass,
-            bodies,
-        ))
-    }
-}
-
-/// Mass properties of one body for [`ArmModel::from_specs`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BodySpec {
-    /// Mass (kg).
-    pub mass: f64,
-    /// Centre of mass in the body frame (m).
-    pub com: Vector3,
-    /// Rotational inertia about the centre of mass, body axes (kg m²).
-    pub inertia_com: Matrix3,
-}
-
-impl BodySpec {
-    /// Spatial inertia at the body origin; validates mass and inertia.
-    fn spatial_inertia(&self, name: &str, needs_mass: bool) -> Result<Matrix6, ModelLoadError> {
-        crate::urdf_loader::validate_mass_properties(name, self.mass, &self.com, &self.inertia_com, needs_mass)?;
-        Ok(crate::math::rigid_body_inertia(self.mass, &self.com, &self.inertia_com))
-    }
-}
-
-/// One revolute joint and its child body for [`ArmModel::from_specs`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointSpec {
-    /// Joint origin in the parent body frame (m).
-    pub origin: Vector3,
-    /// Roll, pitch, yaw of the joint frame relative to the parent frame (rad, URDF convention
-    /// `R = Rz(yaw) Ry(pitch) Rx(roll)`).
-    pub origin_rpy: Vector3,
-    /// Joint axis in the joint frame (any non-zero length; normalised).
-    pub axis: Vector3,
-    /// The child body, in the joint (child) frame.
-    pub body: BodySpec,
-    /// Armature (kg m²).
-    pub armature: f64,
 }
 
 /// Rotation matrix of URDF roll-pitch-yaw angles (rad): `R = Rz(yaw) Ry(pitch) Rx(roll)`.

@@ -5,7 +5,8 @@ use crate::dynamics::{self, Momentum};
 use crate::environment::{BaseAttitudePd, Disturbance};
 use crate::error::{PlantConfigError, PlantSetStateError, PlantStepError};
 use crate::integrator::{StageEvaluation, rk4_step};
-use crate::math::{JointVector, UnitQuaternion, Vector3, Vector6, angular, spatial};
+use crate::math::kernel::{SV, V3, joint_array, joint_vector};
+use crate::math::{UnitQuaternion, Vector3, Vector6};
 use crate::model::{ArmModel, BaseKind};
 use crate::state::{GeneralizedForce, State};
 use crate::telemetry::TelemetryRecord;
@@ -99,16 +100,19 @@ impl<const N: usize> Plant<N> {
         if let Some((joint, &value)) = torque.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(PlantStepError::NonFiniteTorque { joint, value });
         }
-        let tau = JointVector::<N>::from_column_slice(torque);
         let start = self.state;
         let dt = h / f64::from(self.substeps);
         let mut state = start;
-        let mut force_sum = GeneralizedForce::<N>::zeros();
+        let mut base_sum = SV::ZERO;
+        let mut joint_sum = [0.0; N];
         for s in 0..self.substeps {
             let t = t_k + f64::from(s) * dt;
-            let (next, mean) = rk4_step(&state, t, dt, |t, x| self.evaluate(t, x, &tau));
+            let (next, mean) = rk4_step(&state, t, dt, |t, x| self.evaluate(t, x, torque));
             state = next;
-            force_sum = force_sum + mean;
+            base_sum += SV::from_na(&mean.base);
+            for (sum, m) in joint_sum.iter_mut().zip(joint_array(&mean.joints)) {
+                *sum += m;
+            }
         }
         if !state.is_finite() {
             return Err(PlantStepError::Diverged { t: t_k });
@@ -116,33 +120,37 @@ impl<const N: usize> Plant<N> {
         self.state = state;
         let inv = 1.0 / f64::from(self.substeps);
         let q = start.base_orientation;
+        let base_velocity = SV::from_na(&start.base_velocity);
         Ok(TelemetryRecord {
             t: t_k,
-            base_position: start.base_position.into(),
+            base_position: V3::from_na(&start.base_position).0,
             base_orientation_wxyz: [q.w, q.i, q.j, q.k],
-            base_linear_velocity: start.base_linear_velocity().into(),
-            base_angular_velocity: start.base_angular_velocity().into(),
-            q: start.q.into(),
-            qd: start.qd.into(),
-            joint_torque: (force_sum.joints * inv).into(),
-            base_torque: (angular(&force_sum.base) * inv).into(),
+            base_linear_velocity: base_velocity.lin.0,
+            base_angular_velocity: base_velocity.ang.0,
+            q: joint_array(&start.q),
+            qd: joint_array(&start.qd),
+            joint_torque: joint_sum.map(|f| f * inv),
+            base_torque: (base_sum.ang * inv).0,
         })
     }
 
     /// Accelerations and applied force at one integrator stage.
     #[inline]
-    fn evaluate(&self, t: f64, x: &State<N>, tau: &JointVector<N>) -> StageEvaluation<N> {
-        let mut applied = GeneralizedForce { base: Vector6::zeros(), joints: *tau };
-        let mut base_torque = Vector3::zeros();
+    fn evaluate(&self, t: f64, x: &State<N>, tau: &[f64; N]) -> StageEvaluation<N> {
+        let mut joints = *tau;
+        let mut base_torque = V3::ZERO;
         if let Some(pd) = &self.pd {
-            base_torque += pd.torque(&self.attitude_reference, &x.base_orientation, &x.base_angular_velocity());
+            let omega = SV::from_na(&x.base_velocity).ang;
+            base_torque += pd.torque_kernel(&self.attitude_reference, &x.base_orientation, &omega);
         }
         if let Some(d) = &self.disturbance {
-            let (dj, db) = d.at(t);
-            applied.joints += dj;
+            let (dj, db) = d.at_kernel(t);
+            for (j, d) in joints.iter_mut().zip(dj) {
+                *j += d;
+            }
             base_torque += db;
         }
-        applied.base = spatial(&base_torque, &Vector3::zeros());
+        let applied = GeneralizedForce { base: SV::angular(base_torque).to_na(), joints: joint_vector(joints) };
         StageEvaluation { acceleration: dynamics::aba(&self.model, x, &applied), applied }
     }
 

@@ -111,16 +111,8 @@ fn finite3(v: &[f64; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// Checks one body's mass properties (shared with [`ArmModel::from_specs`]).
-///
-/// `needs_mass`: the body must carry mass (a moving body, or a floating base).
-pub(crate) fn validate_mass_properties(
-    name: &str,
-    mass: f64,
-    com: &Vector3,
-    inertia_com: &Matrix3,
-    needs_mass: bool,
-) -> Result<(), ModelLoadError> {
+/// Checks one link's mass properties: finite, mass ≥ 0, a PD tensor when massive, none when massless.
+fn validate_mass_properties(name: &str, mass: f64, com: &Vector3, inertia_com: &Matrix3) -> Result<(), ModelLoadError> {
     let element = || format!("link '{name}'");
     if !mass.is_finite() {
         return Err(ModelLoadError::NonFinite { element: element(), field: "mass" });
@@ -131,13 +123,13 @@ pub(crate) fn validate_mass_properties(
     if !inertia_com.iter().all(|v| v.is_finite()) {
         return Err(ModelLoadError::NonFinite { element: element(), field: "inertia" });
     }
-    if mass < 0.0 || (mass == 0.0 && (needs_mass || inertia_com.norm() != 0.0)) {
+    if mass < 0.0 || (mass == 0.0 && inertia_com.norm() != 0.0) {
         return Err(ModelLoadError::NonPositiveMass { link: name.to_owned(), mass });
     }
     if mass > 0.0 {
         let sym = (inertia_com + inertia_com.transpose()) * 0.5;
         let min_eigenvalue = sym.symmetric_eigenvalues().min();
-        if !(min_eigenvalue > 0.0) {
+        if min_eigenvalue.is_nan() || min_eigenvalue <= 0.0 {
             return Err(ModelLoadError::InertiaNotPositiveDefinite { link: name.to_owned(), min_eigenvalue });
         }
     }
@@ -162,7 +154,7 @@ fn link_mass(link: &urdf_rs::Link) -> Result<LinkMass, ModelLoadError> {
     let com = Vector3::from(inertial.origin.xyz.0);
     let mass = inertial.mass.value;
     // The tensor is checked in its own axes; the rotation cannot make it definite or indefinite.
-    validate_mass_properties(&link.name, mass, &com, &tensor, false)?;
+    validate_mass_properties(&link.name, mass, &com, &tensor)?;
     Ok(LinkMass { mass, com, inertia_com })
 }
 
@@ -326,7 +318,7 @@ fn build_model<const N: usize>(
     // Bodies that move (and a floating base) must carry mass.
     for (b, (first_link, inertia)) in bodies.iter().enumerate() {
         let needs_mass = b > 0 || base_kind == BaseKind::Floating;
-        if needs_mass && !(inertia[(3, 3)] > 0.0) {
+        if needs_mass && inertia[(3, 3)] <= 0.0 {
             return Err(ModelLoadError::NonPositiveMass {
                 link: robot.links[*first_link].name.clone(),
                 mass: inertia[(3, 3)],
@@ -334,8 +326,7 @@ fn build_model<const N: usize>(
         }
     }
 
-    let mut joints =
-        [JointBody::new(Matrix3::identity(), Vector3::zeros(), Vector3::z(), Matrix6::zeros(), 0.0, 0.0); N];
+    let mut joints = [JointBody::new(Matrix3::identity(), Vector3::zeros(), Vector3::z(), Matrix6::zeros(), 0.0); N];
     for (i, joint) in moving.iter().enumerate() {
         let armature = match armature.get(&joint.name) {
             None => 0.0,
@@ -347,7 +338,7 @@ fn build_model<const N: usize>(
             },
         };
         let inertia = bodies[i + 1].1;
-        joints[i] = JointBody::new(joint.parent_rot, joint.origin, joint.axis, inertia, inertia[(3, 3)], armature);
+        joints[i] = JointBody::new(joint.parent_rot, joint.origin, joint.axis, inertia, armature);
     }
     let base_inertia = bodies[0].1;
     Ok(ArmModel::from_parts(
@@ -356,7 +347,6 @@ fn build_model<const N: usize>(
         moving.into_iter().map(|j| j.name).collect(),
         base_kind,
         base_inertia,
-        base_inertia[(3, 3)],
         joints,
     ))
 }

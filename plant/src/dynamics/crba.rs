@@ -1,5 +1,8 @@
 //! Composite-rigid-body algorithm: the joint-space mass matrix of a floating-base arm.
 
+use nalgebra::ArrayStorage;
+
+use crate::math::kernel::{Rigid, SV, joint_array};
 use crate::math::{JointVector, Matrix, Matrix6, Transform, Vector6};
 use crate::model::ArmModel;
 use crate::state::{GeneralizedAcceleration, GeneralizedForce};
@@ -58,38 +61,46 @@ impl<const N: usize> MassMatrix<N> {
 ///
 /// Real-time: O(N²), no allocation.
 pub fn crba<const N: usize>(model: &ArmModel<N>, q: &JointVector<N>) -> MassMatrix<N> {
-    let mut xs = [Transform::identity(); N];
-    let mut ic = [Matrix6::zeros(); N];
+    let q = joint_array(q);
+    let mut xs = [Transform::IDENTITY; N];
+    // Composite inertias stay rigid-body inertias, so they move between frames in structured form.
+    let mut ic = [Rigid::ZERO; N];
     for i in 0..N {
         xs[i] = model.joints[i].transform(q[i]);
-        ic[i] = model.joints[i].inertia;
+        ic[i] = model.joints[i].rigid;
     }
-    let mut base = model.base_inertia;
+    let mut base = model.base_rigid;
     for i in (0..N).rev() {
-        let to_parent = xs[i].inertia_to_parent(&ic[i]);
+        let to_parent = xs[i].rigid_to_parent(&ic[i]);
         if i > 0 {
-            ic[i - 1] += to_parent;
+            ic[i - 1] = ic[i - 1].add(&to_parent);
         } else {
-            base += to_parent;
+            base = base.add(&to_parent);
         }
     }
 
-    let mut coupling = Matrix::<6, N>::zeros();
-    let mut joints = Matrix::<N, N>::zeros();
+    // Column-major storage: coupling[i] is column i (6 rows), joints[i][j] is row j of column i.
+    let mut coupling = [[0.0; 6]; N];
+    let mut joints = [[0.0; N]; N];
     for i in 0..N {
         let axis = &model.joints[i].axis;
-        let mut f: Vector6 = ic[i].fixed_columns::<3>(0) * axis;
-        joints[(i, i)] = axis.dot(&f.fixed_rows::<3>(0)) + model.joints[i].armature;
+        let mut f: SV = ic[i].mul_axis(axis);
+        joints[i][i] = axis.dot(&f.ang) + model.joints[i].armature;
         let mut j = i;
         while j > 0 {
-            f = xs[j].transpose_apply_force(&f);
+            f = xs[j].tr_force(&f);
             j -= 1;
-            let hij = model.joints[j].axis.dot(&f.fixed_rows::<3>(0));
-            joints[(i, j)] = hij;
-            joints[(j, i)] = hij;
+            let hij = model.joints[j].axis.dot(&f.ang);
+            joints[i][j] = hij;
+            joints[j][i] = hij;
         }
-        f = xs[0].transpose_apply_force(&f);
-        coupling.set_column(i, &f);
+        f = xs[0].tr_force(&f);
+        let (a, l) = (f.ang.0, f.lin.0);
+        coupling[i] = [a[0], a[1], a[2], l[0], l[1], l[2]];
     }
-    MassMatrix { base, coupling, joints }
+    MassMatrix {
+        base: base.to_sym().to_na(),
+        coupling: Matrix::<6, N>::from_array_storage(ArrayStorage(coupling)),
+        joints: Matrix::<N, N>::from_array_storage(ArrayStorage(joints)),
+    }
 }

@@ -1,6 +1,7 @@
 //! Total momentum and kinetic energy: what a free-floating system conserves.
 
-use crate::math::{Transform, Vector3, Vector6, angular, linear, spatial};
+use crate::math::kernel::{SV, joint_array};
+use crate::math::{Transform, Vector3, Vector6};
 use crate::model::{ArmModel, BaseKind};
 use crate::state::State;
 
@@ -22,28 +23,31 @@ pub struct Momentum {
 /// the base rows. With no external force and no gravity this is constant in time.
 pub fn momentum<const N: usize>(model: &ArmModel<N>, state: &State<N>) -> Momentum {
     let v0 = base_velocity(model, state);
-    let mut xs = [Transform::identity(); N];
-    let mut h = [Vector6::zeros(); N];
+    let q = joint_array(&state.q);
+    let qd = joint_array(&state.qd);
+    let mut xs = [Transform::IDENTITY; N];
+    let mut h = [SV::ZERO; N];
     let mut v_parent = v0;
     for i in 0..N {
         let joint = &model.joints[i];
-        xs[i] = joint.transform(state.q[i]);
-        let v = xs[i].apply_motion(&v_parent) + spatial(&(joint.axis * state.qd[i]), &Vector3::zeros());
-        h[i] = joint.inertia * v;
+        xs[i] = joint.transform(q[i]);
+        let v = xs[i].motion(&v_parent) + SV::angular(joint.axis * qd[i]);
+        h[i] = joint.rigid.mul(&v);
         v_parent = v;
     }
-    let mut h_base = model.base_inertia * v0;
+    let mut h_base = model.base_rigid.mul(&v0);
     for i in (0..N).rev() {
-        let to_parent = xs[i].transpose_apply_force(&h[i]);
+        let to_parent = xs[i].tr_force(&h[i]);
         if i > 0 {
             h[i - 1] += to_parent;
         } else {
             h_base += to_parent;
         }
     }
-    let base_in_world = Transform { rot: state.base_rotation().transpose(), trans: state.base_position };
-    let h_world = base_in_world.transpose_apply_force(&h_base);
-    Momentum { linear: linear(&h_world), angular: angular(&h_world) }
+    // ʷX_b has E = ᵇR_w = Rᵀ and r = p; its transpose carries a force from base to world coordinates.
+    let base_in_world = Transform::new(&state.base_rotation().transpose(), &state.base_position);
+    let h_world = base_in_world.tr_force(&h_base);
+    Momentum { linear: h_world.lin.to_na(), angular: h_world.ang.to_na() }
 }
 
 /// Kinetic energy `T = ½ Σᵢ vᵢᵀ Iᵢ vᵢ + ½ Σᵢ Aᵢ q̇ᵢ²` (J), equal to `½ νᵀ M ν` with the armature `Aᵢ`.
@@ -52,21 +56,22 @@ pub fn momentum<const N: usize>(model: &ArmModel<N>, state: &State<N>) -> Moment
 /// With zero applied forces and no gravity this is constant in time.
 pub fn kinetic_energy<const N: usize>(model: &ArmModel<N>, state: &State<N>) -> f64 {
     let v0 = base_velocity(model, state);
-    let mut twice_t = v0.dot(&(model.base_inertia * v0));
+    let q = joint_array(&state.q);
+    let qd = joint_array(&state.qd);
+    let mut twice_t = v0.dot(&model.base_rigid.mul(&v0));
     let mut v_parent = v0;
     for i in 0..N {
         let joint = &model.joints[i];
-        let v = joint.transform(state.q[i]).apply_motion(&v_parent)
-            + spatial(&(joint.axis * state.qd[i]), &Vector3::zeros());
-        twice_t += v.dot(&(joint.inertia * v)) + joint.armature * state.qd[i] * state.qd[i];
+        let v = joint.transform(q[i]).motion(&v_parent) + SV::angular(joint.axis * qd[i]);
+        twice_t += v.dot(&joint.rigid.mul(&v)) + joint.armature * qd[i] * qd[i];
         v_parent = v;
     }
     0.5 * twice_t
 }
 
-fn base_velocity<const N: usize>(model: &ArmModel<N>, state: &State<N>) -> Vector6 {
+fn base_velocity<const N: usize>(model: &ArmModel<N>, state: &State<N>) -> SV {
     match model.base_kind {
-        BaseKind::Floating => state.base_velocity,
-        BaseKind::Fixed => Vector6::zeros(),
+        BaseKind::Floating => SV::from_na(&state.base_velocity),
+        BaseKind::Fixed => SV::from_na(&Vector6::zeros()),
     }
 }

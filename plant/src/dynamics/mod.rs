@@ -1,6 +1,6 @@
 //! Featherstone's rigid-body algorithms for a serial arm on a floating (or fixed) base.
 //!
-//! All of them take an [`ArmModel`](crate::model::ArmModel) and a [`State`](crate::state::State), work
+//! All of them take an [`ArmModel`] and a [`State`], work
 //! in body coordinates (each body's own frame, base quantities in the base frame), use fixed-size
 //! arrays only and never allocate, so each may be called in a 1 kHz loop.
 //!
@@ -23,7 +23,7 @@ pub use crba::{MassMatrix, crba};
 pub use energy::{Momentum, kinetic_energy, momentum};
 pub use rnea::{rnea, rnea_bias};
 
-use crate::math::{Vector6, spatial};
+use crate::math::kernel::{SV, V3};
 use crate::model::ArmModel;
 use crate::state::State;
 
@@ -32,10 +32,9 @@ use crate::state::State;
 /// Uniform gravity is equivalent to accelerating the whole world by `−g`: the algorithms start from a
 /// fictitious base acceleration `a'_0 = a_0 − a_g` and are then free of gravity (Featherstone §5.3).
 #[inline]
-pub(crate) fn gravity_in_base<const N: usize>(model: &ArmModel<N>, state: &State<N>) -> Vector6 {
+pub(crate) fn gravity_in_base<const N: usize>(model: &ArmModel<N>, state: &State<N>) -> SV {
     if model.gravity == crate::math::Vector3::zeros() {
-        return Vector6::zeros();
+        return SV::ZERO;
     }
-    let g_base = state.base_orientation.inverse_transform_vector(&model.gravity);
-    spatial(&crate::math::Vector3::zeros(), &g_base)
+    SV { ang: V3::ZERO, lin: V3::from_na(&state.base_orientation.inverse_transform_vector(&model.gravity)) }
 }

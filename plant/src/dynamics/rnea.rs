@@ -1,6 +1,7 @@
 //! Recursive Newton–Euler algorithm: inverse dynamics and the bias force.
 
-use crate::math::{Transform, Vector3, Vector6, cross_force, cross_motion, spatial};
+use crate::math::Transform;
+use crate::math::kernel::{SV, joint_array, joint_vector};
 use crate::model::{ArmModel, BaseKind};
 use crate::state::{GeneralizedAcceleration, GeneralizedForce, State};
 
@@ -27,38 +28,40 @@ pub fn rnea<const N: usize>(
 ) -> GeneralizedForce<N> {
     let floating = model.base_kind == BaseKind::Floating;
     let a_g = gravity_in_base(model, state);
-    let (v0, a0) = if floating { (state.base_velocity, accel.base - a_g) } else { (Vector6::zeros(), -a_g) };
+    let (v0, a0) =
+        if floating { (SV::from_na(&state.base_velocity), SV::from_na(&accel.base) - a_g) } else { (SV::ZERO, -a_g) };
+    let q = joint_array(&state.q);
+    let qd = joint_array(&state.qd);
+    let qdd = joint_array(&accel.joints);
 
-    let mut xs = [Transform::identity(); N];
-    let mut f = [Vector6::zeros(); N];
+    let mut xs = [Transform::IDENTITY; N];
+    let mut f = [SV::ZERO; N];
     let mut v_parent = v0;
     let mut a_parent = a0;
     for i in 0..N {
         let joint = &model.joints[i];
-        xs[i] = joint.transform(state.q[i]);
-        let vj = spatial(&(joint.axis * state.qd[i]), &Vector3::zeros());
-        let v = xs[i].apply_motion(&v_parent) + vj;
-        let a = xs[i].apply_motion(&a_parent)
-            + spatial(&(joint.axis * accel.joints[i]), &Vector3::zeros())
-            + cross_motion(&v, &vj);
-        f[i] = joint.inertia * a + cross_force(&v, &(joint.inertia * v));
+        xs[i] = joint.transform(q[i]);
+        let vj = SV::angular(joint.axis * qd[i]);
+        let v = xs[i].motion(&v_parent) + vj;
+        let a = xs[i].motion(&a_parent) + SV::angular(joint.axis * qdd[i]) + v.cross_motion(&vj);
+        f[i] = joint.rigid.mul(&a) + v.cross_force(&joint.rigid.mul(&v));
         v_parent = v;
         a_parent = a;
     }
 
-    let mut out = GeneralizedForce::zeros();
-    out.base = model.base_inertia * a0 + cross_force(&v0, &(model.base_inertia * v0));
+    let mut base = model.base_rigid.mul(&a0) + v0.cross_force(&model.base_rigid.mul(&v0));
+    let mut tau = [0.0; N];
     for i in (0..N).rev() {
         let joint = &model.joints[i];
-        out.joints[i] = joint.axis.dot(&f[i].fixed_rows::<3>(0)) + joint.armature * accel.joints[i];
-        let to_parent = xs[i].transpose_apply_force(&f[i]);
+        tau[i] = joint.axis.dot(&f[i].ang) + joint.armature * qdd[i];
+        let to_parent = xs[i].tr_force(&f[i]);
         if i > 0 {
             f[i - 1] += to_parent;
         } else {
-            out.base += to_parent;
+            base += to_parent;
         }
     }
-    out
+    GeneralizedForce { base: base.to_na(), joints: joint_vector(tau) }
 }
 
 /// The bias force `b(q, ν) = C(q, ν) ν + g(q)`: [`rnea`] with zero acceleration.

@@ -1,0 +1,173 @@
+//! `launch`: runs a scenario as plant/controller pairs, each pair two processes over iceoryx2,
+//! and writes one run folder per pair with `summary.json`, `telemetry.csv`, `controller.csv`,
+//! `timing.csv` and the latency histograms (`*.hgrm`, `histograms.hlog`).
+
+mod pair_process;
+
+use bench::summary::{format_table, summarize, write_histograms};
+use clap::Parser;
+use controller::ControllerScenario;
+use ipc_types::shutdown;
+use pair_process::{PairOptions, RunningPair};
+use plant::config::PlantConfig;
+use plant::run_config::RunConfig;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// Command-line options.
+#[derive(Parser, Debug)]
+#[command(name = "launch", version, about = "Run a scenario as plant/controller process pairs and summarise the run")]
+struct Cli {
+    /// Scenario file (TOML); default scenarios/s1.toml.
+    scenario: Option<PathBuf>,
+    /// Pairs to run side by side, each with its own service names and run folder (1-16).
+    #[arg(long, default_value_t = 1)]
+    pairs: usize,
+    /// Lockstep: the plant waits for every torque and runs as fast as the pair can go.
+    #[arg(long)]
+    lockstep: bool,
+    /// Output folder (default runs/<scenario>-<unix time>); pair i writes to <out>/pair<i>.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override run.duration_s of the scenario, s.
+    #[arg(long)]
+    duration_s: Option<f64>,
+    /// Override run.deadline_us of the scenario.
+    #[arg(long)]
+    deadline_us: Option<u64>,
+    /// Wait strategy of both processes: busy-poll, event, spin-then-sleep.
+    #[arg(long, default_value = "spin-then-sleep")]
+    wait: String,
+    /// Spin window of spin-then-sleep, µs.
+    #[arg(long, default_value_t = 100)]
+    spin_us: u64,
+    /// Do not apply real-time settings in either process.
+    #[arg(long)]
+    no_rt: bool,
+    /// Service-name prefix.
+    #[arg(long, default_value = ipc_types::service::DEFAULT_PREFIX)]
+    prefix: String,
+    /// No progress bar.
+    #[arg(long)]
+    no_progress: bool,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(message) => {
+            eprintln!("launch: error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode, String> {
+    // Validate everything before anything starts.
+    let scenario_path = cli.scenario.clone().unwrap_or_else(|| PathBuf::from("scenarios/s1.toml"));
+    if !scenario_path.exists() {
+        return Err(format!(
+            "scenario file {} not found; give one as the first argument (see scenarios/)",
+            scenario_path.display()
+        ));
+    }
+    let controller_scenario = ControllerScenario::from_file(&scenario_path).map_err(|e| e.to_string())?;
+    let plant_config = PlantConfig::from_toml_file(&scenario_path).map_err(|e| e.to_string())?;
+    let scenario_dir = scenario_path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+    plant_config.load_model::<6>(&scenario_dir).map_err(|e| e.to_string())?;
+    let mut run_config = RunConfig::from_toml_file(&scenario_path).map_err(|e| e.to_string())?;
+    if let Some(d) = cli.duration_s {
+        run_config.duration_s = d;
+    }
+    if let Some(d) = cli.deadline_us {
+        run_config.deadline_us = d;
+    }
+    run_config.validate().map_err(|e| format!("{e} (from the command line)"))?;
+    ipc_types::transport::WaitStrategy::parse(&cli.wait, cli.spin_us)?;
+    if !(1..=16).contains(&cli.pairs) {
+        return Err(format!("--pairs {} is out of range: allowed 1 to 16", cli.pairs));
+    }
+    let stem = scenario_path.file_stem().and_then(|s| s.to_str()).unwrap_or("run").to_owned();
+    let out = cli.out.clone().unwrap_or_else(|| {
+        let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+        PathBuf::from("runs").join(format!("{stem}-{secs}"))
+    });
+    let binaries = pair_process::Binaries::next_to_this_executable()?;
+    shutdown::install_handler();
+
+    // Start the pairs.
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let progress = indicatif::MultiProgress::new();
+    if cli.no_progress {
+        progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let mut pairs = Vec::new();
+    for i in 0..cli.pairs {
+        let options = PairOptions {
+            scenario: scenario_path.clone(),
+            pair: format!("{}-{}-{i}", sanitize(&stem), std::process::id()),
+            prefix: cli.prefix.clone(),
+            run_dir: out.join(format!("pair{i}")),
+            lockstep: cli.lockstep,
+            wait: cli.wait.clone(),
+            spin_us: cli.spin_us,
+            no_rt: cli.no_rt,
+            plant_cpu: (2 * i) % cpus,
+            controller_cpu: (2 * i + 1) % cpus,
+            duration_s: cli.duration_s,
+            deadline_us: cli.deadline_us,
+            cycles: run_config.cycles(),
+        };
+        pairs.push(RunningPair::start(&binaries, options, &progress)?);
+    }
+    eprintln!(
+        "launch: {} pair(s) of {} ({} s simulated, {} mode), writing to {}",
+        cli.pairs,
+        scenario_path.display(),
+        run_config.duration_s,
+        if cli.lockstep { "lockstep" } else { "real-time" },
+        out.display()
+    );
+
+    // Wait for every process; on Ctrl-C pass the signal on and keep waiting so they write what
+    // they recorded.
+    let mut forwarded = false;
+    while pairs.iter_mut().any(|p| !p.poll()) {
+        if shutdown::requested() && !forwarded {
+            pairs.iter().for_each(RunningPair::interrupt);
+            forwarded = true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    progress.clear().ok();
+
+    // Summarise each pair.
+    let mut all_ok = true;
+    for pair in &pairs {
+        let (plant_ok, controller_ok) = pair.exit_ok();
+        all_ok &= plant_ok && controller_ok;
+        let dir = &pair.options.run_dir;
+        let result = write_histograms(dir, run_config.duration_s)
+            .and_then(|_| summarize(dir, &controller_scenario, &pair.options.pair))
+            .and_then(|summary| {
+                let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+                std::fs::write(dir.join("summary.json"), json + "\n").map_err(|e| e.to_string())?;
+                Ok(summary)
+            });
+        match result {
+            Ok(summary) => println!("{}", format_table(&summary)),
+            Err(e) => {
+                all_ok = false;
+                eprintln!("launch: pair {}: no summary: {e}", pair.options.pair);
+            }
+        }
+        println!("  run folder: {}", dir.display());
+    }
+    Ok(if all_ok && !shutdown::requested() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// Keeps letters, digits, '-', '_' and '.', for use in a service name.
+fn sanitize(s: &str) -> String {
+    s.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') { c } else { '_' }).collect()
+}

@@ -1,0 +1,182 @@
+//! Starting, watching and stopping the two processes of one pair.
+
+use std::io::BufRead;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// How long the surviving process of a pair may take to notice its peer is gone and write its
+/// records before it is terminated.
+const GRACE: Duration = Duration::from_secs(10);
+
+/// Paths of the `plant` and `controller` binaries.
+pub struct Binaries {
+    plant: PathBuf,
+    controller: PathBuf,
+}
+
+impl Binaries {
+    /// The binaries built beside this launcher (same cargo profile).
+    pub fn next_to_this_executable() -> Result<Self, String> {
+        let exe = std::env::current_exe().map_err(|e| format!("cannot locate the launcher: {e}"))?;
+        let dir = exe.parent().unwrap_or(Path::new("."));
+        let find = |name: &str| {
+            let path = dir.join(name);
+            if path.exists() {
+                Ok(path)
+            } else {
+                Err(format!(
+                    "cannot find the {name} binary at {}; build the workspace first (cargo build --release --workspace)",
+                    path.display()
+                ))
+            }
+        };
+        Ok(Self { plant: find("plant")?, controller: find("controller")? })
+    }
+}
+
+/// Everything that distinguishes one pair.
+#[derive(Debug, Clone)]
+pub struct PairOptions {
+    /// Scenario file.
+    pub scenario: PathBuf,
+    /// Pair name (distinct service names).
+    pub pair: String,
+    /// Service-name prefix.
+    pub prefix: String,
+    /// Run folder.
+    pub run_dir: PathBuf,
+    /// Lockstep mode.
+    pub lockstep: bool,
+    /// Wait strategy name.
+    pub wait: String,
+    /// Spin window, µs.
+    pub spin_us: u64,
+    /// Real-time settings off.
+    pub no_rt: bool,
+    /// CPU of the plant's loop.
+    pub plant_cpu: usize,
+    /// CPU of the controller's loop.
+    pub controller_cpu: usize,
+    /// Duration override.
+    pub duration_s: Option<f64>,
+    /// Deadline override.
+    pub deadline_us: Option<u64>,
+    /// Cycles the run will have.
+    pub cycles: u64,
+}
+
+/// One running pair.
+pub struct RunningPair {
+    /// Its options.
+    pub options: PairOptions,
+    plant: Child,
+    controller: Child,
+    plant_status: Option<ExitStatus>,
+    controller_status: Option<ExitStatus>,
+    first_exit: Option<Instant>,
+}
+
+impl RunningPair {
+    /// Starts the controller, then the plant (either order works: both open-or-create).
+    pub fn start(binaries: &Binaries, options: PairOptions, progress: &indicatif::MultiProgress) -> Result<Self, String> {
+        std::fs::create_dir_all(&options.run_dir)
+            .map_err(|e| format!("cannot create run folder {}: {e}", options.run_dir.display()))?;
+        let mut controller = Command::new(&binaries.controller);
+        controller
+            .arg("run")
+            .arg("--scenario")
+            .arg(&options.scenario)
+            .args(["--pair", &options.pair, "--prefix", &options.prefix, "--wait", &options.wait])
+            .args(["--spin-us", &options.spin_us.to_string(), "--cpu", &options.controller_cpu.to_string()])
+            .args(["--log-capacity", &(options.cycles + 16).to_string()])
+            .arg("--run-dir")
+            .arg(&options.run_dir);
+        let mut plant = Command::new(&binaries.plant);
+        plant
+            .arg("--scenario")
+            .arg(&options.scenario)
+            .args(["--pair", &options.pair, "--prefix", &options.prefix, "--wait", &options.wait])
+            .args(["--spin-us", &options.spin_us.to_string(), "--cpu", &options.plant_cpu.to_string()])
+            .arg("--run-dir")
+            .arg(&options.run_dir)
+            .arg("--progress")
+            .stdout(Stdio::piped());
+        if options.lockstep {
+            plant.arg("--lockstep");
+            controller.arg("--no-fifo");
+        }
+        if options.no_rt {
+            plant.arg("--no-rt");
+            controller.arg("--no-rt");
+        }
+        if let Some(d) = options.duration_s {
+            plant.args(["--duration-s", &d.to_string()]);
+        }
+        if let Some(d) = options.deadline_us {
+            plant.args(["--deadline-us", &d.to_string()]);
+        }
+        let controller = controller.spawn().map_err(|e| format!("cannot start the controller: {e}"))?;
+        let mut plant = plant.spawn().map_err(|e| format!("cannot start the plant: {e}"))?;
+
+        let bar = progress.add(indicatif::ProgressBar::new(options.cycles));
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} cycles ({eta} left)")
+                .expect("static template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(options.pair.clone());
+        let stdout = plant.stdout.take().expect("piped");
+        std::thread::spawn(move || {
+            for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
+                if let Some(done) = line.strip_prefix("progress ").and_then(|r| r.split(' ').next()) {
+                    if let Ok(done) = done.parse() {
+                        bar.set_position(done);
+                    }
+                }
+            }
+            bar.finish_and_clear();
+        });
+        Ok(Self { options, plant, controller, plant_status: None, controller_status: None, first_exit: None })
+    }
+
+    /// Collects exits; terminates a survivor that outlives its peer by more than the grace
+    /// period. Returns whether both have exited.
+    pub fn poll(&mut self) -> bool {
+        if self.plant_status.is_none() {
+            self.plant_status = self.plant.try_wait().ok().flatten();
+        }
+        if self.controller_status.is_none() {
+            self.controller_status = self.controller.try_wait().ok().flatten();
+        }
+        let exited = [self.plant_status.is_some(), self.controller_status.is_some()];
+        if exited.iter().any(|e| *e) && self.first_exit.is_none() {
+            self.first_exit = Some(Instant::now());
+        }
+        if exited.iter().all(|e| *e) {
+            return true;
+        }
+        if self.first_exit.is_some_and(|t| t.elapsed() > GRACE) {
+            for (child, done, name) in [(&mut self.plant, exited[0], "plant"), (&mut self.controller, exited[1], "controller")] {
+                if !done {
+                    eprintln!("launch: pair {}: the {name} did not stop {} s after its peer; killing it", self.options.pair, GRACE.as_secs());
+                    let _ = child.kill();
+                }
+            }
+        }
+        false
+    }
+
+    /// Sends SIGINT to both processes (a Ctrl-C that reached only the launcher).
+    pub fn interrupt(&self) {
+        for pid in [self.plant.id(), self.controller.id()] {
+            // SAFETY: kill with a child's pid and SIGINT has no memory-safety preconditions.
+            unsafe { libc::kill(pid as libc::pid_t, libc::SIGINT) };
+        }
+    }
+
+    /// Whether (plant, controller) exited with status 0.
+    pub fn exit_ok(&self) -> (bool, bool) {
+        (self.plant_status.is_some_and(|s| s.success()), self.controller_status.is_some_and(|s| s.success()))
+    }
+}

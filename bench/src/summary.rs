@@ -1,0 +1,298 @@
+//! The summary of one run: deadline misses, funnel clamps, latency percentiles and, per joint,
+//! how the errors behaved against their funnels. Written as `summary.json` and printed as a table.
+
+use crate::histogram::{format_ns, LatencyHistogram, Percentiles};
+use crate::run_folder::{read_json, Columns};
+use controller::performance::{DecayProfile, PerformanceFunction};
+use controller::ControllerScenario;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Names of the latency histograms, in report order.
+pub const LATENCY_NAMES: [&str; 5] = ["round_trip", "compute", "sensor_one_way", "torque_one_way", "wake_lateness"];
+
+/// Percentiles of one latency, ns.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+pub struct LatencyPercentiles {
+    /// Samples.
+    pub count: u64,
+    /// Median.
+    pub p50: u64,
+    /// 99th percentile.
+    pub p99: u64,
+    /// 99.9th percentile.
+    pub p999: u64,
+    /// Largest.
+    pub max: u64,
+}
+
+impl From<Percentiles> for LatencyPercentiles {
+    fn from(p: Percentiles) -> Self {
+        Self { count: p.count, p50: p.p50, p99: p.p99, p999: p.p999, max: p.max }
+    }
+}
+
+/// How one joint did.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct JointSummary {
+    /// 1-based joint index.
+    pub joint: usize,
+    /// max |q̃| over t ≥ T, rad.
+    pub worst_abs_q_err_after_t: f64,
+    /// α^T_q: the steady-state half-width of the q funnel (wide side), rad.
+    pub bound_q: f64,
+    /// max |x| over t ≥ T, rad/s.
+    pub worst_abs_x_after_t: f64,
+    /// α^T_x, rad/s.
+    pub bound_x: f64,
+    /// Time of the last entry of q̃ into its steady-state region D_q (side-aware, δ on the narrow
+    /// side); `None` if it ends outside.
+    pub settled_at_s: Option<f64>,
+    /// Same for x and D_x.
+    pub x_settled_at_s: Option<f64>,
+    /// max |τ| commanded, N m.
+    pub max_abs_tau: f64,
+    /// q̃ strictly inside its funnel (−δα, α) or (−α, δα) at every logged step.
+    pub q_inside_funnel_always: bool,
+    /// x strictly inside its funnel at every logged step.
+    pub x_inside_funnel_always: bool,
+    /// q̃ inside D_q at every step from T on.
+    pub q_inside_steady_region_after_t: bool,
+    /// x inside D_x at every step from T on.
+    pub x_inside_steady_region_after_t: bool,
+}
+
+/// The summary of one pair's run.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Summary {
+    /// Pair name.
+    pub pair: String,
+    /// `realtime` or `lockstep`.
+    pub mode: String,
+    /// Control law name.
+    pub law: String,
+    /// How the plant's loop ended.
+    pub plant_ending: String,
+    /// How the controller's loop ended.
+    pub controller_ending: String,
+    /// Cycles run.
+    pub cycles: u64,
+    /// Cycles planned.
+    pub cycles_planned: u64,
+    /// Cycles whose torque did not arrive by the deadline (previous torque held).
+    pub deadline_misses: u64,
+    /// Cycles on which the plant itself woke later than the deadline (its own overrun; the
+    /// controller's deadline then runs from the actual wake-up).
+    pub plant_overruns: u64,
+    /// Answers that arrived after their cycle's deadline.
+    pub late_answers: u64,
+    /// Funnel clamp events (joints × steps), q and x together.
+    pub funnel_clamps: u64,
+    /// Prescribed settling time T, s.
+    pub settling_time_s: f64,
+    /// Latency percentiles by name, ns.
+    pub latency_ns: BTreeMap<String, LatencyPercentiles>,
+    /// Per-joint results.
+    pub joints: Vec<JointSummary>,
+    /// Real-time settings the plant got.
+    pub plant_realtime: String,
+    /// Real-time settings the controller got.
+    pub controller_realtime: String,
+    /// Wait strategy.
+    pub wait: String,
+}
+
+/// The latency histograms of a run, from its `timing.csv`.
+pub fn latency_histograms(timing: &Columns) -> Result<BTreeMap<&'static str, LatencyHistogram>, String> {
+    let col = |n: &str| timing.column(n);
+    let (scheduled, wake, publish) = (col("scheduled_ns")?, col("wake_ns")?, col("publish_ns")?);
+    let (c_recv, c_send, t_recv, missed) =
+        (col("controller_receive_ns")?, col("controller_send_ns")?, col("torque_receive_ns")?, col("missed")?);
+    let mut out: BTreeMap<&'static str, LatencyHistogram> =
+        LATENCY_NAMES.iter().map(|n| (*n, LatencyHistogram::new())).collect();
+    let diff = |a: f64, b: f64| (a - b).max(0.0) as u64;
+    for i in 0..timing.len() {
+        if scheduled[i] > 0.0 {
+            out.get_mut("wake_lateness").expect("named").record(diff(wake[i], scheduled[i]));
+        }
+        if missed[i] != 0.0 {
+            continue;
+        }
+        out.get_mut("sensor_one_way").expect("named").record(diff(c_recv[i], publish[i]));
+        out.get_mut("compute").expect("named").record(diff(c_send[i], c_recv[i]));
+        out.get_mut("torque_one_way").expect("named").record(diff(t_recv[i], c_send[i]));
+        out.get_mut("round_trip").expect("named").record(diff(t_recv[i], publish[i]));
+    }
+    Ok(out)
+}
+
+/// Whether `e` lies strictly inside the funnel of half-width `alpha` on branch `non_negative`.
+fn inside(e: f64, alpha: f64, delta: f64, non_negative: bool) -> bool {
+    if non_negative { e > -delta * alpha && e < alpha } else { e > -alpha && e < delta * alpha }
+}
+
+/// Builds the summary of the run in `dir` for `scenario`.
+pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Result<Summary, String> {
+    let plant = read_json(&dir.join("plant_stats.json"))?;
+    let ctrl = read_json(&dir.join("controller_stats.json"))?;
+    let timing = Columns::read(&dir.join("timing.csv"))?;
+    let log = Columns::read(&dir.join("controller.csv"))?;
+    let hist = latency_histograms(&timing)?;
+
+    let c = &scenario.controller;
+    let t_settle = c.settling_time_s;
+    let delta = c.delta;
+    let profile = DecayProfile::PrescribedTime { settling_time_s: t_settle, gamma: c.gamma };
+    let branch = |key: &str, i: usize| ctrl[key][i].as_bool().unwrap_or(true);
+    let t = log.column("t_s")?;
+    let mut joints = Vec::new();
+    for i in 0..6 {
+        let j = i + 1;
+        let q_err = log.column(&format!("q_err_{j}"))?;
+        let x = log.column(&format!("x_{j}"))?;
+        let alpha_q_logged = log.column(&format!("alpha_q_{j}"))?;
+        let alpha_x = log.column(&format!("alpha_x_{j}"))?;
+        let tau = log.column(&format!("tau_{j}"))?;
+        // A law without a q funnel (traditional PPC) is judged against the PTPPC's q funnel:
+        // the "practical bound" of the paper's comparison.
+        let q_funnel = PerformanceFunction { profile, initial: c.funnel_q.initial.0[i], steady: c.funnel_q.steady.0[i] };
+        let (bound_q, bound_x) = (c.funnel_q.steady.0[i], c.funnel_x.steady.0[i]);
+        let (qb, xb) = (branch("q_branch_non_negative", i), branch("x_branch_non_negative", i));
+        let mut js = JointSummary {
+            joint: j,
+            worst_abs_q_err_after_t: 0.0,
+            bound_q,
+            worst_abs_x_after_t: 0.0,
+            bound_x,
+            settled_at_s: Some(0.0),
+            x_settled_at_s: Some(0.0),
+            max_abs_tau: tau.iter().fold(0.0, |m, v| m.max(v.abs())),
+            q_inside_funnel_always: true,
+            x_inside_funnel_always: true,
+            q_inside_steady_region_after_t: true,
+            x_inside_steady_region_after_t: true,
+        };
+        for k in 0..log.len() {
+            let alpha_q = if alpha_q_logged[k].is_finite() { alpha_q_logged[k] } else { q_funnel.value(t[k]) };
+            js.q_inside_funnel_always &= inside(q_err[k], alpha_q, delta, qb);
+            js.x_inside_funnel_always &= inside(x[k], alpha_x[k], delta, xb);
+            let q_steady = inside(q_err[k], bound_q, delta, qb);
+            let x_steady = inside(x[k], bound_x, delta, xb);
+            let next_t = t.get(k + 1).copied();
+            if !q_steady {
+                js.settled_at_s = next_t;
+            }
+            if !x_steady {
+                js.x_settled_at_s = next_t;
+            }
+            if t[k] >= t_settle {
+                js.worst_abs_q_err_after_t = js.worst_abs_q_err_after_t.max(q_err[k].abs());
+                js.worst_abs_x_after_t = js.worst_abs_x_after_t.max(x[k].abs());
+                js.q_inside_steady_region_after_t &= q_steady;
+                js.x_inside_steady_region_after_t &= x_steady;
+            }
+        }
+        joints.push(js);
+    }
+    let text = |v: &serde_json::Value| v.as_str().unwrap_or("?").to_owned();
+    let count = |v: &serde_json::Value| v.as_u64().unwrap_or(0);
+    let clamps: u64 = ["q_clamps", "x_clamps"]
+        .iter()
+        .flat_map(|k| ctrl[*k].as_array().cloned().unwrap_or_default())
+        .map(|v| v.as_u64().unwrap_or(0))
+        .sum();
+    Ok(Summary {
+        pair: pair.to_owned(),
+        mode: text(&plant["mode"]),
+        law: text(&ctrl["law"]),
+        plant_ending: text(&plant["ending"]),
+        controller_ending: text(&ctrl["ending"]),
+        cycles: count(&plant["cycles"]),
+        cycles_planned: count(&plant["cycles_planned"]),
+        deadline_misses: count(&plant["deadline_misses"]),
+        plant_overruns: count(&plant["plant_overruns"]),
+        late_answers: count(&plant["late_answers"]),
+        funnel_clamps: clamps,
+        settling_time_s: t_settle,
+        latency_ns: hist.iter().map(|(k, h)| ((*k).to_owned(), h.percentiles().into())).collect(),
+        joints,
+        plant_realtime: text(&plant["realtime"]),
+        controller_realtime: text(&ctrl["realtime"]),
+        wait: text(&plant["wait"]),
+    })
+}
+
+/// Writes the run's histograms (`<name>.hgrm` each, and `histograms.hlog`) into `dir`.
+pub fn write_histograms(dir: &Path, duration_s: f64) -> Result<(), String> {
+    let timing = Columns::read(&dir.join("timing.csv"))?;
+    let hist = latency_histograms(&timing)?;
+    for (name, h) in &hist {
+        let mut out = Vec::new();
+        h.write_hgrm(&mut out).map_err(|e| e.to_string())?;
+        std::fs::write(dir.join(format!("{name}.hgrm")), out).map_err(|e| e.to_string())?;
+    }
+    let named: Vec<(&str, &LatencyHistogram)> = hist.iter().map(|(k, v)| (*k, v)).collect();
+    let mut out = Vec::new();
+    crate::histogram::write_interval_log(&named, duration_s, &mut out).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join("histograms.hlog"), out).map_err(|e| e.to_string())
+}
+
+/// The summary as a human-readable table.
+pub fn format_table(s: &Summary) -> String {
+    let mut out = String::new();
+    out.push_str(&format!(
+        "pair {} · {} · {} · {} of {} cycles · deadline misses {} · plant overruns {} · funnel clamps {} · plant {}, controller {}\n",
+        s.pair,
+        s.law,
+        s.mode,
+        s.cycles,
+        s.cycles_planned,
+        s.deadline_misses,
+        s.plant_overruns,
+        s.funnel_clamps,
+        s.plant_ending,
+        s.controller_ending
+    ));
+    out.push_str(&format!("  plant: {} | controller: {} | wait: {}\n", s.plant_realtime, s.controller_realtime, s.wait));
+    out.push_str(&format!("  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n", "latency", "count", "p50", "p99", "p99.9", "max"));
+    for name in LATENCY_NAMES {
+        if let Some(p) = s.latency_ns.get(name) {
+            if p.count == 0 {
+                continue;
+            }
+            out.push_str(&format!(
+                "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n",
+                name.replace('_', " "),
+                p.count,
+                format_ns(p.p50),
+                format_ns(p.p99),
+                format_ns(p.p999),
+                format_ns(p.max)
+            ));
+        }
+    }
+    out.push_str(&format!(
+        "  {:<6}{:>14}{:>10}{:>14}{:>10}{:>12}{:>12}  {}\n",
+        "joint", "|q~| after T", "bound_q", "|x| after T", "bound_x", "settled at", "max|tau|", "funnels held"
+    ));
+    for j in &s.joints {
+        let held = match (j.q_inside_funnel_always, j.x_inside_funnel_always) {
+            (true, true) => "q, x".to_owned(),
+            (true, false) => "q only".to_owned(),
+            (false, true) => "x only".to_owned(),
+            (false, false) => "neither".to_owned(),
+        };
+        out.push_str(&format!(
+            "  {:<6}{:>14.2e}{:>10}{:>14.2e}{:>10}{:>12}{:>12.3}  {held}\n",
+            j.joint,
+            j.worst_abs_q_err_after_t,
+            j.bound_q,
+            j.worst_abs_x_after_t,
+            j.bound_x,
+            j.settled_at_s.map_or("never".to_owned(), |t| format!("{t:.3} s")),
+            j.max_abs_tau
+        ));
+    }
+    out
+}

@@ -1,0 +1,70 @@
+//! The loop's voice: a normal-priority thread that reads atomics the loop updates and does all
+//! the printing, so the 1 kHz loop itself never blocks on I/O.
+//!
+//! Deadline misses are reported the way ros2_control reports overruns: at most one line a
+//! second, with the last missed cycle and the count since the previous line. With `--progress`
+//! it also prints `progress <cycle> <total>` on stdout every 100 ms for the launcher.
+
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// Counters shared between the loop (writer) and the reporter (reader).
+#[derive(Debug, Default)]
+pub struct LoopSignals {
+    /// Cycles completed.
+    pub cycles_done: AtomicU64,
+    /// Deadline misses so far.
+    pub misses: AtomicU64,
+    /// Cycle of the latest miss.
+    pub last_miss_cycle: AtomicU64,
+    /// Set when the loop has ended.
+    pub finished: AtomicBool,
+}
+
+impl LoopSignals {
+    /// Records a miss at `cycle`. Real-time safe: two relaxed atomic stores.
+    #[inline]
+    pub fn note_miss(&self, cycle: u64) {
+        self.last_miss_cycle.store(cycle, Ordering::Relaxed);
+        self.misses.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+/// Starts the reporter thread for pair `pair`.
+pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopSignals>) -> JoinHandle<()> {
+    std::thread::Builder::new()
+        .name("plant-reporter".into())
+        .spawn(move || {
+            let mut reported_misses = 0;
+            let mut ticks = 0u64;
+            loop {
+                let finished = signals.finished.load(Ordering::Relaxed);
+                if progress {
+                    let done = signals.cycles_done.load(Ordering::Relaxed);
+                    let mut out = std::io::stdout().lock();
+                    let _ = writeln!(out, "progress {done} {total_cycles}");
+                    let _ = out.flush();
+                }
+                if ticks % 10 == 0 || finished {
+                    let misses = signals.misses.load(Ordering::Relaxed);
+                    if misses > reported_misses {
+                        eprintln!(
+                            "plant {pair}: controller missed its deadline at cycle {} ({} misses since the last report, {misses} in all)",
+                            signals.last_miss_cycle.load(Ordering::Relaxed),
+                            misses - reported_misses
+                        );
+                        reported_misses = misses;
+                    }
+                }
+                if finished {
+                    return;
+                }
+                ticks += 1;
+                std::thread::sleep(Duration::from_millis(100));
+            }
+        })
+        .expect("spawn the reporter thread")
+}

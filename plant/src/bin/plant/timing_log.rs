@@ -1,0 +1,58 @@
+//! Per-cycle time stamps of the loop, kept in a preallocated buffer and written as `timing.csv`
+//! after the run. The launcher turns them into HDR histograms.
+//!
+//! Columns (all `CLOCK_MONOTONIC` ns, 0 where not applicable): `cycle`, `scheduled_ns` (the
+//! cycle's absolute wake-up time; 0 in lockstep), `wake_ns`, `publish_ns` (sensor sample sent),
+//! `controller_receive_ns`, `controller_send_ns` (from the torque command), `torque_receive_ns`
+//! (plant took the command), `status` (the command's status bits, plus `DEADLINE_MISSED` when
+//! none came in time), `missed` (1 if the previous torque was held).
+
+use std::io::{self, Write};
+
+/// The stamps of one cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CycleTiming {
+    /// Cycle index k.
+    pub cycle: u64,
+    /// Absolute scheduled wake-up, ns (0 in lockstep).
+    pub scheduled_ns: u64,
+    /// Actual wake-up, ns.
+    pub wake_ns: u64,
+    /// Sensor sample published, ns.
+    pub publish_ns: u64,
+    /// Controller took the sample, ns (from the command; 0 if missed).
+    pub controller_receive_ns: u64,
+    /// Controller sent the command, ns (0 if missed).
+    pub controller_send_ns: u64,
+    /// Plant took the command, ns (0 if missed).
+    pub torque_receive_ns: u64,
+    /// Status bits of the applied command.
+    pub status: u32,
+    /// Whether the previous torque was held.
+    pub missed: bool,
+}
+
+/// Header of `timing.csv`.
+pub const CSV_HEADER: &str =
+    "cycle,scheduled_ns,wake_ns,publish_ns,controller_receive_ns,controller_send_ns,torque_receive_ns,status,missed";
+
+/// Writes the whole log.
+pub fn write_csv(records: &[CycleTiming], out: &mut impl Write) -> io::Result<()> {
+    writeln!(out, "{CSV_HEADER}")?;
+    for r in records {
+        writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{}",
+            r.cycle,
+            r.scheduled_ns,
+            r.wake_ns,
+            r.publish_ns,
+            r.controller_receive_ns,
+            r.controller_send_ns,
+            r.torque_receive_ns,
+            r.status,
+            u8::from(r.missed)
+        )?;
+    }
+    Ok(())
+}

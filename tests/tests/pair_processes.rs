@@ -1,0 +1,240 @@
+//! The plant and controller as two real processes over iceoryx2, started by the launcher or by
+//! hand, in lockstep and in real time.
+//!
+//! These tests share the machine's two cores, so they run one at a time (a process-wide lock);
+//! none of them asserts on time.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+use tests::{binary, scratch_dir, workspace_root};
+
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+fn s1() -> PathBuf {
+    workspace_root().join("scenarios/s1.toml")
+}
+
+/// Runs the launcher with `args`, making sure the process binaries exist first.
+fn launch(args: &[&str], out: &Path) -> Output {
+    binary("plant", "plant");
+    binary("controller", "controller");
+    let output = Command::new(binary("bench", "launch"))
+        .current_dir(workspace_root())
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .arg("--no-progress")
+        .output()
+        .expect("run the launcher");
+    assert!(
+        output.status.success(),
+        "launcher failed:\nstdout:\n{}\nstderr:\n{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn s1_in_lockstep_keeps_every_error_inside_its_funnel_and_steady_region() {
+    let _guard = serial();
+    let out = scratch_dir("s1_lockstep");
+    let output = launch(&[s1().to_str().unwrap(), "--lockstep"], &out);
+    let dir = out.join("pair0");
+    let s = summary(&dir);
+    assert_eq!(s["plant_ending"], "Completed", "{s:#}");
+    assert_eq!(s["controller_ending"], "LastSample");
+    assert_eq!(s["cycles"], 40_000);
+    assert_eq!(s["deadline_misses"], 0);
+    assert_eq!(s["funnel_clamps"], 0, "no θ left Ω");
+    for j in s["joints"].as_array().unwrap() {
+        assert_eq!(j["q_inside_funnel_always"], true, "{j:#}");
+        assert_eq!(j["x_inside_funnel_always"], true, "{j:#}");
+        assert_eq!(j["q_inside_steady_region_after_t"], true, "{j:#}");
+        assert_eq!(j["x_inside_steady_region_after_t"], true, "{j:#}");
+        assert!(j["worst_abs_q_err_after_t"].as_f64().unwrap() < j["bound_q"].as_f64().unwrap());
+        assert!(j["settled_at_s"].as_f64().unwrap() <= 20.0, "settled before T: {j:#}");
+    }
+    // The summary table was printed.
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("deadline misses 0") && stdout.contains("round trip"), "{stdout}");
+
+    // The telemetry parses with the documented columns, one row per cycle.
+    let text = std::fs::read_to_string(dir.join("telemetry.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "t_s");
+    assert_eq!(header.len(), 17 + 3 * 6);
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 40_000);
+    assert!(rows.iter().all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite())));
+
+    // The histograms deserialize: every tagged interval of the V2 log, and the .hgrm files.
+    let log = std::fs::read(dir.join("histograms.hlog")).unwrap();
+    let tags = bench_histogram_tags(&log);
+    for name in ["round_trip", "compute", "sensor_one_way", "torque_one_way"] {
+        let (count, _) = tags.iter().find(|(t, _)| t == name).map(|(_, c)| *c).unwrap_or_else(|| panic!("{name} missing"));
+        assert_eq!(count, 40_000, "{name}");
+        let hgrm = std::fs::read_to_string(dir.join(format!("{name}.hgrm"))).unwrap();
+        assert!(hgrm.contains("Total count    =        40000]"), "{hgrm}");
+    }
+}
+
+/// (tag, (count, max)) of every histogram in an interval log.
+fn bench_histogram_tags(log: &[u8]) -> Vec<(String, (u64, u64))> {
+    use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
+    use hdrhistogram::serialization::Deserializer;
+    use hdrhistogram::Histogram;
+    let mut out = Vec::new();
+    for entry in IntervalLogIterator::new(log) {
+        if let Ok(LogEntry::Interval(i)) = entry {
+            let bytes = base64_decode(i.encoded_histogram());
+            let h: Histogram<u64> = Deserializer::new().deserialize(&mut bytes.as_slice()).expect("V2 histogram");
+            out.push((i.tag().map(|t| t.as_str().to_owned()).unwrap_or_default(), (h.len(), h.max())));
+        }
+    }
+    out
+}
+
+fn base64_decode(s: &str) -> Vec<u8> {
+    let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let (mut out, mut acc, mut bits) = (Vec::new(), 0u32, 0);
+    for c in s.bytes().filter(|c| *c != b'=') {
+        acc = (acc << 6) | alphabet.iter().position(|a| *a == c).expect("base64") as u32;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+        }
+    }
+    out
+}
+
+#[test]
+fn two_pairs_in_parallel_give_the_same_results_as_one_pair() {
+    let _guard = serial();
+    let one = scratch_dir("one_pair");
+    let two = scratch_dir("two_pairs");
+    launch(&[s1().to_str().unwrap(), "--lockstep", "--duration-s", "8"], &one);
+    launch(&[s1().to_str().unwrap(), "--lockstep", "--duration-s", "8", "--pairs", "2"], &two);
+    let reference = std::fs::read(one.join("pair0/telemetry.csv")).unwrap();
+    let reference_ctrl = std::fs::read(one.join("pair0/controller.csv")).unwrap();
+    assert_eq!(reference.iter().filter(|b| **b == b'\n').count(), 8001);
+    for pair in ["pair0", "pair1"] {
+        assert!(std::fs::read(two.join(pair).join("telemetry.csv")).unwrap() == reference, "{pair} telemetry differs");
+        assert!(std::fs::read(two.join(pair).join("controller.csv")).unwrap() == reference_ctrl, "{pair} log differs");
+    }
+    // Distinct service names: the two pairs did not talk to each other.
+    let (a, b) = (summary(&two.join("pair0")), summary(&two.join("pair1")));
+    assert_ne!(a["pair"], b["pair"]);
+}
+
+/// Index of the first missed cycle in a run's timing.csv, if any.
+fn first_miss(dir: &Path) -> Option<usize> {
+    let text = std::fs::read_to_string(dir.join("timing.csv")).unwrap();
+    text.lines().skip(1).position(|l| l.ends_with(",1"))
+}
+
+#[test]
+fn a_real_time_run_without_misses_matches_lockstep_bit_for_bit() {
+    let _guard = serial();
+    let rt = scratch_dir("rt_vs_lockstep_rt");
+    let ls = scratch_dir("rt_vs_lockstep_ls");
+    launch(&[s1().to_str().unwrap(), "--duration-s", "3"], &rt);
+    launch(&[s1().to_str().unwrap(), "--duration-s", "3", "--lockstep"], &ls);
+    let rt_rows: Vec<String> = std::fs::read_to_string(rt.join("pair0/telemetry.csv")).unwrap().lines().map(str::to_owned).collect();
+    let ls_rows: Vec<String> = std::fs::read_to_string(ls.join("pair0/telemetry.csv")).unwrap().lines().map(str::to_owned).collect();
+    assert_eq!(ls_rows.len(), 3001);
+    match first_miss(&rt.join("pair0")) {
+        None => {
+            assert_eq!(summary(&rt.join("pair0"))["deadline_misses"], 0);
+            assert!(rt_rows == ls_rows, "no misses, yet the real-time trajectory differs from lockstep");
+        }
+        Some(k) => {
+            // A miss holds the previous torque, so the runs may part from cycle k on; before it
+            // they must still agree exactly (row k + 1 is the state integrated over cycle k).
+            eprintln!("real-time run missed cycle {k}: comparing the {k} cycles before it");
+            assert!(rt_rows[..=k] == ls_rows[..=k], "trajectories differ before the first miss");
+        }
+    }
+}
+
+/// Spawns a plant and a controller by hand for pair `pair` in real time for `seconds`.
+fn spawn_pair(pair: &str, seconds: &str) -> (std::process::Child, std::process::Child) {
+    let controller = Command::new(binary("controller", "controller"))
+        .args(["run", "--scenario", s1().to_str().unwrap(), "--pair", pair, "--no-rt"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let plant = Command::new(binary("plant", "plant"))
+        .args(["--scenario", s1().to_str().unwrap(), "--pair", pair, "--duration-s", seconds, "--no-rt"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    (plant, controller)
+}
+
+/// Waits up to `limit` for `child` to exit; returns its output or panics on a hang.
+fn exits_within(child: std::process::Child, limit: Duration, who: &str) -> Output {
+    let start = Instant::now();
+    let pid = child.id();
+    let waiter = std::thread::spawn(move || child.wait_with_output().unwrap());
+    while !waiter.is_finished() {
+        if start.elapsed() > limit {
+            // SAFETY: kill on a child pid; no memory-safety preconditions.
+            unsafe { libc::kill(pid as i32, libc::SIGKILL) };
+            panic!("the {who} hung for {limit:?} after its peer was killed");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    waiter.join().unwrap()
+}
+
+fn kill9(child: &mut std::process::Child) {
+    // SAFETY: kill on a child pid; no memory-safety preconditions.
+    unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
+    let _ = child.wait();
+}
+
+#[test]
+fn killing_the_controller_stops_the_plant_with_a_message_and_a_restart_works() {
+    let _guard = serial();
+    let pair = format!("kill-controller-{}", std::process::id());
+    let (plant, mut controller) = spawn_pair(&pair, "30");
+    std::thread::sleep(Duration::from_millis(1500));
+    kill9(&mut controller);
+    let out = exits_within(plant, Duration::from_secs(5), "plant");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("controller is gone"), "{stderr}");
+
+    // Same pair name again: no stale-resource error, the run completes.
+    let (plant, controller) = spawn_pair(&pair, "1");
+    let p = exits_within(plant, Duration::from_secs(30), "restarted plant");
+    let c = exits_within(controller, Duration::from_secs(10), "restarted controller");
+    assert!(p.status.success(), "{}", String::from_utf8_lossy(&p.stderr));
+    assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+}
+
+#[test]
+fn killing_the_plant_stops_the_controller_with_a_message() {
+    let _guard = serial();
+    let pair = format!("kill-plant-{}", std::process::id());
+    let (mut plant, controller) = spawn_pair(&pair, "30");
+    std::thread::sleep(Duration::from_millis(1500));
+    kill9(&mut plant);
+    let out = exits_within(controller, Duration::from_secs(5), "controller");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("plant is dead") || stderr.contains("plant is gone"), "{stderr}");
+}
