@@ -13,10 +13,10 @@
 //! It prints round-trip percentiles, misses, and each closed-loop p50 as a ratio of the floor of
 //! the same wait strategy.
 
-use bench::histogram::{format_ns, LatencyHistogram, Percentiles};
+use bench::histogram::{LatencyHistogram, Percentiles, format_ns};
 use ipc_types::service::ServiceNames;
 use ipc_types::transport::{ControllerEndpoint, PlantEndpoint, WaitStrategy};
-use ipc_types::{clock, realtime, SensorSample, TorqueCommand, CONTRACT_VERSION};
+use ipc_types::{CONTRACT_VERSION, SensorSample, TorqueCommand, clock, realtime};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -81,7 +81,14 @@ fn ping(strategy: WaitStrategy, seconds: u64) -> (Percentiles, u64) {
         let publish = clock::monotonic_ns();
         let flags = if k + 1 == cycles { ipc_types::SENSOR_FLAG_LAST_SAMPLE } else { 0 };
         endpoint
-            .send(SensorSample { contract_version: CONTRACT_VERSION, flags, cycle: k, sim_time_s: 0.0, publish_time_ns: publish, q_rad: [0.0; 6] })
+            .send(SensorSample {
+                contract_version: CONTRACT_VERSION,
+                flags,
+                cycle: k,
+                sim_time_s: 0.0,
+                publish_time_ns: publish,
+                q_rad: [0.0; 6],
+            })
             .expect("send");
         loop {
             match endpoint.wait_receive(strategy, publish, scheduled + PERIOD_NS / 2).expect("receive") {
@@ -111,7 +118,11 @@ fn closed_loop(seconds: u64, rt: bool) -> (Percentiles, u64, String) {
     let out = root.join("target").join("bench-runs").join(if rt { "closed-loop-rt" } else { "closed-loop-no-rt" });
     let _ = std::fs::remove_dir_all(&out);
     let mut cmd = Command::new(root.join("target/release/launch"));
-    cmd.current_dir(&root).arg("scenarios/s1.toml").args(["--duration-s", &seconds.to_string(), "--no-progress"]).arg("--out").arg(&out);
+    cmd.current_dir(&root)
+        .arg("scenarios/s1.toml")
+        .args(["--duration-s", &seconds.to_string(), "--no-progress"])
+        .arg("--out")
+        .arg(&out);
     if !rt {
         cmd.arg("--no-rt");
     }
@@ -121,7 +132,14 @@ fn closed_loop(seconds: u64, rt: bool) -> (Percentiles, u64, String) {
     let summary: serde_json::Value = serde_json::from_str(&text).expect("json");
     let rt_json = &summary["latency_ns"]["round_trip"];
     let get = |k: &str| rt_json[k].as_u64().unwrap_or(0);
-    let p = Percentiles { count: get("count"), p50: get("p50"), p99: get("p99"), p999: get("p999"), p9999: 0, max: get("max") };
+    let p = Percentiles {
+        count: get("count"),
+        p50: get("p50"),
+        p99: get("p99"),
+        p999: get("p999"),
+        p9999: 0,
+        max: get("max"),
+    };
     (p, summary["deadline_misses"].as_u64().unwrap_or(0), summary["plant_realtime"].as_str().unwrap_or("").to_owned())
 }
 
@@ -144,7 +162,9 @@ fn main() {
 
     println!("raw iceoryx2 ping-pong at 1 kHz, {floor_seconds} s per strategy (SensorSample out, TorqueCommand back)");
     let mut floors = Vec::new();
-    for strategy in [WaitStrategy::BusyPoll, WaitStrategy::Event, WaitStrategy::SpinThenSleep { spin_ns: SPIN_US * 1000 }] {
+    for strategy in
+        [WaitStrategy::BusyPoll, WaitStrategy::Event, WaitStrategy::SpinThenSleep { spin_ns: SPIN_US * 1000 }]
+    {
         let (p, misses) = ping(strategy, floor_seconds);
         println!(
             "  {:<32} RTT p50 {:>9}  p99 {:>9}  p99.9 {:>9}  max {:>9}  misses {misses}",

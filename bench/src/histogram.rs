@@ -1,8 +1,8 @@
 //! HDR latency histograms in nanoseconds, with the percentile summary every report prints.
 
-use hdrhistogram::serialization::interval_log::{IntervalLogWriterBuilder, Tag};
-use hdrhistogram::serialization::V2DeflateSerializer;
 use hdrhistogram::Histogram;
+use hdrhistogram::serialization::V2DeflateSerializer;
+use hdrhistogram::serialization::interval_log::{IntervalLogWriterBuilder, Tag};
 use std::io::{self, Write};
 
 /// Highest value a latency histogram tracks, ns (10 s); larger samples are clamped to it.
@@ -94,13 +94,18 @@ impl LatencyHistogram {
 /// Writes named histograms as one HdrHistogram interval log (V2-deflate, base64), one tagged
 /// interval per histogram: the format HdrHistogram's Java, Python (`hdrh`), Go and C log readers
 /// take. Values are nanoseconds.
-pub fn write_interval_log(histograms: &[(&str, &LatencyHistogram)], duration_s: f64, out: &mut impl Write) -> io::Result<()> {
+pub fn write_interval_log(
+    histograms: &[(&str, &LatencyHistogram)],
+    duration_s: f64,
+    out: &mut impl Write,
+) -> io::Result<()> {
     let mut serializer = V2DeflateSerializer::new();
     let mut builder = IntervalLogWriterBuilder::new();
     builder.add_comment("space-arm loop latencies, values in ns, one tagged interval per histogram");
     let mut writer = builder.begin_log_with(out, &mut serializer)?;
     for (name, h) in histograms {
-        let tag = Tag::new(name).ok_or_else(|| io::Error::other(format!("histogram name {name:?} is not a valid tag")))?;
+        let tag =
+            Tag::new(name).ok_or_else(|| io::Error::other(format!("histogram name {name:?} is not a valid tag")))?;
         writer
             .write_histogram(
                 h.histogram(),
@@ -141,8 +146,8 @@ mod tests {
 
     #[test]
     fn the_interval_log_deserializes_back_to_the_same_histograms() {
-        use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
         use hdrhistogram::serialization::Deserializer;
+        use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
         let mut a = LatencyHistogram::new();
         let mut b = LatencyHistogram::new();
         for v in 1..1000u64 {
@@ -193,7 +198,7 @@ mod tests {
         let text = String::from_utf8(buf).unwrap();
         assert!(text.starts_with("       Value     Percentile TotalCount 1/(1-Percentile)"), "{text}");
         assert!(text.contains("Total count    =            4]"), "{text}");
-        let last_row = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).last().unwrap();
+        let last_row = text.lines().rfind(|l| !l.starts_with('#') && !l.trim().is_empty()).unwrap();
         assert!(last_row.contains("1.000000000000          4"), "{last_row}");
     }
 

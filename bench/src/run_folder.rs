@@ -21,7 +21,9 @@ impl Columns {
             let record = record.map_err(|e| format!("{} line {}: {e}", path.display(), n + 2))?;
             let row = record
                 .iter()
-                .map(|c| c.parse::<f64>().map_err(|_| format!("{} line {}: {c:?} is not a number", path.display(), n + 2)))
+                .map(|c| {
+                    c.parse::<f64>().map_err(|_| format!("{} line {}: {c:?} is not a number", path.display(), n + 2))
+                })
                 .collect::<Result<Vec<f64>, String>>()?;
             rows.push(row);
         }

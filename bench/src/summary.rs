@@ -1,10 +1,10 @@
 //! The summary of one run: deadline misses, funnel clamps, latency percentiles and, per joint,
 //! how the errors behaved against their funnels. Written as `summary.json` and printed as a table.
 
-use crate::histogram::{format_ns, LatencyHistogram, Percentiles};
-use crate::run_folder::{read_json, Columns};
-use controller::performance::{DecayProfile, PerformanceFunction};
+use crate::histogram::{LatencyHistogram, Percentiles, format_ns};
+use crate::run_folder::{Columns, read_json};
 use controller::ControllerScenario;
+use controller::performance::{DecayProfile, PerformanceFunction};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -156,7 +156,8 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         let tau = log.column(&format!("tau_{j}"))?;
         // A law without a q funnel (traditional PPC) is judged against the PTPPC's q funnel:
         // the "practical bound" of the paper's comparison.
-        let q_funnel = PerformanceFunction { profile, initial: c.funnel_q.initial.0[i], steady: c.funnel_q.steady.0[i] };
+        let q_funnel =
+            PerformanceFunction { profile, initial: c.funnel_q.initial.0[i], steady: c.funnel_q.steady.0[i] };
         let (bound_q, bound_x) = (c.funnel_q.steady.0[i], c.funnel_x.steady.0[i]);
         let (qb, xb) = (branch("q_branch_non_negative", i), branch("x_branch_non_negative", i));
         let mut js = JointSummary {
@@ -254,8 +255,14 @@ pub fn format_table(s: &Summary) -> String {
         s.plant_ending,
         s.controller_ending
     ));
-    out.push_str(&format!("  plant: {} | controller: {} | wait: {}\n", s.plant_realtime, s.controller_realtime, s.wait));
-    out.push_str(&format!("  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n", "latency", "count", "p50", "p99", "p99.9", "max"));
+    out.push_str(&format!(
+        "  plant: {} | controller: {} | wait: {}\n",
+        s.plant_realtime, s.controller_realtime, s.wait
+    ));
+    out.push_str(&format!(
+        "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n",
+        "latency", "count", "p50", "p99", "p99.9", "max"
+    ));
     for name in LATENCY_NAMES {
         if let Some(p) = s.latency_ns.get(name) {
             if p.count == 0 {

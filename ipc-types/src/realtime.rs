@@ -69,9 +69,8 @@ impl RtOutcome {
         if let Some(Err(e)) = &self.timer_slack {
             refused.push(format!("timer slack ({e})"));
         }
-        (!refused.is_empty()).then(|| {
-            format!("warning: real-time settings refused, running without them: {}", refused.join("; "))
-        })
+        (!refused.is_empty())
+            .then(|| format!("warning: real-time settings refused, running without them: {}", refused.join("; ")))
     }
 }
 
@@ -135,10 +134,10 @@ pub fn apply(request: &RtRequest) -> RtOutcome {
         });
     }
     if let Some(priority) = request.fifo_priority {
-        use thread_priority::unix::{
-            set_thread_priority_and_policy, thread_native_id, RealtimeThreadSchedulePolicy, ThreadSchedulePolicy,
-        };
         use thread_priority::ThreadPriority;
+        use thread_priority::unix::{
+            RealtimeThreadSchedulePolicy, ThreadSchedulePolicy, set_thread_priority_and_policy, thread_native_id,
+        };
         let result = ThreadPriority::try_from(priority).map_err(|e| format!("{e:?}")).and_then(|p| {
             set_thread_priority_and_policy(
                 thread_native_id(),

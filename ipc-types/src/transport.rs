@@ -6,12 +6,12 @@
 //! either may start first. The node's signal handling is off: [`crate::shutdown`] owns SIGINT.
 
 use crate::service::ServiceNames;
-use crate::{clock, shutdown, SensorSample, TorqueCommand};
+use crate::{SensorSample, TorqueCommand, clock, shutdown};
+use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
-use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::PortFactory as _;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
@@ -148,7 +148,8 @@ pub fn open_pubsub<T: ZeroCopySend + fmt::Debug + Copy + 'static>(
     node: &Node<Svc>,
     name: &str,
 ) -> Result<PortFactory<Svc, T, ()>, TransportError> {
-    let service_name: ServiceName = name.try_into().map_err(|e| setup_err(format!("service name {name}"))(format!("{e:?}")))?;
+    let service_name: ServiceName =
+        name.try_into().map_err(|e| setup_err(format!("service name {name}"))(format!("{e:?}")))?;
     node.service_builder(&service_name)
         .publish_subscribe::<T>()
         .enable_safe_overflow(true)
@@ -166,7 +167,8 @@ pub fn open_event(
     node: &Node<Svc>,
     name: &str,
 ) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, TransportError> {
-    let service_name: ServiceName = name.try_into().map_err(|e| setup_err(format!("service name {name}"))(format!("{e:?}")))?;
+    let service_name: ServiceName =
+        name.try_into().map_err(|e| setup_err(format!("service name {name}"))(format!("{e:?}")))?;
     node.service_builder(&service_name)
         .event()
         .max_notifiers(4)
@@ -194,13 +196,16 @@ pub type PlantEndpoint = Endpoint<TorqueCommand, SensorSample>;
 /// The controller's end: receives sensor samples, sends torques.
 pub type ControllerEndpoint = Endpoint<SensorSample, TorqueCommand>;
 
-impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::Debug + Copy + 'static> Endpoint<In, Out> {
+impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::Debug + Copy + 'static>
+    Endpoint<In, Out>
+{
     fn open_role(role: Role, pair: &str, names: &ServiceNames) -> Result<Self, TransportError> {
         // iceoryx2 warns on stderr that it uses its built-in defaults when no config file exists;
         // that is the intended setup here, so only its errors are shown.
         set_log_level(LogLevel::Error);
         let node_name_text = role.node_name(pair);
-        let node_name = NodeName::new(&node_name_text).map_err(|e| setup_err(format!("node name {node_name_text}"))(format!("{e:?}")))?;
+        let node_name = NodeName::new(&node_name_text)
+            .map_err(|e| setup_err(format!("node name {node_name_text}"))(format!("{e:?}")))?;
         let node = NodeBuilder::new()
             .name(&node_name)
             .signal_handling_mode(SignalHandlingMode::Disabled)
@@ -306,7 +311,12 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
     /// there; pass "now" when it is due at once). Returns `None` at the deadline or on Ctrl-C.
     ///
     /// Real-time safe: no allocation; the only syscalls are the event waits.
-    pub fn wait_receive(&self, strategy: WaitStrategy, expected_ns: u64, deadline_ns: u64) -> Result<Option<In>, TransportError> {
+    pub fn wait_receive(
+        &self,
+        strategy: WaitStrategy,
+        expected_ns: u64,
+        deadline_ns: u64,
+    ) -> Result<Option<In>, TransportError> {
         loop {
             if let Some(v) = self.try_receive()? {
                 self.drain_events();

@@ -29,7 +29,7 @@ use crate::model::ArmModel;
 #[serde(deny_unknown_fields, default)]
 pub struct PlantConfig {
     /// URDF of the arm and base; relative paths are resolved against the directory given to
-    /// [`PlantConfig::load_model`] (normally the workspace root). Default `models/space_arm.urdf`.
+    /// [`PlantConfig::load_model`] (e.g. the scenario file's directory). Default `models/space_arm.urdf`.
     pub model: PathBuf,
     /// RK4 steps per control period, 1..=1000. Default 1 (see [`DEFAULT_SUBSTEPS`]).
     pub substeps: u32,

@@ -60,7 +60,11 @@ impl<const N: usize> Plant<N> {
     }
 
     /// Replaces the state; the attitude PD (if on) then holds this state's base orientation.
-    pub fn set_state(&mut self, state: State<N>) -> Result<(), PlantSetStateError> {
+    ///
+    /// The orientation is renormalised (a quaternion built with `new_unchecked` may be off unit length);
+    /// a zero quaternion counts as not finite.
+    pub fn set_state(&mut self, mut state: State<N>) -> Result<(), PlantSetStateError> {
+        state.base_orientation = UnitQuaternion::new_normalize(state.base_orientation.into_inner());
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         for (field, ok) in [
             ("base_position", finite(state.base_position.as_slice())),

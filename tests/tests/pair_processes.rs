@@ -25,6 +25,8 @@ fn launch(args: &[&str], out: &Path) -> Output {
     binary("plant", "plant");
     binary("controller", "controller");
     let output = Command::new(binary("bench", "launch"))
+        // The binaries are already built for this test run; the launcher need not call cargo.
+        .env_remove("CARGO")
         .current_dir(workspace_root())
         .args(args)
         .arg("--out")
@@ -83,7 +85,8 @@ fn s1_in_lockstep_keeps_every_error_inside_its_funnel_and_steady_region() {
     let log = std::fs::read(dir.join("histograms.hlog")).unwrap();
     let tags = bench_histogram_tags(&log);
     for name in ["round_trip", "compute", "sensor_one_way", "torque_one_way"] {
-        let (count, _) = tags.iter().find(|(t, _)| t == name).map(|(_, c)| *c).unwrap_or_else(|| panic!("{name} missing"));
+        let (count, _) =
+            tags.iter().find(|(t, _)| t == name).map(|(_, c)| *c).unwrap_or_else(|| panic!("{name} missing"));
         assert_eq!(count, 40_000, "{name}");
         let hgrm = std::fs::read_to_string(dir.join(format!("{name}.hgrm"))).unwrap();
         assert!(hgrm.contains("Total count    =        40000]"), "{hgrm}");
@@ -92,9 +95,9 @@ fn s1_in_lockstep_keeps_every_error_inside_its_funnel_and_steady_region() {
 
 /// (tag, (count, max)) of every histogram in an interval log.
 fn bench_histogram_tags(log: &[u8]) -> Vec<(String, (u64, u64))> {
-    use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
-    use hdrhistogram::serialization::Deserializer;
     use hdrhistogram::Histogram;
+    use hdrhistogram::serialization::Deserializer;
+    use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
     let mut out = Vec::new();
     for entry in IntervalLogIterator::new(log) {
         if let Ok(LogEntry::Interval(i)) = entry {
@@ -152,8 +155,10 @@ fn a_real_time_run_without_misses_matches_lockstep_bit_for_bit() {
     let ls = scratch_dir("rt_vs_lockstep_ls");
     launch(&[s1().to_str().unwrap(), "--duration-s", "3"], &rt);
     launch(&[s1().to_str().unwrap(), "--duration-s", "3", "--lockstep"], &ls);
-    let rt_rows: Vec<String> = std::fs::read_to_string(rt.join("pair0/telemetry.csv")).unwrap().lines().map(str::to_owned).collect();
-    let ls_rows: Vec<String> = std::fs::read_to_string(ls.join("pair0/telemetry.csv")).unwrap().lines().map(str::to_owned).collect();
+    let rt_rows: Vec<String> =
+        std::fs::read_to_string(rt.join("pair0/telemetry.csv")).unwrap().lines().map(str::to_owned).collect();
+    let ls_rows: Vec<String> =
+        std::fs::read_to_string(ls.join("pair0/telemetry.csv")).unwrap().lines().map(str::to_owned).collect();
     assert_eq!(ls_rows.len(), 3001);
     match first_miss(&rt.join("pair0")) {
         None => {

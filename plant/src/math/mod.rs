@@ -9,7 +9,8 @@
 //!   `ᴮX*_A` maps force vectors.
 //!
 //! The public API uses nalgebra's fixed-size types (aliases below). The dynamics' inner loops run on a
-//! crate-internal array kernel with the same conventions (see `kernel.rs` for why).
+//! crate-internal array kernel with the same conventions (see `kernel.rs` for why), and joint
+//! transforms about a coordinate axis use a plane-rotation form (`rotation.rs`).
 
 pub(crate) mod kernel;
 mod rotation;

@@ -16,10 +16,24 @@ pub struct Binaries {
 }
 
 impl Binaries {
-    /// The binaries built beside this launcher (same cargo profile).
+    /// The binaries built beside this launcher (same cargo profile). When started by `cargo run`
+    /// they are first brought up to date with the same cargo, so an edit to the controller or
+    /// the plant is never run stale.
     pub fn next_to_this_executable() -> Result<Self, String> {
         let exe = std::env::current_exe().map_err(|e| format!("cannot locate the launcher: {e}"))?;
         let dir = exe.parent().unwrap_or(Path::new("."));
+        if let Some(cargo) = std::env::var_os("CARGO") {
+            let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap_or(Path::new("."));
+            let mut build = Command::new(cargo);
+            build.current_dir(workspace).args(["build", "--quiet", "-p", "plant", "-p", "controller", "--bins"]);
+            if dir.file_name().is_some_and(|p| p == "release") {
+                build.arg("--release");
+            }
+            let status = build.status().map_err(|e| format!("cannot run cargo to build the processes: {e}"))?;
+            if !status.success() {
+                return Err("building the plant and controller binaries failed (see above)".into());
+            }
+        }
         let find = |name: &str| {
             let path = dir.join(name);
             if path.exists() {
@@ -79,7 +93,11 @@ pub struct RunningPair {
 
 impl RunningPair {
     /// Starts the controller, then the plant (either order works: both open-or-create).
-    pub fn start(binaries: &Binaries, options: PairOptions, progress: &indicatif::MultiProgress) -> Result<Self, String> {
+    pub fn start(
+        binaries: &Binaries,
+        options: PairOptions,
+        progress: &indicatif::MultiProgress,
+    ) -> Result<Self, String> {
         std::fs::create_dir_all(&options.run_dir)
             .map_err(|e| format!("cannot create run folder {}: {e}", options.run_dir.display()))?;
         let mut controller = Command::new(&binaries.controller);
@@ -129,10 +147,9 @@ impl RunningPair {
         let stdout = plant.stdout.take().expect("piped");
         std::thread::spawn(move || {
             for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
-                if let Some(done) = line.strip_prefix("progress ").and_then(|r| r.split(' ').next()) {
-                    if let Ok(done) = done.parse() {
-                        bar.set_position(done);
-                    }
+                if let Some(Ok(done)) = line.strip_prefix("progress ").and_then(|r| r.split(' ').next()).map(str::parse)
+                {
+                    bar.set_position(done);
                 }
             }
             bar.finish_and_clear();
@@ -157,9 +174,15 @@ impl RunningPair {
             return true;
         }
         if self.first_exit.is_some_and(|t| t.elapsed() > GRACE) {
-            for (child, done, name) in [(&mut self.plant, exited[0], "plant"), (&mut self.controller, exited[1], "controller")] {
+            for (child, done, name) in
+                [(&mut self.plant, exited[0], "plant"), (&mut self.controller, exited[1], "controller")]
+            {
                 if !done {
-                    eprintln!("launch: pair {}: the {name} did not stop {} s after its peer; killing it", self.options.pair, GRACE.as_secs());
+                    eprintln!(
+                        "launch: pair {}: the {name} did not stop {} s after its peer; killing it",
+                        self.options.pair,
+                        GRACE.as_secs()
+                    );
                     let _ = child.kill();
                 }
             }

@@ -91,7 +91,8 @@ fn run_replay(config: &Path, input: &Path, output: &Path) -> Result<(), String> 
     let scenario = ControllerScenario::from_file(config).map_err(|e| e.to_string())?;
     let mut law = scenario.build().map_err(|e| e.to_string())?;
     let reader = std::fs::File::open(input).map_err(|e| format!("cannot open input {}: {e}", input.display()))?;
-    let writer = std::fs::File::create(output).map_err(|e| format!("cannot create output {}: {e}", output.display()))?;
+    let writer =
+        std::fs::File::create(output).map_err(|e| format!("cannot create output {}: {e}", output.display()))?;
     let summary =
         controller::replay::replay(law.as_mut(), std::io::BufReader::new(reader), std::io::BufWriter::new(writer))
             .map_err(|e| e.to_string())?;

@@ -11,7 +11,10 @@ use controller::{ControlLaw, ControllerScenario, StepOutput};
 use ipc_types::realtime::{self, RtRequest};
 use ipc_types::service::ServiceNames;
 use ipc_types::transport::{ControllerEndpoint, PeerState};
-use ipc_types::{clock, shutdown, status, SensorSample, TorqueCommand, CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP};
+use ipc_types::{
+    CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, clock, shutdown,
+    status,
+};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -143,7 +146,10 @@ fn control_loop(
             }
             if !started {
                 if clock::monotonic_ns() > connect_deadline {
-                    eprintln!("controller {}: no sensor sample within {} s; giving up", args.pair, args.connect_timeout_s);
+                    eprintln!(
+                        "controller {}: no sensor sample within {} s; giving up",
+                        args.pair, args.connect_timeout_s
+                    );
                     return Ok(Ending::NeverConnected);
                 }
                 continue;
@@ -172,7 +178,10 @@ fn control_loop(
             stats.version_mismatches += 1;
             return Err((
                 2,
-                format!("plant speaks contract version {}, this controller {CONTRACT_VERSION}", sample.contract_version),
+                format!(
+                    "plant speaks contract version {}, this controller {CONTRACT_VERSION}",
+                    sample.contract_version
+                ),
             ));
         }
 

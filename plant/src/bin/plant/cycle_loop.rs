@@ -8,21 +8,21 @@
 //! The loop allocates nothing (records go to preallocated, prefaulted buffers), shares only
 //! relaxed atomics with the reporter thread, and does no I/O but the iceoryx2 calls.
 
+use crate::Args;
 use crate::reporter::{self, LoopSignals};
 use crate::timing_log::{self, CycleTiming};
-use crate::Args;
 use ipc_types::realtime::{self, RtRequest};
 use ipc_types::service::ServiceNames;
 use ipc_types::transport::{PeerState, PlantEndpoint, WaitStrategy};
-use ipc_types::{clock, shutdown, status, SensorSample, TorqueCommand, CONTRACT_VERSION};
+use ipc_types::{CONTRACT_VERSION, SensorSample, TorqueCommand, clock, shutdown, status};
+use plant::Plant;
 use plant::config::PlantConfig;
 use plant::run_config::RunConfig;
 use plant::telemetry::TelemetryRecord;
-use plant::Plant;
 use std::io::Write;
 use std::process::ExitCode;
-use std::sync::atomic::Ordering;
 use std::sync::Arc;
+use std::sync::atomic::Ordering;
 
 /// Consecutive real-time misses after which the controller's node is looked up.
 const MISSES_BEFORE_PEER_CHECK: u32 = 5;
@@ -295,7 +295,10 @@ fn cycle_loop(
                 record.missed = true;
                 record.status = status::DEADLINE_MISSED;
                 if consecutive_misses >= MISSES_BEFORE_PEER_CHECK && s.endpoint.peer_state() != PeerState::Alive {
-                    eprintln!("plant {}: controller is gone ({consecutive_misses} cycles unanswered); stopping", args.pair);
+                    eprintln!(
+                        "plant {}: controller is gone ({consecutive_misses} cycles unanswered); stopping",
+                        args.pair
+                    );
                     s.endpoint.clean_up_dead_nodes();
                     timing.push(record);
                     return Ok(Ending::ControllerGone);

@@ -11,7 +11,11 @@ use std::process::ExitCode;
 
 /// Command-line options.
 #[derive(Parser, Debug, Clone)]
-#[command(name = "plant", version, about = "Free-floating space manipulator simulator, the plant of a plant/controller pair")]
+#[command(
+    name = "plant",
+    version,
+    about = "Free-floating space manipulator simulator, the plant of a plant/controller pair"
+)]
 pub struct Args {
     /// Scenario file ([plant] and [run] tables are read; a relative model path is resolved
     /// against the scenario file's folder).

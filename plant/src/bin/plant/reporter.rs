@@ -6,8 +6,8 @@
 //! it also prints `progress <cycle> <total>` on stdout every 100 ms for the launcher.
 
 use std::io::Write;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -48,7 +48,7 @@ pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopS
                     let _ = writeln!(out, "progress {done} {total_cycles}");
                     let _ = out.flush();
                 }
-                if ticks % 10 == 0 || finished {
+                if ticks.is_multiple_of(10) || finished {
                     let misses = signals.misses.load(Ordering::Relaxed);
                     if misses > reported_misses {
                         eprintln!(
