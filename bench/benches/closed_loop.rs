@@ -30,9 +30,10 @@ fn arg(name: &str, default: u64) -> u64 {
 
 /// The pong side: answer every sample until the last one.
 fn pong(pair: &str, strategy: WaitStrategy) {
+    // Real-time setup before connecting, as the controller process does.
+    realtime::apply(&realtime::RtRequest::full(1, 80));
     let names = ServiceNames::new("space_arm_bench", pair).expect("valid names");
     let endpoint = ControllerEndpoint::open_controller(pair, &names).expect("open pong");
-    realtime::apply(&realtime::RtRequest::full(1, 80));
     let mut expected = clock::monotonic_ns();
     loop {
         let now = clock::monotonic_ns();
@@ -54,7 +55,7 @@ fn pong(pair: &str, strategy: WaitStrategy) {
         if s.flags & ipc_types::SENSOR_FLAG_LAST_SAMPLE != 0 {
             return;
         }
-        expected = receive + PERIOD_NS;
+        expected = s.publish_time_ns + PERIOD_NS;
     }
 }
 
@@ -75,9 +76,19 @@ fn ping(strategy: WaitStrategy, seconds: u64) -> (Percentiles, u64) {
     let mut rtt = LatencyHistogram::new();
     let mut misses = 0;
     let start = clock::monotonic_ns() + 10 * PERIOD_NS;
+    // Wake-up as the plant does it: with a spinning strategy, sleep to the spin window before
+    // the deadline and spin the rest, so a halted vCPU's wake-up cost does not shift the publish.
+    let wake_lead = match strategy {
+        WaitStrategy::Event => 0,
+        WaitStrategy::BusyPoll => 100_000,
+        WaitStrategy::SpinThenSleep { spin_ns } => spin_ns,
+    };
     for k in 0..cycles {
         let scheduled = start + k * PERIOD_NS;
-        clock::sleep_until_ns(scheduled);
+        clock::sleep_until_ns(scheduled.saturating_sub(wake_lead));
+        while clock::monotonic_ns() < scheduled {
+            std::hint::spin_loop();
+        }
         let publish = clock::monotonic_ns();
         let flags = if k + 1 == cycles { ipc_types::SENSOR_FLAG_LAST_SAMPLE } else { 0 };
         endpoint
@@ -177,6 +188,9 @@ fn main() {
         floors.push((strategy, p));
     }
     let floor = floors.iter().find(|(s, _)| s.name() == "spin-then-sleep").map(|(_, p)| *p).expect("measured");
+    if seconds == 0 {
+        return;
+    }
 
     println!("S1 closed loop through the launcher, real time, {seconds} s each, wait spin-then-sleep ({SPIN_US} µs)");
     for rt in [true, false] {

@@ -67,14 +67,16 @@ impl FunnelSet {
     #[inline]
     pub fn evaluate(&self, phi: ProfileValue, e: &[f64; 6]) -> [FunnelSample; 6] {
         let mut out = [FunnelSample::default(); 6];
+        let inv_delta = 1.0 / self.delta;
         for i in 0..6 {
             let (alpha, _) = self.performance_function(i).at_profile(phi);
+            let inv_alpha = 1.0 / alpha;
             let transform = ErrorTransform { delta: self.delta, branch: self.branches[i] };
-            let t = transform.apply(e[i], alpha);
+            let t = transform.apply_scaled(e[i], inv_alpha, inv_delta);
             out[i] = FunnelSample {
                 alpha,
                 eta: t.eta,
-                r: t.dmu_dtheta / alpha,
+                r: t.dmu_dtheta * inv_alpha,
                 error_used: t.theta * alpha,
                 clamped: t.clamped,
             };

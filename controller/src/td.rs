@@ -166,17 +166,50 @@ pub fn backward_euler_step(g: &TdGains, state: TdState, q_end: f64, h: f64) -> (
     (TdState { position: y0 + h * w, velocity: w }, saturated)
 }
 
+/// The constants of one joint's backward-Euler residual for a step of `h` seconds, computed once
+/// per step so the Newton iterations only multiply.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct StepCoefficients {
+    h: f64,
+    /// h p0² p1.
+    k1: f64,
+    /// h p0² p2.
+    k2: f64,
+    s1: f64,
+    /// s2/p0.
+    s2_over_p0: f64,
+    /// ∂/∂ω of the position term's sinh argument times k1: h p0² p1 s1 h.
+    slope1: f64,
+    /// h p0² p2 s2/p0.
+    slope2: f64,
+}
+
+impl StepCoefficients {
+    fn new(g: &TdGains, h: f64) -> Self {
+        let k = h * g.p0 * g.p0;
+        let s2_over_p0 = g.s2 / g.p0;
+        Self {
+            h,
+            k1: k * g.p1,
+            k2: k * g.p2,
+            s1: g.s1,
+            s2_over_p0,
+            slope1: k * g.p1 * g.s1 * h,
+            slope2: k * g.p2 * s2_over_p0,
+        }
+    }
+}
+
 /// g(ω) and g′(ω) with the polynomial sinh/cosh, plus whether both arguments were in the
 /// polynomial's range (|x| ≤ 0.5). Branch-free so six joints interleave.
 #[inline(always)]
-fn residual_small(g: &TdGains, y0: f64, w0: f64, q_end: f64, h: f64, w: f64) -> (f64, f64, bool) {
-    let k = h * g.p0 * g.p0;
-    let xa = g.s1 * (y0 + h * w - q_end);
-    let xb = g.s2 * w / g.p0;
+fn residual_small(c: &StepCoefficients, y0: f64, w0: f64, q_end: f64, w: f64) -> (f64, f64, bool) {
+    let xa = c.s1 * (y0 + c.h * w - q_end);
+    let xb = c.s2_over_p0 * w;
     let (sa, ca) = sinh_cosh_polynomial(xa);
     let (sb, cb) = sinh_cosh_polynomial(xb);
-    let value = w - w0 + k * (g.p1 * sa + g.p2 * sb);
-    let slope = 1.0 + k * (g.p1 * g.s1 * h * ca + g.p2 * g.s2 / g.p0 * cb);
+    let value = w - w0 + c.k1 * sa + c.k2 * sb;
+    let slope = 1.0 + c.slope1 * ca + c.slope2 * cb;
     (value, slope, xa.abs() <= 0.5 && xb.abs() <= 0.5)
 }
 
@@ -194,10 +227,11 @@ pub fn backward_euler_step_all(gains: &[TdGains; 6], states: &mut [TdState; 6], 
     let mut w2 = [0.0; 6];
     let mut accepted = [false; 6];
     for j in 0..6 {
+        let c = StepCoefficients::new(&gains[j], h);
         let (y0, w0) = (states[j].position, states[j].velocity);
-        let (v0, s0, ok0) = residual_small(&gains[j], y0, w0, q_end[j], h, w0);
+        let (v0, s0, ok0) = residual_small(&c, y0, w0, q_end[j], w0);
         w1[j] = w0 - v0 / s0;
-        let (v1, s1, ok1) = residual_small(&gains[j], y0, w0, q_end[j], h, w1[j]);
+        let (v1, s1, ok1) = residual_small(&c, y0, w0, q_end[j], w1[j]);
         w2[j] = w1[j] - v1 / s1;
         let step1 = (w1[j] - w0).abs();
         let step2 = (w2[j] - w1[j]).abs();

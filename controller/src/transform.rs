@@ -94,13 +94,27 @@ impl ErrorTransform {
     /// Real-time safe: no allocation; finite for any finite `error` and `alpha` > 0.
     #[inline]
     pub fn apply(&self, error: f64, alpha: f64) -> Transformed {
+        self.apply_scaled(error, 1.0 / alpha, 1.0 / self.delta)
+    }
+
+    /// [`apply`](Self::apply) with 1/α and 1/δ given, in two divisions instead of five: with
+    /// (a, b) = (δ + θ, 1 − θ) on the e(0) ≥ 0 branch and (1 + θ, δ − θ) on the other,
+    /// ∂μ/∂θ = (1 + δ)/(a b) and μ = ln(a²/(a b) · s) with s = 1/δ or δ respectively.
+    #[inline]
+    pub fn apply_scaled(&self, error: f64, inv_alpha: f64, inv_delta: f64) -> Transformed {
         let (lower, upper) = self.omega();
         let margin = CLAMP_MARGIN * (upper - lower);
-        let raw = error / alpha;
+        let raw = error * inv_alpha;
         let inside = raw > lower + margin && raw < upper - margin;
         // f64::clamp passes NaN through; a NaN θ (unknown error) is treated as no error at all.
         let theta = if raw.is_nan() { 0.0 } else { raw.clamp(lower + margin, upper - margin) };
-        Transformed { theta, eta: self.mu(theta), dmu_dtheta: self.dmu_dtheta(theta), clamped: !inside }
+        let d = self.delta;
+        let (a, b, scale) = match self.branch {
+            Branch::NonNegative => (d + theta, 1.0 - theta, inv_delta),
+            Branch::Negative => (1.0 + theta, d - theta, d),
+        };
+        let inv_ab = 1.0 / (a * b);
+        Transformed { theta, eta: (a * a * inv_ab * scale).ln(), dmu_dtheta: (1.0 + d) * inv_ab, clamped: !inside }
     }
 }
 
@@ -156,9 +170,23 @@ mod tests {
     }
 
     #[test]
+    fn the_two_division_form_agrees_with_the_textbook_formulas() {
+        for tr in [POS, NEG] {
+            let (lo, hi) = tr.omega();
+            for i in 1..1000 {
+                let theta = lo + (hi - lo) * i as f64 / 1000.0;
+                let t = tr.apply(theta * 0.37, 0.37);
+                assert!(close(t.eta, tr.mu(t.theta), 1e-13), "{:?} θ = {theta}", tr.branch);
+                assert!(close(t.dmu_dtheta, tr.dmu_dtheta(t.theta), 1e-13), "{:?} θ = {theta}", tr.branch);
+            }
+        }
+    }
+
+    #[test]
     fn apply_divides_by_alpha_and_reports_no_clamp_inside_omega() {
         let t = POS.apply(0.25, 0.5);
         assert_eq!(t.theta, 0.5);
+        assert!(close(t.dmu_dtheta, 2.7142857142857144, 1e-14));
         assert!(!t.clamped);
         assert!(close(t.eta, 1.1349799328389845, 1e-14));
     }
@@ -183,6 +211,7 @@ mod tests {
     fn a_nan_error_is_clamped_not_propagated() {
         let t = POS.apply(f64::NAN, 1.0);
         assert!(t.clamped);
-        assert_eq!((t.theta, t.eta), (0.0, 0.0));
+        assert_eq!(t.theta, 0.0);
+        assert!(t.eta.abs() < 1e-15, "η = {}", t.eta);
     }
 }

@@ -213,12 +213,15 @@ fn control_loop(
         if sample.flags & SENSOR_FLAG_LAST_SAMPLE != 0 {
             return Ok(Ending::LastSample);
         }
-        // In real time the next sample comes one period after this one (the period is read off
-        // the samples' simulated times); in lockstep it comes as soon as the plant has integrated.
+        // In real time the next sample is published one period after this one was (the period
+        // is read off the samples' simulated times). Predicting from the publish stamp, not from
+        // our own receive time, keeps a late wake-up from shifting every later spin window. In
+        // lockstep the next sample comes as soon as the plant has integrated.
         let period_ns = ((sample.sim_time_s - last_sim_time_s) * 1e9).clamp(0.0, 1e9) as u64;
         last_arrival_ns = receive_ns;
         last_sim_time_s = sample.sim_time_s;
-        expected_ns = if sample.flags & SENSOR_FLAG_LOCKSTEP != 0 { receive_ns } else { receive_ns + period_ns };
+        expected_ns =
+            if sample.flags & SENSOR_FLAG_LOCKSTEP != 0 { receive_ns } else { sample.publish_time_ns + period_ns };
     }
 }
 
