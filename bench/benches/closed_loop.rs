@@ -76,19 +76,10 @@ fn ping(strategy: WaitStrategy, seconds: u64) -> (Percentiles, u64) {
     let mut rtt = LatencyHistogram::new();
     let mut misses = 0;
     let start = clock::monotonic_ns() + 10 * PERIOD_NS;
-    // Wake-up as the plant does it: with a spinning strategy, sleep to the spin window before
-    // the deadline and spin the rest, so a halted vCPU's wake-up cost does not shift the publish.
-    let wake_lead = match strategy {
-        WaitStrategy::Event => 0,
-        WaitStrategy::BusyPoll => 100_000,
-        WaitStrategy::SpinThenSleep { spin_ns } => spin_ns,
-    };
     for k in 0..cycles {
         let scheduled = start + k * PERIOD_NS;
-        clock::sleep_until_ns(scheduled.saturating_sub(wake_lead));
-        while clock::monotonic_ns() < scheduled {
-            std::hint::spin_loop();
-        }
+        // Wake-up as the plant does it.
+        clock::sleep_then_spin_until_ns(scheduled, strategy.wake_lead_ns());
         let publish = clock::monotonic_ns();
         let flags = if k + 1 == cycles { ipc_types::SENSOR_FLAG_LAST_SAMPLE } else { 0 };
         endpoint

@@ -127,6 +127,40 @@ pub fn format_ns(ns: u64) -> String {
     }
 }
 
+/// Reads every tagged histogram of an interval log written by [`write_interval_log`] (or any
+/// HdrHistogram V2 interval log): `(tag, histogram)` in file order.
+pub fn read_interval_log(log: &[u8]) -> Result<Vec<(String, Histogram<u64>)>, String> {
+    use hdrhistogram::serialization::Deserializer;
+    use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
+    let mut out = Vec::new();
+    for entry in IntervalLogIterator::new(log) {
+        if let LogEntry::Interval(interval) = entry.map_err(|e| format!("interval log: {e:?}"))? {
+            let bytes = base64_decode(interval.encoded_histogram())?;
+            let h: Histogram<u64> =
+                Deserializer::new().deserialize(&mut bytes.as_slice()).map_err(|e| format!("V2 histogram: {e:?}"))?;
+            out.push((interval.tag().map(|t| t.as_str().to_owned()).unwrap_or_default(), h));
+        }
+    }
+    Ok(out)
+}
+
+/// Standard-alphabet base64, as interval logs encode histograms.
+fn base64_decode(s: &str) -> Result<Vec<u8>, String> {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = Vec::with_capacity(s.len() * 3 / 4);
+    let (mut acc, mut bits) = (0u32, 0);
+    for c in s.bytes().filter(|c| *c != b'=') {
+        let v = ALPHABET.iter().position(|a| *a == c).ok_or_else(|| format!("{:?} is not base64", c as char))?;
+        acc = (acc << 6) | v as u32;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+        }
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,8 +180,6 @@ mod tests {
 
     #[test]
     fn the_interval_log_deserializes_back_to_the_same_histograms() {
-        use hdrhistogram::serialization::Deserializer;
-        use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
         let mut a = LatencyHistogram::new();
         let mut b = LatencyHistogram::new();
         for v in 1..1000u64 {
@@ -156,35 +188,11 @@ mod tests {
         }
         let mut buf = Vec::new();
         write_interval_log(&[("round_trip", &a), ("compute", &b)], 40.0, &mut buf).unwrap();
-        let text = String::from_utf8(buf.clone()).unwrap();
-        let mut seen = Vec::new();
-        for entry in IntervalLogIterator::new(&buf) {
-            if let Ok(LogEntry::Interval(ilh)) = entry {
-                let bytes = base64_decode(ilh.encoded_histogram());
-                let h: Histogram<u64> = Deserializer::new().deserialize(&mut bytes.as_slice()).unwrap();
-                seen.push((ilh.tag().unwrap().as_str().to_owned(), h));
-            }
-        }
-        assert_eq!(seen.len(), 2, "{text}");
+        let seen = read_interval_log(&buf).unwrap();
+        assert_eq!(seen.len(), 2);
         assert_eq!(seen[0].0, "round_trip");
         assert_eq!(&seen[0].1, a.histogram());
-        assert_eq!(&seen[1].1, b.histogram());
-    }
-
-    /// Minimal base64 (standard alphabet) decoder for the test.
-    fn base64_decode(s: &str) -> Vec<u8> {
-        let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-        let mut out = Vec::new();
-        let (mut acc, mut bits) = (0u32, 0);
-        for c in s.bytes().filter(|c| *c != b'=') {
-            acc = (acc << 6) | alphabet.iter().position(|a| *a == c).unwrap() as u32;
-            bits += 6;
-            if bits >= 8 {
-                bits -= 8;
-                out.push((acc >> bits) as u8);
-            }
-        }
-        out
+        assert_eq!((seen[1].0.as_str(), &seen[1].1), ("compute", b.histogram()));
     }
 
     #[test]

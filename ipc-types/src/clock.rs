@@ -32,6 +32,15 @@ pub fn sleep_until_ns(deadline_ns: u64) {
     }
 }
 
+/// Sleeps until `lead_ns` before `deadline_ns`, then spins to it: wakes on time even where the
+/// kernel's wake-up of an idle CPU is slow. Returns at once if the deadline has passed.
+pub fn sleep_then_spin_until_ns(deadline_ns: u64, lead_ns: u64) {
+    sleep_until_ns(deadline_ns.saturating_sub(lead_ns));
+    while monotonic_ns() < deadline_ns {
+        std::hint::spin_loop();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -45,5 +54,8 @@ mod tests {
         assert!(b >= deadline, "woke {} ns early", deadline - b);
         sleep_until_ns(a); // in the past: returns at once
         assert!(monotonic_ns() >= b);
+        let c = monotonic_ns() + 1_000_000;
+        sleep_then_spin_until_ns(c, 200_000);
+        assert!(monotonic_ns() >= c);
     }
 }

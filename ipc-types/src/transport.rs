@@ -52,6 +52,17 @@ impl WaitStrategy {
         }
     }
 
+    /// How long before a scheduled wake-up the clock owner should stop sleeping and spin the rest
+    /// of the way: a timer wake-up of a halted vCPU costs tens of µs, which a spinning strategy
+    /// would otherwise add to every publish. Zero for `Event`, which never spins.
+    pub fn wake_lead_ns(&self) -> u64 {
+        match self {
+            Self::Event => 0,
+            Self::BusyPoll => 100_000,
+            Self::SpinThenSleep { spin_ns } => *spin_ns,
+        }
+    }
+
     /// The name [`parse`](Self::parse) accepts.
     pub fn name(&self) -> &'static str {
         match self {

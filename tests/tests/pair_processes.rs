@@ -95,32 +95,11 @@ fn s1_in_lockstep_keeps_every_error_inside_its_funnel_and_steady_region() {
 
 /// (tag, (count, max)) of every histogram in an interval log.
 fn bench_histogram_tags(log: &[u8]) -> Vec<(String, (u64, u64))> {
-    use hdrhistogram::Histogram;
-    use hdrhistogram::serialization::Deserializer;
-    use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
-    let mut out = Vec::new();
-    for entry in IntervalLogIterator::new(log) {
-        if let Ok(LogEntry::Interval(i)) = entry {
-            let bytes = base64_decode(i.encoded_histogram());
-            let h: Histogram<u64> = Deserializer::new().deserialize(&mut bytes.as_slice()).expect("V2 histogram");
-            out.push((i.tag().map(|t| t.as_str().to_owned()).unwrap_or_default(), (h.len(), h.max())));
-        }
-    }
-    out
-}
-
-fn base64_decode(s: &str) -> Vec<u8> {
-    let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let (mut out, mut acc, mut bits) = (Vec::new(), 0u32, 0);
-    for c in s.bytes().filter(|c| *c != b'=') {
-        acc = (acc << 6) | alphabet.iter().position(|a| *a == c).expect("base64") as u32;
-        bits += 6;
-        if bits >= 8 {
-            bits -= 8;
-            out.push((acc >> bits) as u8);
-        }
-    }
-    out
+    bench::histogram::read_interval_log(log)
+        .expect("V2 interval log")
+        .into_iter()
+        .map(|(t, h)| (t, (h.len(), h.max())))
+        .collect()
 }
 
 #[test]
