@@ -1,5 +1,6 @@
 //! Shared pieces of the benchmarks and the launcher: latency histograms and their reports.
 
+pub mod claims;
 pub mod histogram;
 pub mod run_folder;
 pub mod summary;

@@ -48,6 +48,9 @@ pub struct PlantConfig {
     /// Gravitational acceleration in world coordinates (m/s²), each component within ±100.
     /// Default `[0, 0, 0]` (orbit).
     pub gravity_mps2: [f64; 3],
+    /// Initial joint angles (rad), one per joint; empty (the default) means all zero. Scenario S4
+    /// starts at its reference's initial value so the error starts inside its funnel.
+    pub initial_q_rad: Vec<f64>,
 }
 
 /// Default RK4 steps per control period.
@@ -73,6 +76,7 @@ impl Default for PlantConfig {
             disturbance_amplitude_nm: 0.1,
             disturbance_frequency_hz: 0.1,
             gravity_mps2: [0.0; 3],
+            initial_q_rad: Vec::new(),
         }
     }
 }
@@ -119,6 +123,9 @@ impl PlantConfig {
         check("base_kd_nms_per_rad", self.base_kd_nms_per_rad, 0.0, 1e5, "0 to 1e5 N m s/rad")?;
         check("disturbance_amplitude_nm", self.disturbance_amplitude_nm, 0.0, 1e3, "0 to 1e3 N m")?;
         check("disturbance_frequency_hz", self.disturbance_frequency_hz, 0.0, 1e3, "0 to 1e3 Hz")?;
+        for &q in &self.initial_q_rad {
+            check("initial_q_rad", q, -100.0, 100.0, "finite angles within ±100 rad")?;
+        }
         const GRAVITY: [&str; 3] = ["gravity_mps2[0]", "gravity_mps2[1]", "gravity_mps2[2]"];
         for (field, &g) in GRAVITY.into_iter().zip(&self.gravity_mps2) {
             check(field, g, -100.0, 100.0, "-100 to 100 m/s^2")?;

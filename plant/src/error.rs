@@ -132,6 +132,16 @@ pub enum PlantConfigError {
         /// The allowed range, in words.
         allowed: &'static str,
     },
+    /// `initial_q_rad` does not give one angle per joint of the model.
+    #[error(
+        "[plant] initial_q_rad has {given} values; the model has {joints} joints (give one per joint, or none for all zero)"
+    )]
+    InitialAnglesLength {
+        /// Values given.
+        given: usize,
+        /// Joints of the model.
+        joints: usize,
+    },
 }
 
 /// Why a state could not be given to the plant.

@@ -6,7 +6,7 @@ use crate::environment::{BaseAttitudePd, Disturbance};
 use crate::error::{PlantConfigError, PlantSetStateError, PlantStepError};
 use crate::integrator::{StageEvaluation, rk4_step};
 use crate::math::kernel::{SV, V3, joint_array, joint_vector};
-use crate::math::{UnitQuaternion, Vector3, Vector6};
+use crate::math::{JointVector, UnitQuaternion, Vector3, Vector6};
 use crate::model::{ArmModel, BaseKind};
 use crate::state::{GeneralizedForce, State};
 use crate::telemetry::TelemetryRecord;
@@ -38,13 +38,20 @@ pub struct Plant<const N: usize> {
 }
 
 impl<const N: usize> Plant<N> {
-    /// A plant at rest (base at the world origin, axes aligned, joints at 0) after validating `config`.
+    /// A plant at rest (base at the world origin, axes aligned, joints at `config.initial_q_rad`,
+    /// zero by default) after validating `config`.
     ///
     /// Takes from `config` the sub-steps, the PD loop and its gains, the disturbance and gravity;
     /// `config.model` is not read here (see [`PlantConfig::load_model`]).
     pub fn new(model: ArmModel<N>, config: &PlantConfig) -> Result<Self, PlantConfigError> {
         config.validate()?;
         let model = model.with_gravity(Vector3::from(config.gravity_mps2));
+        let mut state = State::default();
+        match config.initial_q_rad.len() {
+            0 => {}
+            n if n == N => state.q = JointVector::from_fn(|i, _| config.initial_q_rad[i]),
+            n => return Err(PlantConfigError::InitialAnglesLength { given: n, joints: N }),
+        }
         Ok(Self {
             model,
             substeps: config.substeps,
@@ -54,7 +61,7 @@ impl<const N: usize> Plant<N> {
             disturbance: config
                 .disturbance
                 .then(|| Disturbance::new(config.disturbance_amplitude_nm, config.disturbance_frequency_hz)),
-            state: State::default(),
+            state,
             attitude_reference: UnitQuaternion::identity(),
         })
     }
