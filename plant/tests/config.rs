@@ -103,12 +103,14 @@ fn initial_joint_angles_set_the_starting_state_and_a_wrong_count_is_refused() {
     let model: plant::model::ArmModel<6> = plant::config::PlantConfig::default()
         .load_model(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .expect("the S1 model loads");
-    let mut config = plant::config::PlantConfig::default();
-    config.initial_q_rad = vec![0.872, -0.872, 0.524, -0.524, 0.35, -0.35];
+    let mut config = plant::config::PlantConfig {
+        initial_q_rad: vec![0.872, -0.872, 0.524, -0.524, 0.35, -0.35],
+        ..Default::default()
+    };
     let plant = plant::Plant::new(model.clone(), &config).expect("six angles are accepted");
     assert_eq!(plant.joint_angles(), [0.872, -0.872, 0.524, -0.524, 0.35, -0.35]);
     config.initial_q_rad = vec![0.1, 0.2];
-    let err = plant::Plant::new(model, &config).err().expect("two angles are refused");
+    let err = plant::Plant::new(model, &config).map(|_| ()).expect_err("two angles are refused");
     assert_eq!(
         err.to_string(),
         "[plant] initial_q_rad has 2 values; the model has 6 joints (give one per joint, or none for all zero)"
