@@ -1,6 +1,9 @@
 //! Shared pieces of the benchmarks and the launcher: latency histograms and their reports.
 
 pub mod claims;
+pub mod figures;
 pub mod histogram;
+pub mod lockstep;
+pub mod plots;
 pub mod run_folder;
 pub mod summary;

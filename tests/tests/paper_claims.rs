@@ -44,4 +44,34 @@ fn the_claims_that_held_still_hold_for_s1_s2_s3_and_s5() {
     }
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     assert!(report.contains("| claim | scenarios | measured | holds |"), "{report}");
+
+    // The figures of these scenarios exist as PNGs of the documented size, with content.
+    let figures = [
+        "fig04_s1_joint_errors.png",
+        "fig05_s1_velocity_errors.png",
+        "fig06_s1_auxiliary_states.png",
+        "fig07_s1_torques.png",
+        "fig08_s1_td_errors.png",
+        "fig09_s1_base_attitude.png",
+        "fig10_s1_base_torques.png",
+        "fig11_s2_joint_errors.png",
+        "fig12_s2_torques.png",
+        "fig13_s3_joint_errors.png",
+        "fig14_s3_torques.png",
+        "fig18_s5_joint_errors.png",
+        "fig19_s5_velocity_errors.png",
+        "fig20_s5_auxiliary_states.png",
+        "latency_percentiles.png",
+    ];
+    for name in figures {
+        let bytes = std::fs::read(out.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name} is not a PNG");
+        // IHDR: width and height, big-endian, at bytes 16..24.
+        let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let height = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        assert_eq!((width, height), bench::plots::FIGURE_SIZE, "{name}");
+        // A blank 1200×900 PNG compresses to a few kB; a drawn figure with text is far larger.
+        assert!(bytes.len() > 30_000, "{name} is only {} bytes", bytes.len());
+        assert!(report.contains(name), "REPORT.md does not show {name}");
+    }
 }

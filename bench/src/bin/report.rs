@@ -3,7 +3,9 @@
 //! and whether it holds) and `claims.json`.
 
 use bench::claims::{RunFacts, evaluate, markdown_table};
+use bench::figures::{Figure, FigureRun, draw_all};
 use clap::Parser;
+use controller::ControllerScenario;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -14,7 +16,7 @@ const SCENARIOS: [(&str, &str); 6] = [
     ("s2", "S1 without base PD and disturbance (Figs 11–12)"),
     ("s3", "S1 with T = 30 s (Figs 13–14)"),
     ("s4", "time-varying reference, eq. (51), as printed but started on the reference (Figs 15–17)"),
-    ("s4_holdable", "S4 with α^T_x = 0.1 rad/s, the closest setting that holds at 1 kHz"),
+    ("s4_holdable", "S4 with α^T_x = 0.02 rad/s, the closest setting that holds at 1 kHz"),
     ("s5", "traditional PPC, eq. (52) on x only (Figs 18–20)"),
 ];
 
@@ -59,6 +61,7 @@ fn run(cli: Cli) -> Result<(), String> {
     std::fs::create_dir_all(&cli.out).map_err(|e| format!("cannot create {}: {e}", cli.out.display()))?;
 
     let mut runs = BTreeMap::new();
+    let mut scenarios = BTreeMap::new();
     for name in &chosen {
         let scenario = cli.scenario_dir.join(format!("{name}.toml"));
         let dir = cli.out.join("runs").join(name);
@@ -75,12 +78,23 @@ fn run(cli: Cli) -> Result<(), String> {
             return Err(format!("{name}: the launcher failed:\n{}", String::from_utf8_lossy(&output.stderr)));
         }
         runs.insert(name.clone(), RunFacts::read(&dir.join("pair0"))?);
+        scenarios.insert(name.clone(), ControllerScenario::from_file(&scenario).map_err(|e| e.to_string())?);
     }
+
+    let figure_runs: Vec<(String, FigureRun)> = chosen
+        .iter()
+        .map(|n| {
+            let run =
+                FigureRun { dir: cli.out.join("runs").join(n).join("pair0"), facts: &runs[n], scenario: &scenarios[n] };
+            (n.clone(), run)
+        })
+        .collect();
+    let figures = draw_all(&cli.out, &figure_runs)?;
 
     let claims = evaluate(&runs)?;
     let json = serde_json::to_string_pretty(&claims).map_err(|e| e.to_string())?;
     std::fs::write(cli.out.join("claims.json"), json + "\n").map_err(|e| e.to_string())?;
-    std::fs::write(cli.out.join("REPORT.md"), report_markdown(&chosen, &runs, &claims, &cli.out))
+    std::fs::write(cli.out.join("REPORT.md"), report_markdown(&chosen, &runs, &claims, &figures, &cli.out))
         .map_err(|e| e.to_string())?;
     for c in &claims {
         println!("{:<5} {}: {}", if c.holds { "holds" } else { "NO" }, c.id, c.measured);
@@ -93,6 +107,7 @@ fn report_markdown(
     chosen: &[String],
     runs: &BTreeMap<String, RunFacts>,
     claims: &[bench::claims::Claim],
+    figures: &[Figure],
     out: &Path,
 ) -> String {
     let mut md = String::from("# Reproducing the paper's simulations\n\n");
@@ -116,6 +131,10 @@ fn report_markdown(
                 _ => "never".into(),
             }
         ));
+    }
+    md.push_str("\n## Figures\n\n");
+    for f in figures {
+        md.push_str(&format!("### {}\n\n![{}]({})\n\n", f.caption, f.caption, f.file));
     }
     md.push_str(&format!(
         "\nDeviations from the paper and the choices it leaves open are stated at the top of each scenario \

@@ -1,0 +1,201 @@
+//! `feasibility`: for a scenario and a control rate, finds by lockstep simulation through the real
+//! pair the smallest steady funnel widths α^T_x and α^T_q that the sampled loop still holds, and
+//! prints beside them what the sampled-data rule predicts from the model's joint inertias.
+//!
+//! Rule (NOTES §3): near steady state the law damps x with a gain c ≈ k (4/(1+δ))²/α_x², and a
+//! loop sampled every h seconds stays stable only while c·h/I < 2, so α_x ≳ √(k (4/(1+δ))² h / (2 I))
+//! per joint, with I the joint's diagonal of the mass matrix D(q0) (armature included).
+//! "Holds" means: every joint's q̃ and x inside their funnels at every step, no funnel clamp, and
+//! both inside their steady-state regions from T on.
+
+use bench::lockstep;
+use bench::run_folder::read_json;
+use clap::Parser;
+use controller::ControllerScenario;
+use plant::config::PlantConfig;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Command-line options.
+#[derive(Parser, Debug)]
+#[command(name = "feasibility", version, about = "Smallest funnel widths a sampled loop holds, against the c·h/I rule")]
+struct Cli {
+    /// Scenario file (default scenarios/s1.toml).
+    scenario: Option<PathBuf>,
+    /// Control rate, Hz (default: the scenario's 1/run.period_s).
+    #[arg(long)]
+    rate_hz: Option<f64>,
+    /// Relative precision of the search (the answer is within this factor of the true limit).
+    #[arg(long, default_value_t = 0.05)]
+    precision: f64,
+    /// Work folder for the trial runs.
+    #[arg(long, default_value = "target/feasibility")]
+    work: PathBuf,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("feasibility: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// The scenario text with one value replaced, and the model path made absolute.
+fn variant(
+    base: &toml::Table,
+    scenario_dir: &Path,
+    period_s: f64,
+    set: &[(&str, &str, f64)],
+) -> Result<String, String> {
+    let mut t = base.clone();
+    for (table, key, value) in set {
+        let mut node = &mut t;
+        for part in table.split('.') {
+            node = node
+                .entry(part.to_owned())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .ok_or_else(|| format!("{table} is not a table"))?;
+        }
+        node.insert((*key).to_owned(), toml::Value::Float(*value));
+    }
+    let plant = t.entry("plant").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let model = plant.get("model").and_then(|m| m.as_str()).unwrap_or("models/space_arm.urdf").to_owned();
+    let absolute = scenario_dir.join(model).canonicalize().map_err(|e| format!("model path: {e}"))?;
+    plant.as_table_mut().expect("table").insert("model".into(), toml::Value::String(absolute.display().to_string()));
+    let run = t.entry("run").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    run.as_table_mut().ok_or("run is not a table")?.insert("period_s".into(), toml::Value::Float(period_s));
+    toml::to_string(&t).map_err(|e| e.to_string())
+}
+
+/// Whether the loop held with these settings.
+fn holds(launcher: &Path, work: &Path, name: &str, text: &str) -> Result<bool, String> {
+    std::fs::create_dir_all(work).map_err(|e| e.to_string())?;
+    let file = work.join(format!("{name}.toml"));
+    std::fs::write(&file, text).map_err(|e| e.to_string())?;
+    let dir = lockstep::run(launcher, &file, &work.join(name))?;
+    let s = read_json(&dir.join("summary.json"))?;
+    let all = |key: &str| s["joints"].as_array().is_some_and(|j| j.iter().all(|j| j[key].as_bool() == Some(true)));
+    Ok(s["funnel_clamps"].as_u64() == Some(0)
+        && all("q_inside_funnel_always")
+        && all("x_inside_funnel_always")
+        && all("q_inside_steady_region_after_t")
+        && all("x_inside_steady_region_after_t"))
+}
+
+/// Smallest value in (0, start] that holds, by bisection on a log scale to `precision`.
+fn smallest_holding(
+    start: f64,
+    precision: f64,
+    mut try_value: impl FnMut(f64) -> Result<bool, String>,
+) -> Result<Option<f64>, String> {
+    if !try_value(start)? {
+        return Ok(None);
+    }
+    let (mut lo, mut hi) = (start, start);
+    // Walk down by factors of 4 until it fails (or gets absurdly small).
+    loop {
+        lo /= 4.0;
+        if lo < start * 1e-6 {
+            return Ok(Some(lo));
+        }
+        if !try_value(lo)? {
+            break;
+        }
+        hi = lo;
+    }
+    while hi / lo > 1.0 + precision {
+        let mid = (lo * hi).sqrt();
+        if try_value(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Some(hi))
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    let path = cli.scenario.clone().unwrap_or_else(|| PathBuf::from("scenarios/s1.toml"));
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let scenario = ControllerScenario::from_toml_str(&text).map_err(|e| e.to_string())?;
+    let run_config = plant::run_config::RunConfig::from_toml_str(&text).map_err(|e| e.to_string())?;
+    let rate = cli.rate_hz.unwrap_or(1.0 / run_config.period_s);
+    if !(rate.is_finite() && (1.0..=100_000.0).contains(&rate)) {
+        return Err(format!("--rate-hz {rate} is out of range: allowed 1 to 100000"));
+    }
+    if !(cli.precision > 0.0 && cli.precision < 1.0) {
+        return Err(format!("--precision {} is out of range: allowed 0 < p < 1", cli.precision));
+    }
+    let h = 1.0 / rate;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let base: toml::Table = text.parse().map_err(|e| format!("{}: {e}", path.display()))?;
+    let launcher = lockstep::launcher()?;
+    let c = &scenario.controller;
+
+    // The rule's prediction from the model's joint inertias at the initial angles.
+    let plant_config = PlantConfig::from_toml_str(&text).map_err(|e| e.to_string())?;
+    let model = plant_config.load_model::<6>(&dir).map_err(|e| e.to_string())?;
+    let sim = plant::Plant::new(model, &plant_config).map_err(|e| e.to_string())?;
+    let m = plant::dynamics::crba(sim.model(), &sim.state().q);
+    let gain = (4.0 / (1.0 + c.delta)).powi(2);
+    let mut predicted_x: f64 = 0.0;
+    println!("scenario {} at {rate} Hz (h = {h} s)", path.display());
+    println!("  joint  I (kg m²)    k   rule: α^T_x ≥ √(k(4/(1+δ))²h/(2I))");
+    for j in 0..6 {
+        let inertia = m.get(6 + j, 6 + j).unwrap_or(f64::NAN);
+        let a = (c.k.0[j] * gain * h / (2.0 * inertia)).sqrt();
+        predicted_x = predicted_x.max(a);
+        println!("  {:>5}  {inertia:>9.4}  {:>4}   {a:.4} rad/s", j + 1, c.k.0[j]);
+    }
+
+    let work = cli.work.join(path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario"));
+    let mut trial = 0;
+    let x_min = smallest_holding(c.funnel_x.steady.0.iter().copied().fold(0.0, f64::max), cli.precision, |v| {
+        trial += 1;
+        let t = variant(&base, &dir, h, &[("controller.funnel_x", "steady", v)])?;
+        let ok = holds(&launcher, &work, &format!("x{trial}"), &t)?;
+        eprintln!("  trial α^T_x = {v:.5}: {}", if ok { "holds" } else { "fails" });
+        Ok(ok)
+    })?;
+    // A narrower q funnel decays faster, raising max H_q; below some α^T_q Theorem 1's ξ > max H_q
+    // refuses the configuration before anything runs. That bound is reported separately.
+    let mut refused_by_xi = None;
+    let q_min = smallest_holding(c.funnel_q.steady.0.iter().copied().fold(0.0, f64::max), cli.precision, |v| {
+        trial += 1;
+        let t = variant(&base, &dir, h, &[("controller.funnel_q", "steady", v)])?;
+        if let Err(e) = ControllerScenario::from_toml_str(&t) {
+            eprintln!("  trial α^T_q = {v:.6}: refused ({e})");
+            refused_by_xi = Some(refused_by_xi.map_or(v, |r: f64| r.max(v)));
+            return Ok(false);
+        }
+        let ok = holds(&launcher, &work, &format!("q{trial}"), &t)?;
+        eprintln!("  trial α^T_q = {v:.6}: {}", if ok { "holds" } else { "fails" });
+        Ok(ok)
+    })?;
+    match x_min {
+        Some(v) => println!(
+            "smallest α^T_x that holds: {v:.4} rad/s (within {:.0} %); the c·h/I rule predicts {predicted_x:.4} rad/s (ratio {:.2})",
+            cli.precision * 100.0,
+            v / predicted_x
+        ),
+        None => {
+            println!("the scenario's own α^T_x does not hold at {rate} Hz; the rule predicts ≥ {predicted_x:.4} rad/s")
+        }
+    }
+    match q_min {
+        Some(v) => println!(
+            "smallest α^T_q that holds (α^T_x as in the scenario): {v:.6} rad{}; the c·h/I rule bounds x only (q̃ is held through x = ξq̃ + ω̃)",
+            match refused_by_xi {
+                Some(r) => format!(", limited by Theorem 1: at {r:.6} rad and below, max H_q exceeds ξ = {}", c.xi),
+                None => String::new(),
+            }
+        ),
+        None => println!("the scenario's own α^T_q does not hold at {rate} Hz"),
+    }
+    println!("({trial} lockstep runs through the plant/controller pair; trial runs under {})", work.display());
+    Ok(())
+}
