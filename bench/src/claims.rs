@@ -216,7 +216,7 @@ pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<V
             scenarios: "S4 (as printed, started on the reference)",
             measured: format!(
                 "funnel clamps {} (θ left Ω between samples); x held its funnel on every joint: {}; peak |τ| {:.1} N m (limit 100). \
-                 By lockstep search (`feasibility`) the loop holds down to α^T_x ≈ 0.018 rad/s; the c·h/I rule predicts 0.074",
+                 By lockstep search (`feasibility`) the loop holds (no clamp, no torque at its limit) down to α^T_x ≈ 0.095 rad/s; the c·h/I rule predicts 0.074",
                 s4.count("funnel_clamps"),
                 s4.all_joints("x_inside_funnel_always"),
                 s4.peak_torque()
@@ -226,7 +226,7 @@ pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<V
     }
     if let Some(s4h) = get("s4_holdable") {
         let worst_q = s4h.joints().iter().filter_map(|j| j["worst_abs_q_err_after_t"].as_f64()).fold(0.0, f64::max);
-        claims.push(bounds_claim("s4_holdable_bounds_and_convergence_before_t", "S4 with α^T_x = 0.02", s4h));
+        claims.push(bounds_claim("s4_holdable_bounds_and_convergence_before_t", "S4 with α^T_x = 0.1", s4h));
         claims.last_mut().expect("just pushed").measured.push_str(&format!("; worst |q̃| after T {worst_q:.2e} rad"));
     }
     Ok(claims)

@@ -310,7 +310,7 @@ pub fn draw_all(out: &Path, runs: &[(String, FigureRun)]) -> Result<Vec<Figure>,
         let tm = r.t_mark();
         fig(
             "fig15_s4_joint_angles.png",
-            "Fig. 15 (S4, alpha^T_x = 0.02): joint angles q and references q_r",
+            "Fig. 15 (S4, alpha^T_x = 0.1): joint angles q and references q_r",
             "q (rad)",
             r.joint_panels(&|j| r.q(j), "q", None, Some(("q_r", &|j| r.q_ref(j))))?,
             (3, 2),
@@ -318,7 +318,7 @@ pub fn draw_all(out: &Path, runs: &[(String, FigureRun)]) -> Result<Vec<Figure>,
         )?;
         fig(
             "fig16_s4_velocities.png",
-            "Fig. 16 (S4, alpha^T_x = 0.02): joint velocities q' and references q_r'",
+            "Fig. 16 (S4, alpha^T_x = 0.1): joint velocities q' and references q_r'",
             "q' (rad/s)",
             r.joint_panels(&|j| r.qd(j), "q'", None, Some(("q_r'", &|j| r.qd_ref(j))))?,
             (3, 2),
@@ -326,7 +326,7 @@ pub fn draw_all(out: &Path, runs: &[(String, FigureRun)]) -> Result<Vec<Figure>,
         )?;
         fig(
             "fig17_s4_td.png",
-            "Fig. 17 (S4, alpha^T_x = 0.02): joint velocities q' and TD estimates w",
+            "Fig. 17 (S4, alpha^T_x = 0.1): joint velocities q' and TD estimates w",
             "rad/s",
             r.joint_panels(&|j| r.qd(j), "q'", None, Some(("w", &|j| r.omega(j))))?,
             (3, 2),

@@ -5,8 +5,9 @@
 //! Rule (NOTES §3): near steady state the law damps x with a gain c ≈ k (4/(1+δ))²/α_x², and a
 //! loop sampled every h seconds stays stable only while c·h/I < 2, so α_x ≳ √(k (4/(1+δ))² h / (2 I))
 //! per joint, with I the joint's diagonal of the mass matrix D(q0) (armature included).
-//! "Holds" means: every joint's q̃ and x inside their funnels at every step, no funnel clamp, and
-//! both inside their steady-state regions from T on.
+//! "Holds" means: every joint's q̃ and x inside their funnels at every step, no funnel clamp, no
+//! torque at its limit (a loop chattering against the actuator limit is not holding), and both
+//! inside their steady-state regions from T on.
 
 use bench::lockstep;
 use bench::run_folder::read_json;
@@ -78,34 +79,50 @@ fn holds(launcher: &Path, work: &Path, name: &str, text: &str) -> Result<bool, S
     std::fs::write(&file, text).map_err(|e| e.to_string())?;
     let dir = lockstep::run(launcher, &file, &work.join(name))?;
     let s = read_json(&dir.join("summary.json"))?;
+    let controller = read_json(&dir.join("controller_stats.json"))?;
     let all = |key: &str| s["joints"].as_array().is_some_and(|j| j.iter().all(|j| j[key].as_bool() == Some(true)));
     Ok(s["funnel_clamps"].as_u64() == Some(0)
+        && controller["saturated_steps"].as_u64() == Some(0)
         && all("q_inside_funnel_always")
         && all("x_inside_funnel_always")
         && all("q_inside_steady_region_after_t")
         && all("x_inside_steady_region_after_t"))
 }
 
-/// Smallest value in (0, start] that holds, by bisection on a log scale to `precision`.
+/// Smallest value that holds, by bisection on a log scale to `precision`: from `start` it walks
+/// down by factors of 4 until a value fails (or up by factors of 2, to at most `ceiling`, until one
+/// holds), then bisects between the last failing and first holding values.
 fn smallest_holding(
     start: f64,
+    ceiling: f64,
     precision: f64,
     mut try_value: impl FnMut(f64) -> Result<bool, String>,
 ) -> Result<Option<f64>, String> {
-    if !try_value(start)? {
-        return Ok(None);
-    }
-    let (mut lo, mut hi) = (start, start);
-    // Walk down by factors of 4 until it fails (or gets absurdly small).
-    loop {
-        lo /= 4.0;
-        if lo < start * 1e-6 {
-            return Ok(Some(lo));
+    let (mut lo, mut hi);
+    if try_value(start)? {
+        (lo, hi) = (start, start);
+        loop {
+            lo /= 4.0;
+            if lo < start * 1e-6 {
+                return Ok(Some(lo));
+            }
+            if !try_value(lo)? {
+                break;
+            }
+            hi = lo;
         }
-        if !try_value(lo)? {
-            break;
+    } else {
+        (lo, hi) = (start, start);
+        loop {
+            hi *= 2.0;
+            if hi >= ceiling {
+                return Ok(None);
+            }
+            if try_value(hi)? {
+                break;
+            }
+            lo = hi;
         }
-        hi = lo;
     }
     while hi / lo > 1.0 + precision {
         let mid = (lo * hi).sqrt();
@@ -154,28 +171,32 @@ fn run(cli: Cli) -> Result<(), String> {
 
     let work = cli.work.join(path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario"));
     let mut trial = 0;
-    let x_min = smallest_holding(c.funnel_x.steady.0.iter().copied().fold(0.0, f64::max), cli.precision, |v| {
-        trial += 1;
-        let t = variant(&base, &dir, h, &[("controller.funnel_x", "steady", v)])?;
-        let ok = holds(&launcher, &work, &format!("x{trial}"), &t)?;
-        eprintln!("  trial α^T_x = {v:.5}: {}", if ok { "holds" } else { "fails" });
-        Ok(ok)
-    })?;
+    let x_ceiling = c.funnel_x.initial.0.iter().copied().fold(f64::INFINITY, f64::min);
+    let q_ceiling = c.funnel_q.initial.0.iter().copied().fold(f64::INFINITY, f64::min);
+    let x_min =
+        smallest_holding(c.funnel_x.steady.0.iter().copied().fold(0.0, f64::max), x_ceiling, cli.precision, |v| {
+            trial += 1;
+            let t = variant(&base, &dir, h, &[("controller.funnel_x", "steady", v)])?;
+            let ok = holds(&launcher, &work, &format!("x{trial}"), &t)?;
+            eprintln!("  trial α^T_x = {v:.5}: {}", if ok { "holds" } else { "fails" });
+            Ok(ok)
+        })?;
     // A narrower q funnel decays faster, raising max H_q; below some α^T_q Theorem 1's ξ > max H_q
     // refuses the configuration before anything runs. That bound is reported separately.
     let mut refused_by_xi = None;
-    let q_min = smallest_holding(c.funnel_q.steady.0.iter().copied().fold(0.0, f64::max), cli.precision, |v| {
-        trial += 1;
-        let t = variant(&base, &dir, h, &[("controller.funnel_q", "steady", v)])?;
-        if let Err(e) = ControllerScenario::from_toml_str(&t) {
-            eprintln!("  trial α^T_q = {v:.6}: refused ({e})");
-            refused_by_xi = Some(refused_by_xi.map_or(v, |r: f64| r.max(v)));
-            return Ok(false);
-        }
-        let ok = holds(&launcher, &work, &format!("q{trial}"), &t)?;
-        eprintln!("  trial α^T_q = {v:.6}: {}", if ok { "holds" } else { "fails" });
-        Ok(ok)
-    })?;
+    let q_min =
+        smallest_holding(c.funnel_q.steady.0.iter().copied().fold(0.0, f64::max), q_ceiling, cli.precision, |v| {
+            trial += 1;
+            let t = variant(&base, &dir, h, &[("controller.funnel_q", "steady", v)])?;
+            if let Err(e) = ControllerScenario::from_toml_str(&t) {
+                eprintln!("  trial α^T_q = {v:.6}: refused ({e})");
+                refused_by_xi = Some(refused_by_xi.map_or(v, |r: f64| r.max(v)));
+                return Ok(false);
+            }
+            let ok = holds(&launcher, &work, &format!("q{trial}"), &t)?;
+            eprintln!("  trial α^T_q = {v:.6}: {}", if ok { "holds" } else { "fails" });
+            Ok(ok)
+        })?;
     match x_min {
         Some(v) => println!(
             "smallest α^T_x that holds: {v:.4} rad/s (within {:.0} %); the c·h/I rule predicts {predicted_x:.4} rad/s (ratio {:.2})",
@@ -194,7 +215,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 None => String::new(),
             }
         ),
-        None => println!("the scenario's own α^T_q does not hold at {rate} Hz"),
+        None => println!("no α^T_q below α⁰_q holds at {rate} Hz"),
     }
     println!("({trial} lockstep runs through the plant/controller pair; trial runs under {})", work.display());
     Ok(())

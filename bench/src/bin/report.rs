@@ -16,7 +16,7 @@ const SCENARIOS: [(&str, &str); 6] = [
     ("s2", "S1 without base PD and disturbance (Figs 11–12)"),
     ("s3", "S1 with T = 30 s (Figs 13–14)"),
     ("s4", "time-varying reference, eq. (51), as printed but started on the reference (Figs 15–17)"),
-    ("s4_holdable", "S4 with α^T_x = 0.02 rad/s, the closest setting that holds at 1 kHz"),
+    ("s4_holdable", "S4 with α^T_x = 0.1 rad/s, the closest setting that holds at 1 kHz"),
     ("s5", "traditional PPC, eq. (52) on x only (Figs 18–20)"),
 ];
 
