@@ -11,24 +11,28 @@ pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ sits in the workspace root").to_path_buf()
 }
 
-/// Path of a workspace binary in the same profile as the running test, built first if missing.
+/// Path of a workspace binary in the same profile as the running test, brought up to date first.
 ///
-/// `cargo test --workspace` builds every member's binaries before running tests; when only this
-/// crate is tested they may not exist yet, so they are built here with the same cargo.
+/// `cargo test` builds only the binaries of packages with integration tests, and never rebuilds
+/// another package's binary for this crate, so each binary is built here with the same cargo
+/// (a no-op when it is fresh), once per test process.
 pub fn binary(package: &str, name: &str) -> PathBuf {
+    static BUILT: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
     let exe = std::env::current_exe().expect("test executable path");
     // target/<profile>/deps/<test> → target/<profile>/<name>
     let profile_dir = exe.parent().and_then(Path::parent).expect("test runs from target/<profile>/deps");
     let path = profile_dir.join(name);
-    if !path.exists() {
+    let mut built = BUILT.lock().unwrap_or_else(|p| p.into_inner());
+    if !built.iter().any(|b| b == name) {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
-        cmd.current_dir(workspace_root()).args(["build", "-p", package, "--bin", name]);
+        cmd.current_dir(workspace_root()).args(["build", "--quiet", "-p", package, "--bin", name]);
         if profile_dir.file_name().is_some_and(|p| p == "release") {
             cmd.arg("--release");
         }
         let status = cmd.status().expect("run cargo build");
         assert!(status.success(), "cargo build -p {package} --bin {name} failed");
+        built.push(name.to_owned());
     }
     path
 }
