@@ -76,10 +76,11 @@ fn ping(strategy: WaitStrategy, seconds: u64) -> (Percentiles, u64) {
     let mut rtt = LatencyHistogram::new();
     let mut misses = 0;
     let start = clock::monotonic_ns() + 10 * PERIOD_NS;
+    let mut wake = clock::WakeLatency::default();
     for k in 0..cycles {
         let scheduled = start + k * PERIOD_NS;
         // Wake-up as the plant does it.
-        clock::sleep_then_spin_until_ns(scheduled, strategy.wake_lead_ns());
+        wake.sleep_then_spin_until_ns(scheduled, strategy.wake_lead_ns());
         let publish = clock::monotonic_ns();
         let flags = if k + 1 == cycles { ipc_types::SENSOR_FLAG_LAST_SAMPLE } else { 0 };
         endpoint

@@ -41,6 +41,46 @@ pub fn sleep_then_spin_until_ns(deadline_ns: u64, lead_ns: u64) {
     }
 }
 
+/// How late timed sleeps wake up on this machine, learnt as they happen, so that sleeps meant
+/// to end before a spin window can start that much earlier. On a VM a halted vCPU can take
+/// 100–300 µs to wake, far more than a fixed spin lead covers.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct WakeLatency {
+    /// Exponentially weighted mean of observed oversleep, ns (weight 1/8 per sample).
+    mean_ns: u64,
+}
+
+/// Cap on the learnt oversleep, ns: beyond this a wake-up was a stall, not a habit.
+const MAX_LEARNT_OVERSLEEP_NS: u64 = 500_000;
+
+impl WakeLatency {
+    /// The current estimate, ns.
+    pub fn estimate_ns(&self) -> u64 {
+        self.mean_ns
+    }
+
+    /// Records that a sleep aimed at `target_ns` returned at `woke_ns`.
+    #[inline]
+    pub fn observe(&mut self, target_ns: u64, woke_ns: u64) {
+        let late = woke_ns.saturating_sub(target_ns).min(MAX_LEARNT_OVERSLEEP_NS) as i64;
+        let mean = self.mean_ns as i64;
+        self.mean_ns = (mean + (late - mean) / 8).max(0) as u64;
+    }
+
+    /// [`sleep_then_spin_until_ns`] with the sleep ending `lead_ns` plus the learnt oversleep
+    /// before the deadline.
+    pub fn sleep_then_spin_until_ns(&mut self, deadline_ns: u64, lead_ns: u64) {
+        let target = deadline_ns.saturating_sub(lead_ns + self.mean_ns);
+        if target > monotonic_ns() {
+            sleep_until_ns(target);
+            self.observe(target, monotonic_ns());
+        }
+        while monotonic_ns() < deadline_ns {
+            std::hint::spin_loop();
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -57,5 +97,24 @@ mod tests {
         let c = monotonic_ns() + 1_000_000;
         sleep_then_spin_until_ns(c, 200_000);
         assert!(monotonic_ns() >= c);
+        let mut wake = WakeLatency::default();
+        let d = monotonic_ns() + 1_000_000;
+        wake.sleep_then_spin_until_ns(d, 100_000);
+        assert!(monotonic_ns() >= d);
+    }
+
+    #[test]
+    fn the_learnt_oversleep_follows_observations_and_ignores_stalls() {
+        let mut w = WakeLatency::default();
+        for _ in 0..100 {
+            w.observe(1_000, 1_000 + 160_000);
+        }
+        assert!((w.estimate_ns() as i64 - 160_000).abs() < 2_000, "{}", w.estimate_ns());
+        w.observe(0, 10_000_000_000);
+        assert!(w.estimate_ns() <= 160_000 + MAX_LEARNT_OVERSLEEP_NS / 8);
+        for _ in 0..200 {
+            w.observe(5, 0); // woke early (by an event): counts as no oversleep
+        }
+        assert!(w.estimate_ns() < 1_000);
     }
 }

@@ -200,6 +200,9 @@ pub struct Endpoint<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCop
     listener: Listener<Svc>,
     publisher: Publisher<Svc, Out, ()>,
     notifier: Notifier<Svc>,
+    /// How late sleeps on the event wake up when no event comes (spin-then-sleep starts its
+    /// spin that much earlier).
+    wake_latency: std::cell::Cell<clock::WakeLatency>,
 }
 
 /// The plant's end: receives torques, sends sensor samples.
@@ -255,6 +258,7 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
             listener,
             publisher,
             notifier,
+            wake_latency: std::cell::Cell::new(clock::WakeLatency::default()),
         })
     }
 
@@ -342,10 +346,15 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
                 // Sleep in slices of at most 50 ms so Ctrl-C is noticed.
                 WaitStrategy::Event => self.sleep_on_event(deadline_ns.min(now + 50_000_000))?,
                 WaitStrategy::SpinThenSleep { spin_ns } => {
-                    let spin_from = expected_ns.saturating_sub(spin_ns);
+                    let mut wake = self.wake_latency.get();
+                    let spin_from = expected_ns.saturating_sub(spin_ns + wake.estimate_ns());
                     let spin_until = expected_ns.saturating_add(spin_ns);
                     if now < spin_from {
-                        self.sleep_on_event(spin_from.min(deadline_ns).min(now + 50_000_000))?;
+                        let target = spin_from.min(deadline_ns).min(now + 50_000_000);
+                        self.sleep_on_event(target)?;
+                        // Woken early by an event counts as no oversleep.
+                        wake.observe(target, clock::monotonic_ns());
+                        self.wake_latency.set(wake);
                     } else if now < spin_until {
                         std::hint::spin_loop();
                     } else {

@@ -202,6 +202,7 @@ fn cycle_loop(
     let deadline_ns = s.run.deadline_us * 1000;
     let peer_timeout_ns = args.peer_timeout_ms * 1_000_000;
     let flags_mode = if s.lockstep { ipc_types::SENSOR_FLAG_LOCKSTEP } else { 0 };
+    let mut wake = clock::WakeLatency::default();
     let mut torque = [0.0f64; 6];
     let mut consecutive_misses = 0u32;
     // The first wake-up is one period from now, leaving the controller time to get ready.
@@ -213,7 +214,7 @@ fn cycle_loop(
         if !s.lockstep {
             // A timer wake-up of a halted vCPU costs tens of µs; with a spinning strategy the
             // loop wakes that much early and spins the rest of the way to the exact time.
-            clock::sleep_then_spin_until_ns(scheduled_ns, s.strategy.wake_lead_ns());
+            wake.sleep_then_spin_until_ns(scheduled_ns, s.strategy.wake_lead_ns());
         }
         if shutdown::requested() {
             return Ok(Ending::Interrupted);
