@@ -123,7 +123,7 @@ fn closed_loop(seconds: u64, rt: bool) -> (Percentiles, u64, String) {
     let mut cmd = Command::new(root.join("target/release/launch"));
     cmd.current_dir(&root)
         .arg("scenarios/s1.toml")
-        .args(["--duration-s", &seconds.to_string(), "--no-progress"])
+        .args(["--duration-s", &seconds.to_string(), "--deadline-us", "1000", "--no-progress"])
         .arg("--out")
         .arg(&out);
     if !rt {
@@ -184,7 +184,9 @@ fn main() {
         return;
     }
 
-    println!("S1 closed loop through the launcher, real time, {seconds} s each, wait spin-then-sleep ({SPIN_US} µs)");
+    println!(
+        "S1 closed loop through the launcher, real time, {seconds} s each, 1 ms deadline, wait spin-then-sleep ({SPIN_US} µs)"
+    );
     for rt in [true, false] {
         let (p, misses, settings) = closed_loop(seconds, rt);
         println!(
