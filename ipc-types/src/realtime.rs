@@ -34,6 +34,17 @@ impl RtRequest {
         }
     }
 
+    /// What a loop process asks for: nothing but the timer slack when `enabled` is false,
+    /// everything otherwise, except SCHED_FIFO when `fifo` is false (lockstep runs are batch
+    /// computations; a FIFO thread computing flat out would starve the machine).
+    pub fn for_loop(enabled: bool, fifo: bool, cpu: usize, priority: u8) -> Self {
+        match (enabled, fifo) {
+            (false, _) => Self::none(),
+            (true, true) => Self::full(cpu, priority),
+            (true, false) => Self { fifo_priority: None, ..Self::full(cpu, priority) },
+        }
+    }
+
     /// Nothing but the tight timer slack (harmless and unprivileged).
     pub fn none() -> Self {
         Self { lock_memory: false, prefault_stack_bytes: 0, cpu: None, fifo_priority: None, tight_timer_slack: true }

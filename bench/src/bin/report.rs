@@ -8,7 +8,7 @@ use clap::Parser;
 use controller::ControllerScenario;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 /// Every scenario the report knows, in report order, with what the paper shows of it.
 const SCENARIOS: [(&str, &str); 6] = [
@@ -54,30 +54,16 @@ fn run(cli: Cli) -> Result<(), String> {
             return Err(format!("unknown scenario {name:?}; allowed: {}", known.join(", ")));
         }
     }
-    let launch = std::env::current_exe().map_err(|e| e.to_string())?.with_file_name("launch");
-    if !launch.exists() {
-        return Err(format!("cannot find the launcher at {}; build the workspace first", launch.display()));
-    }
+    let launch = bench::lockstep::launcher()?;
     std::fs::create_dir_all(&cli.out).map_err(|e| format!("cannot create {}: {e}", cli.out.display()))?;
 
     let mut runs = BTreeMap::new();
     let mut scenarios = BTreeMap::new();
     for name in &chosen {
         let scenario = cli.scenario_dir.join(format!("{name}.toml"));
-        let dir = cli.out.join("runs").join(name);
-        let _ = std::fs::remove_dir_all(&dir);
         eprintln!("report: running {} in lockstep", scenario.display());
-        let output = Command::new(&launch)
-            .arg(&scenario)
-            .args(["--lockstep", "--no-progress"])
-            .arg("--out")
-            .arg(&dir)
-            .output()
-            .map_err(|e| format!("cannot run the launcher: {e}"))?;
-        if !output.status.success() {
-            return Err(format!("{name}: the launcher failed:\n{}", String::from_utf8_lossy(&output.stderr)));
-        }
-        runs.insert(name.clone(), RunFacts::read(&dir.join("pair0"))?);
+        let dir = bench::lockstep::run(&launch, &scenario, &cli.out.join("runs").join(name))?;
+        runs.insert(name.clone(), RunFacts::read(&dir)?);
         scenarios.insert(name.clone(), ControllerScenario::from_file(&scenario).map_err(|e| e.to_string())?);
     }
 

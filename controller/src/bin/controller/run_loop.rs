@@ -65,11 +65,7 @@ fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
     shutdown::install_handler();
 
     // 2. Real-time setup: one warning if anything is refused.
-    let request = match (args.no_rt, args.no_fifo) {
-        (true, _) => RtRequest::none(),
-        (false, false) => RtRequest::full(args.cpu, args.priority),
-        (false, true) => RtRequest { fifo_priority: None, ..RtRequest::full(args.cpu, args.priority) },
-    };
+    let request = RtRequest::for_loop(!args.no_rt, !args.no_fifo, args.cpu, args.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
         eprintln!("controller {}: {warning}", args.pair);

@@ -95,11 +95,7 @@ fn setup(args: &Args) -> Result<Setup, (u8, String)> {
 
     // 2. Real-time setup. Lockstep is a batch computation, not a real-time one: a SCHED_FIFO
     //    thread computing flat out would starve the machine, so it keeps normal priority.
-    let request = match (args.no_rt, args.lockstep) {
-        (true, _) => RtRequest::none(),
-        (false, false) => RtRequest::full(args.cpu, args.priority),
-        (false, true) => RtRequest { fifo_priority: None, ..RtRequest::full(args.cpu, args.priority) },
-    };
+    let request = RtRequest::for_loop(!args.no_rt, !args.lockstep, args.cpu, args.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
         eprintln!("plant {}: {warning}", args.pair);
