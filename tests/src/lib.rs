@@ -11,19 +11,45 @@ pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ sits in the workspace root").to_path_buf()
 }
 
-/// Path of a workspace binary in the same profile as the running test, brought up to date first.
+/// Newest modification time of the workspace's sources (`*/src/**`, manifests, the C header).
+fn newest_source_time() -> std::time::SystemTime {
+    fn walk(dir: &Path, newest: &mut std::time::SystemTime) {
+        let Ok(entries) = std::fs::read_dir(dir) else { return };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(&path, newest);
+            } else if let Ok(modified) = entry.metadata().and_then(|m| m.modified()) {
+                *newest = (*newest).max(modified);
+            }
+        }
+    }
+    let root = workspace_root();
+    let mut newest = std::time::SystemTime::UNIX_EPOCH;
+    for krate in ["ipc-types", "controller", "plant", "bench"] {
+        walk(&root.join(krate).join("src"), &mut newest);
+        walk(&root.join(krate).join("include"), &mut newest);
+        if let Ok(modified) = std::fs::metadata(root.join(krate).join("Cargo.toml")).and_then(|m| m.modified()) {
+            newest = newest.max(modified);
+        }
+    }
+    newest
+}
+
+/// Path of a workspace binary in the same profile as the running test, built first if it is
+/// missing or older than the sources.
 ///
-/// `cargo test` builds only the binaries of packages with integration tests, and never rebuilds
-/// another package's binary for this crate, so each binary is built here with the same cargo
-/// (a no-op when it is fresh), once per test process.
+/// `cargo test` builds only the binaries of packages with integration tests and never rebuilds
+/// another package's binary for this crate, so a missing or stale one is built here with the same
+/// cargo. A fresh one is used as it is: rebuilding it with this package's feature set would only
+/// replace it with a differently-featured copy.
 pub fn binary(package: &str, name: &str) -> PathBuf {
-    static BUILT: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
     let exe = std::env::current_exe().expect("test executable path");
     // target/<profile>/deps/<test> → target/<profile>/<name>
     let profile_dir = exe.parent().and_then(Path::parent).expect("test runs from target/<profile>/deps");
     let path = profile_dir.join(name);
-    let mut built = BUILT.lock().unwrap_or_else(|p| p.into_inner());
-    if !built.iter().any(|b| b == name) {
+    let fresh = std::fs::metadata(&path).and_then(|m| m.modified()).is_ok_and(|built| built >= newest_source_time());
+    if !fresh {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
         cmd.current_dir(workspace_root()).args(["build", "--quiet", "-p", package, "--bin", name]);
@@ -32,7 +58,6 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
         }
         let status = cmd.status().expect("run cargo build");
         assert!(status.success(), "cargo build -p {package} --bin {name} failed");
-        built.push(name.to_owned());
     }
     path
 }

@@ -155,12 +155,14 @@ fn a_real_time_run_without_misses_matches_lockstep_bit_for_bit() {
 
 /// Spawns a plant and a controller by hand for pair `pair` in real time for `seconds`.
 fn spawn_pair(pair: &str, seconds: &str) -> (std::process::Child, std::process::Child) {
-    let controller = Command::new(binary("controller", "controller"))
+    // Both binaries first: a build between the two spawns could outlast the connect timeout.
+    let (controller_bin, plant_bin) = (binary("controller", "controller"), binary("plant", "plant"));
+    let controller = Command::new(controller_bin)
         .args(["run", "--scenario", s1().to_str().unwrap(), "--pair", pair, "--no-rt"])
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let plant = Command::new(binary("plant", "plant"))
+    let plant = Command::new(plant_bin)
         .args(["--scenario", s1().to_str().unwrap(), "--pair", pair, "--duration-s", seconds, "--no-rt"])
         .stderr(Stdio::piped())
         .spawn()
