@@ -244,20 +244,11 @@ pub fn draw_all(out: &Path, runs: &[(String, FigureRun)]) -> Result<Vec<Figure>,
             None,
         )?;
         let timing = Columns::read(&r.dir.join("timing.csv"))?;
-        let sets = ["round_trip", "compute", "sensor_one_way", "torque_one_way"].map(|name| {
-            let (a, b) = match name {
-                "round_trip" => ("torque_receive_ns", "publish_ns"),
-                "compute" => ("controller_send_ns", "controller_receive_ns"),
-                "sensor_one_way" => ("controller_receive_ns", "publish_ns"),
-                _ => ("torque_receive_ns", "controller_send_ns"),
-            };
-            let (a, b) = (timing.column(a).unwrap_or_default(), timing.column(b).unwrap_or_default());
-            (
-                name,
-                a.iter().zip(&b).filter(|(a, _)| **a > 0.0).map(|(a, b)| (a - b).max(1.0) as u64).collect::<Vec<u64>>(),
-            )
-        });
-        let sets: Vec<(&str, Vec<u64>)> = sets.into_iter().collect();
+        let mut samples = crate::summary::latency_samples(&timing)?;
+        let sets: Vec<(&str, Vec<u64>)> = ["round_trip", "compute", "sensor_one_way", "torque_one_way"]
+            .into_iter()
+            .map(|name| (name, samples.remove(name).unwrap_or_default()))
+            .collect();
         draw_percentiles(
             &out.join("latency_percentiles.png"),
             "S1 loop latency percentiles (lockstep run of the report)",

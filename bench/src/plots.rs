@@ -152,7 +152,7 @@ pub fn draw_percentiles(path: &Path, title: &str, sets: &[(&str, Vec<u64>)]) -> 
             .chain(std::iter::once(n - 1))
             .map(|i| {
                 let p = i as f64 / n as f64;
-                ((1.0 / (1.0 - p)).max(1.0), s[i] as f64 / 1e3)
+                ((1.0 / (1.0 - p)).max(1.0), s[i].max(1) as f64 / 1e3)
             })
             .collect();
         y_max = y_max.max(s[n - 1] as f64 / 1e3);

@@ -103,28 +103,41 @@ pub struct Summary {
     pub wait: String,
 }
 
-/// The latency histograms of a run, from its `timing.csv`.
-pub fn latency_histograms(timing: &Columns) -> Result<BTreeMap<&'static str, LatencyHistogram>, String> {
+/// The latency samples of a run, ns, by name, from its `timing.csv`: wake lateness for every
+/// real-time cycle, the four transport/compute latencies for every cycle that was answered.
+pub fn latency_samples(timing: &Columns) -> Result<BTreeMap<&'static str, Vec<u64>>, String> {
     let col = |n: &str| timing.column(n);
     let (scheduled, wake, publish) = (col("scheduled_ns")?, col("wake_ns")?, col("publish_ns")?);
     let (c_recv, c_send, t_recv, missed) =
         (col("controller_receive_ns")?, col("controller_send_ns")?, col("torque_receive_ns")?, col("missed")?);
-    let mut out: BTreeMap<&'static str, LatencyHistogram> =
-        LATENCY_NAMES.iter().map(|n| (*n, LatencyHistogram::new())).collect();
+    let mut out: BTreeMap<&'static str, Vec<u64>> = LATENCY_NAMES.iter().map(|n| (*n, Vec::new())).collect();
     let diff = |a: f64, b: f64| (a - b).max(0.0) as u64;
+    let mut push = |name: &'static str, v: u64| out.get_mut(name).expect("named").push(v);
     for i in 0..timing.len() {
         if scheduled[i] > 0.0 {
-            out.get_mut("wake_lateness").expect("named").record(diff(wake[i], scheduled[i]));
+            push("wake_lateness", diff(wake[i], scheduled[i]));
         }
         if missed[i] != 0.0 {
             continue;
         }
-        out.get_mut("sensor_one_way").expect("named").record(diff(c_recv[i], publish[i]));
-        out.get_mut("compute").expect("named").record(diff(c_send[i], c_recv[i]));
-        out.get_mut("torque_one_way").expect("named").record(diff(t_recv[i], c_send[i]));
-        out.get_mut("round_trip").expect("named").record(diff(t_recv[i], publish[i]));
+        push("sensor_one_way", diff(c_recv[i], publish[i]));
+        push("compute", diff(c_send[i], c_recv[i]));
+        push("torque_one_way", diff(t_recv[i], c_send[i]));
+        push("round_trip", diff(t_recv[i], publish[i]));
     }
     Ok(out)
+}
+
+/// The latency histograms of a run, from its `timing.csv` (see [`latency_samples`]).
+pub fn latency_histograms(timing: &Columns) -> Result<BTreeMap<&'static str, LatencyHistogram>, String> {
+    Ok(latency_samples(timing)?
+        .into_iter()
+        .map(|(name, samples)| {
+            let mut h = LatencyHistogram::new();
+            samples.into_iter().for_each(|v| h.record(v));
+            (name, h)
+        })
+        .collect())
 }
 
 /// Whether `e` lies strictly inside the funnel of half-width `alpha` on branch `non_negative`.
