@@ -11,7 +11,7 @@
 
 use crate::funnel::FunnelSet;
 use crate::law::{ControlLaw, InitialConditionError, StepCounters, StepDiagnostics, StepOutput};
-use crate::tracking::{TrackingCore, TrackingErrors};
+use crate::tracking::{TrackingCore, TrackingErrors, check_auxiliary_funnels};
 use crate::transform::Branch;
 use ipc_types::status;
 
@@ -69,13 +69,7 @@ impl ControlLaw for TraditionalPpc {
 
     fn start(&mut self, t0: f64, q0: &[f64; 6]) -> Result<StepOutput, InitialConditionError> {
         let e = self.core.start(t0, q0)?;
-        if let Some(i) = self.funnel_x.first_violation(&e.x) {
-            return Err(InitialConditionError::AuxiliaryOutsideFunnel {
-                joint: i + 1,
-                abs_x: e.x[i].abs(),
-                alpha0: self.funnel_x.initial[i],
-            });
-        }
+        check_auxiliary_funnels(&self.funnel_x, &e)?;
         self.funnel_x.fix_branches(&e.x);
         self.q_branch_non_negative = e.q_err.map(|v| Branch::for_initial_error(v) == Branch::NonNegative);
         self.core.commit_start(t0);

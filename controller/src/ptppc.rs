@@ -12,7 +12,7 @@
 use crate::funnel::{FunnelSample, FunnelSet};
 use crate::law::{ControlLaw, InitialConditionError, StepCounters, StepDiagnostics, StepOutput};
 use crate::performance::DecayProfile;
-use crate::tracking::{TrackingCore, TrackingErrors};
+use crate::tracking::{TrackingCore, TrackingErrors, check_angle_funnels, check_auxiliary_funnels};
 use crate::transform::Branch;
 use ipc_types::status;
 
@@ -90,20 +90,8 @@ impl ControlLaw for Ptppc {
 
     fn start(&mut self, t0: f64, q0: &[f64; 6]) -> Result<StepOutput, InitialConditionError> {
         let e = self.core.start(t0, q0)?;
-        if let Some(i) = self.funnel_q.first_violation(&e.q_err) {
-            return Err(InitialConditionError::AngleOutsideFunnel {
-                joint: i + 1,
-                abs_error: e.q_err[i].abs(),
-                alpha0: self.funnel_q.initial[i],
-            });
-        }
-        if let Some(i) = self.funnel_x.first_violation(&e.x) {
-            return Err(InitialConditionError::AuxiliaryOutsideFunnel {
-                joint: i + 1,
-                abs_x: e.x[i].abs(),
-                alpha0: self.funnel_x.initial[i],
-            });
-        }
+        check_angle_funnels(&self.funnel_q, &e)?;
+        check_auxiliary_funnels(&self.funnel_x, &e)?;
         self.funnel_q.fix_branches(&e.q_err);
         self.funnel_x.fix_branches(&e.x);
         self.core.commit_start(t0);

@@ -1,6 +1,7 @@
 //! What every funnel law shares: accepting samples, running the TD, forming q̃ and x, and
 //! limiting the torque.
 
+use crate::funnel::FunnelSet;
 use crate::law::{InitialConditionError, StepCounters, StepOutput};
 use crate::reference::Reference;
 use crate::td::TrackingDifferentiator;
@@ -23,6 +24,30 @@ pub(crate) struct TrackingErrors {
     pub x: [f64; 6],
     /// Status bits raised while accepting (TD saturation).
     pub status_bits: u32,
+}
+
+/// Theorem 1's initial condition on the q funnels: α⁰_q,i > |q̃_i(0)| for every joint.
+pub(crate) fn check_angle_funnels(funnels: &FunnelSet, e: &TrackingErrors) -> Result<(), InitialConditionError> {
+    match funnels.first_violation(&e.q_err) {
+        Some(i) => Err(InitialConditionError::AngleOutsideFunnel {
+            joint: i + 1,
+            abs_error: e.q_err[i].abs(),
+            alpha0: funnels.initial[i],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Theorem 1's initial condition on the x funnels: α⁰_x,i > |x_i(0)| for every joint.
+pub(crate) fn check_auxiliary_funnels(funnels: &FunnelSet, e: &TrackingErrors) -> Result<(), InitialConditionError> {
+    match funnels.first_violation(&e.x) {
+        Some(i) => Err(InitialConditionError::AuxiliaryOutsideFunnel {
+            joint: i + 1,
+            abs_x: e.x[i].abs(),
+            alpha0: funnels.initial[i],
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Input gate, TD, reference and torque limit of a funnel law.
