@@ -14,6 +14,7 @@
 //! the same wait strategy.
 
 use bench::histogram::{LatencyHistogram, Percentiles, format_ns};
+use ipc_types::domain::Domain;
 use ipc_types::service::ServiceNames;
 use ipc_types::transport::{ControllerEndpoint, PlantEndpoint, WaitStrategy};
 use ipc_types::{CONTRACT_VERSION, SensorSample, TorqueCommand, clock, realtime};
@@ -33,7 +34,7 @@ fn pong(pair: &str, strategy: WaitStrategy) {
     // Real-time setup before connecting, as the controller process does.
     realtime::apply(&realtime::RtRequest::full(1, 80));
     let names = ServiceNames::new("space_arm_bench", pair).expect("valid names");
-    let endpoint = ControllerEndpoint::open_controller(pair, &names).expect("open pong");
+    let endpoint = ControllerEndpoint::open_controller(pair, &names, &Domain::iceoryx2_default()).expect("open pong");
     let mut expected = clock::monotonic_ns();
     loop {
         let now = clock::monotonic_ns();
@@ -63,7 +64,7 @@ fn pong(pair: &str, strategy: WaitStrategy) {
 fn ping(strategy: WaitStrategy, seconds: u64) -> (Percentiles, u64) {
     let pair = format!("pingpong-{}-{}", std::process::id(), strategy.name());
     let names = ServiceNames::new("space_arm_bench", &pair).expect("valid names");
-    let endpoint = PlantEndpoint::open_plant(&pair, &names).expect("open ping");
+    let endpoint = PlantEndpoint::open_plant(&pair, &names, &Domain::iceoryx2_default()).expect("open ping");
     let mut child = Command::new(std::env::current_exe().expect("self"))
         .args(["--pong", &pair, strategy.name()])
         .spawn()

@@ -21,6 +21,8 @@
 //! feature `realtime`). With `default-features = false` only the layouts and status bits remain.
 
 pub mod clock;
+#[cfg(feature = "zero-copy")]
+pub mod domain;
 #[cfg(feature = "realtime")]
 pub mod realtime;
 pub mod service;

@@ -5,6 +5,7 @@
 //! Both sides build the services with the same settings ([`open_pubsub`], [`open_event`]), so
 //! either may start first. The node's signal handling is off: [`crate::shutdown`] owns SIGINT.
 
+use crate::domain::{Domain, DomainError};
 use crate::service::ServiceNames;
 use crate::{SensorSample, TorqueCommand, clock, shutdown};
 use iceoryx2::node::NodeView;
@@ -123,6 +124,8 @@ pub enum TransportError {
     Send(String),
     /// Receiving or waiting failed.
     Receive(String),
+    /// The iceoryx2 domain's directories cannot be used by this user.
+    Domain(DomainError),
 }
 
 impl fmt::Display for TransportError {
@@ -131,6 +134,7 @@ impl fmt::Display for TransportError {
             Self::Setup { what, detail } => write!(f, "cannot create {what}: {detail}"),
             Self::Send(d) => write!(f, "cannot send: {d}"),
             Self::Receive(d) => write!(f, "cannot receive: {d}"),
+            Self::Domain(e) => e.fmt(f),
         }
     }
 }
@@ -213,14 +217,13 @@ pub type ControllerEndpoint = Endpoint<SensorSample, TorqueCommand>;
 impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::Debug + Copy + 'static>
     Endpoint<In, Out>
 {
-    fn open_role(role: Role, pair: &str, names: &ServiceNames) -> Result<Self, TransportError> {
-        // iceoryx2 warns on stderr that it uses its built-in defaults when no config file exists;
-        // that is the intended setup here, so only its errors are shown.
-        set_log_level(LogLevel::Error);
+    fn open_role(role: Role, pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, TransportError> {
+        domain.check_access().map_err(TransportError::Domain)?;
         let node_name_text = role.node_name(pair);
         let node_name = NodeName::new(&node_name_text)
             .map_err(|e| setup_err(format!("node name {node_name_text}"))(format!("{e:?}")))?;
         let node = NodeBuilder::new()
+            .config(&domain.config())
             .name(&node_name)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Svc>()
@@ -399,15 +402,15 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
 }
 
 impl PlantEndpoint {
-    /// Opens the plant's end of pair `pair`.
-    pub fn open_plant(pair: &str, names: &ServiceNames) -> Result<Self, TransportError> {
-        Self::open_role(Role::Plant, pair, names)
+    /// Opens the plant's end of pair `pair` in `domain`.
+    pub fn open_plant(pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, TransportError> {
+        Self::open_role(Role::Plant, pair, names, domain)
     }
 }
 
 impl ControllerEndpoint {
-    /// Opens the controller's end of pair `pair`.
-    pub fn open_controller(pair: &str, names: &ServiceNames) -> Result<Self, TransportError> {
-        Self::open_role(Role::Controller, pair, names)
+    /// Opens the controller's end of pair `pair` in `domain`.
+    pub fn open_controller(pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, TransportError> {
+        Self::open_role(Role::Controller, pair, names, domain)
     }
 }

@@ -112,3 +112,67 @@ pub mod c_header {
         }
     }
 }
+
+/// Running a spawned process as an ordinary user would, for the tests of what happens without
+/// privileges (CI runs as root, so the tests take the privileges away themselves).
+pub mod unprivileged {
+    use std::os::unix::process::CommandExt;
+    use std::process::Command;
+
+    /// Debian's default `RLIMIT_MEMLOCK` for a user session: 8 MiB.
+    pub const DEFAULT_MEMLOCK_BYTES: u64 = 8 * 1024 * 1024;
+    /// uid and gid of `nobody` / `nogroup` on Debian.
+    pub const NOBODY: u32 = 65534;
+    /// `linux/capability.h`: CAP_IPC_LOCK and CAP_SYS_NICE.
+    const DROPPED_CAPABILITIES: [libc::c_ulong; 2] = [14, 23];
+
+    /// Whether this test process runs as root.
+    pub fn is_root() -> bool {
+        // SAFETY: geteuid has no preconditions.
+        unsafe { libc::geteuid() == 0 }
+    }
+
+    /// Makes `cmd` start with an ordinary user's real-time limits: `RLIMIT_MEMLOCK` 8 MiB,
+    /// `RLIMIT_RTPRIO` 0, and, when run as root, without CAP_IPC_LOCK and CAP_SYS_NICE (dropped
+    /// from the bounding set, so neither the process nor its children get them back at exec).
+    /// The same as `capsh --drop=cap_ipc_lock,cap_sys_nice -- -c 'ulimit -l 8192; ulimit -r 0; …'`.
+    pub fn with_default_user_limits(cmd: &mut Command) -> &mut Command {
+        let root = is_root();
+        // SAFETY: the closure calls only async-signal-safe functions (setrlimit, prctl) between
+        // fork and exec, and allocates nothing.
+        unsafe {
+            cmd.pre_exec(move || {
+                let memlock = libc::rlimit { rlim_cur: DEFAULT_MEMLOCK_BYTES, rlim_max: DEFAULT_MEMLOCK_BYTES };
+                let rtprio = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+                if libc::setrlimit(libc::RLIMIT_MEMLOCK, &memlock) != 0
+                    || libc::setrlimit(libc::RLIMIT_RTPRIO, &rtprio) != 0
+                {
+                    return Err(std::io::Error::last_os_error());
+                }
+                if root {
+                    for cap in DROPPED_CAPABILITIES {
+                        if libc::prctl(libc::PR_CAPBSET_DROP, cap, 0, 0, 0) != 0 {
+                            return Err(std::io::Error::last_os_error());
+                        }
+                    }
+                }
+                Ok(())
+            })
+        }
+    }
+
+    /// Makes `cmd` run as user `nobody` (needs root), with the default user limits.
+    pub fn as_nobody(cmd: &mut Command) -> &mut Command {
+        with_default_user_limits(cmd);
+        // SAFETY: setgroups, setgid and setuid are async-signal-safe; nothing is allocated.
+        unsafe {
+            cmd.pre_exec(|| {
+                if libc::setgroups(0, std::ptr::null()) != 0 || libc::setgid(NOBODY) != 0 || libc::setuid(NOBODY) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            })
+        }
+        .env("HOME", "/nonexistent")
+    }
+}

@@ -48,6 +48,11 @@ struct Cli {
     /// Service-name prefix.
     #[arg(long, default_value = ipc_types::service::DEFAULT_PREFIX)]
     prefix: String,
+    /// iceoryx2 domain: empty for iceoryx2's default (/tmp/iceoryx2/), or a name of your own
+    /// (root /tmp/iceoryx2-NAME/, file prefix iox2_NAME_), e.g. when another user owns the default
+    /// directory. Both processes of a pair must use the same domain.
+    #[arg(long, env = "SPACE_ARM_DOMAIN", default_value = "")]
+    domain: String,
     /// No progress bar.
     #[arg(long)]
     no_progress: bool,
@@ -93,6 +98,8 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
         PathBuf::from("runs").join(format!("{stem}-{secs}"))
     });
+    let domain = ipc_types::domain::Domain::from_option(Some(&cli.domain)).map_err(|e| e.to_string())?;
+    domain.check_access().map_err(|e| e.to_string())?;
     let binaries = pair_process::Binaries::next_to_this_executable()?;
     shutdown::install_handler();
 
@@ -108,6 +115,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             scenario: scenario_path.clone(),
             pair: format!("{}-{}-{i}", sanitize(&stem), std::process::id()),
             prefix: cli.prefix.clone(),
+            domain: cli.domain.clone(),
             run_dir: out.join(format!("pair{i}")),
             lockstep: cli.lockstep,
             wait: cli.wait.clone(),
@@ -122,7 +130,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         pairs.push(RunningPair::start(&binaries, options, &progress)?);
     }
     eprintln!(
-        "launch: {} pair(s) of {} ({} s simulated, {} mode), writing to {}",
+        "launch: {} pair(s) of {} ({} s simulated, {} mode, iceoryx2 domain {domain}), writing to {}",
         cli.pairs,
         scenario_path.display(),
         run_config.duration_s,

@@ -58,6 +58,8 @@ pub struct PairOptions {
     pub pair: String,
     /// Service-name prefix.
     pub prefix: String,
+    /// iceoryx2 domain name (empty: iceoryx2's default).
+    pub domain: String,
     /// Run folder.
     pub run_dir: PathBuf,
     /// Lockstep mode.
@@ -106,6 +108,7 @@ impl RunningPair {
             .arg("--scenario")
             .arg(&options.scenario)
             .args(["--pair", &options.pair, "--prefix", &options.prefix, "--wait", &options.wait])
+            .args(["--domain", &options.domain])
             .args(["--spin-us", &options.spin_us.to_string(), "--cpu", &options.controller_cpu.to_string()])
             .args(["--log-capacity", &(options.cycles + 16).to_string()])
             .arg("--run-dir")
@@ -115,6 +118,7 @@ impl RunningPair {
             .arg("--scenario")
             .arg(&options.scenario)
             .args(["--pair", &options.pair, "--prefix", &options.prefix, "--wait", &options.wait])
+            .args(["--domain", &options.domain])
             .args(["--spin-us", &options.spin_us.to_string(), "--cpu", &options.plant_cpu.to_string()])
             .arg("--run-dir")
             .arg(&options.run_dir)

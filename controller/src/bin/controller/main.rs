@@ -47,6 +47,11 @@ pub struct RunArgs {
     /// Service-name prefix.
     #[arg(long, default_value = ipc_types::service::DEFAULT_PREFIX)]
     pub prefix: String,
+    /// iceoryx2 domain: empty for iceoryx2's default (/tmp/iceoryx2/), or a name of your own
+    /// (root /tmp/iceoryx2-NAME/, file prefix iox2_NAME_), e.g. when another user owns the default
+    /// directory. Both processes of a pair must use the same domain.
+    #[arg(long, env = "SPACE_ARM_DOMAIN", default_value = "")]
+    pub domain: String,
     /// How to wait for sensor samples: busy-poll, event, spin-then-sleep.
     #[arg(long, default_value = "spin-then-sleep")]
     pub wait: String,

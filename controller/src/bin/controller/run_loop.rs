@@ -1,6 +1,6 @@
-//! The controller process's 1 kHz loop, top to bottom: validate → lock memory, pin, raise
-//! priority (warn and carry on if refused) → open the pair → loop { wait for a sample → step →
-//! send } → write the log.
+//! The controller process's 1 kHz loop, top to bottom: validate → preallocate the log → open the
+//! pair → lock memory, pin, raise priority (warn and carry on if refused) → loop { wait for a
+//! sample → step → send } → write the log.
 //!
 //! The loop allocates nothing (the log is preallocated and prefaulted), takes no lock shared
 //! with another thread, and does no I/O but the iceoryx2 send and the event waits.
@@ -8,6 +8,7 @@
 use crate::RunArgs;
 use controller::diagnostics_log::{self, LogRecord};
 use controller::{ControlLaw, ControllerScenario, StepOutput};
+use ipc_types::domain::Domain;
 use ipc_types::realtime::{self, RtRequest};
 use ipc_types::service::ServiceNames;
 use ipc_types::transport::{ControllerEndpoint, PeerState};
@@ -62,21 +63,25 @@ fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
     let scenario = ControllerScenario::from_file(&args.scenario).map_err(|e| (2, e.to_string()))?;
     let mut law = scenario.build().map_err(|e| (2, e.to_string()))?;
     let names = ServiceNames::new(&args.prefix, &args.pair).map_err(|e| (2, e.to_string()))?;
+    let domain = Domain::from_option(Some(&args.domain)).map_err(|e| (2, e.to_string()))?;
+    domain.check_access().map_err(|e| (2, e.to_string()))?;
     shutdown::install_handler();
 
-    // 2. Real-time setup: one warning if anything is refused.
+    // 2. Preallocate the log, touching every page so the loop never page-faults on it.
+    let mut log: Vec<LogRecord> = Vec::with_capacity(args.log_capacity);
+    log.resize(args.log_capacity, LogRecord::default());
+    log.clear();
+
+    // 3. Open the pair.
+    let endpoint = ControllerEndpoint::open_controller(&args.pair, &names, &domain).map_err(|e| (1, e.to_string()))?;
+
+    // 4. Real-time setup, last, so that locking memory covers everything the loop touches: one
+    //    warning if anything is refused.
     let request = RtRequest::for_loop(!args.no_rt, !args.no_fifo, args.cpu, args.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
         eprintln!("controller {}: {warning}", args.pair);
     }
-    let mut log: Vec<LogRecord> = Vec::with_capacity(args.log_capacity);
-    // Touch every page now so the loop never page-faults on the log.
-    log.resize(args.log_capacity, LogRecord::default());
-    log.clear();
-
-    // 3. Open the pair.
-    let endpoint = ControllerEndpoint::open_controller(&args.pair, &names).map_err(|e| (1, e.to_string()))?;
     eprintln!(
         "controller {}: {} law, wait {strategy}, {rt}, services {} and {}",
         args.pair,
@@ -85,11 +90,11 @@ fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
         names.torque
     );
 
-    // 4. The loop.
+    // 5. The loop.
     let mut stats = RunStats::default();
     let ending = control_loop(args, &endpoint, law.as_mut(), strategy, &mut log, &mut stats)?;
 
-    // 5. Report and write what was recorded.
+    // 6. Report and write what was recorded.
     let counters = law.counters();
     eprintln!(
         "controller {}: {:?} after {} answers ({} steps, {} funnel clamps, {} rejected samples, {} skipped)",

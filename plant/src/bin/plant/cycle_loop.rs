@@ -1,5 +1,6 @@
-//! The plant process's 1 kHz loop, top to bottom: validate → lock memory, pin, raise priority
-//! (warn and carry on if refused) → open the pair and wait for the controller → loop { sleep to
+//! The plant process's 1 kHz loop, top to bottom: validate → open the pair → preallocate the
+//! records → lock memory, pin, raise priority (warn and carry on if refused) → wait for the
+//! controller → loop { sleep to
 //! the absolute wake-up → publish q_k → wait for τ_k until the deadline (else hold τ_{k−1}, count
 //! the miss) → integrate [t_k, t_k+1] → record } → write the records.
 //!
@@ -11,6 +12,7 @@
 use crate::Args;
 use crate::reporter::{self, LoopSignals};
 use crate::timing_log::{self, CycleTiming};
+use ipc_types::domain::Domain;
 use ipc_types::realtime::{self, RtRequest};
 use ipc_types::service::ServiceNames;
 use ipc_types::transport::{PeerState, PlantEndpoint, WaitStrategy};
@@ -91,19 +93,26 @@ fn setup(args: &Args) -> Result<Setup, (u8, String)> {
     let model = config.load_model::<6>(&scenario_dir).map_err(|e| (2, e.to_string()))?;
     let plant = Plant::new(model, &config).map_err(|e| (2, e.to_string()))?;
     let names = ServiceNames::new(&args.prefix, &args.pair).map_err(|e| (2, e.to_string()))?;
+    let domain = Domain::from_option(Some(&args.domain)).map_err(|e| (2, e.to_string()))?;
+    domain.check_access().map_err(|e| (2, e.to_string()))?;
     shutdown::install_handler();
 
-    // 2. Real-time setup. Lockstep is a batch computation, not a real-time one: a SCHED_FIFO
-    //    thread computing flat out would starve the machine, so it keeps normal priority.
+    // 2. Open the pair.
+    let endpoint = PlantEndpoint::open_plant(&args.pair, &names, &domain).map_err(|e| (1, e.to_string()))?;
+    Ok(Setup { run, plant, endpoint, strategy, lockstep: args.lockstep, rt_description: String::new() })
+}
+
+/// Real-time setup, once the records are preallocated and the ports are open, so that locking
+/// memory covers everything the loop touches. Lockstep is a batch computation, not a real-time
+/// one: a SCHED_FIFO thread computing flat out would starve the machine, so it keeps normal
+/// priority. One warning line if anything is refused.
+fn apply_realtime(args: &Args, s: &mut Setup) {
     let request = RtRequest::for_loop(!args.no_rt, !args.lockstep, args.cpu, args.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
         eprintln!("plant {}: {warning}", args.pair);
     }
-
-    // 3. Open the pair.
-    let endpoint = PlantEndpoint::open_plant(&args.pair, &names).map_err(|e| (1, e.to_string()))?;
-    Ok(Setup { run, plant, endpoint, strategy, lockstep: args.lockstep, rt_description: rt.to_string() })
+    s.rt_description = rt.to_string();
 }
 
 fn run_inner(args: &Args) -> Result<Ending, (u8, String)> {
@@ -122,8 +131,9 @@ fn run_inner(args: &Args) -> Result<Ending, (u8, String)> {
     };
     let mut telemetry = preallocated(cycles as usize, blank);
     let mut timing = preallocated(cycles as usize, CycleTiming::default());
+    apply_realtime(args, &mut s);
 
-    // 4. Wait for the controller to connect.
+    // 3. Wait for the controller to connect.
     let connect_deadline = clock::monotonic_ns() + (args.connect_timeout_s * 1e9) as u64;
     while !s.endpoint.peer_connected() {
         if shutdown::requested() {
@@ -152,7 +162,7 @@ fn run_inner(args: &Args) -> Result<Ending, (u8, String)> {
     signals.finished.store(true, Ordering::Relaxed);
     let _ = reporter.join();
 
-    // 5. Report and write what was recorded.
+    // 4. Report and write what was recorded.
     eprintln!(
         "plant {}: {:?} after {} cycles, {} deadline misses, {} plant overruns, {} late answers, {} rejected commands",
         args.pair,

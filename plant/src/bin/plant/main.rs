@@ -27,6 +27,11 @@ pub struct Args {
     /// Service-name prefix.
     #[arg(long, default_value = ipc_types::service::DEFAULT_PREFIX)]
     pub prefix: String,
+    /// iceoryx2 domain: empty for iceoryx2's default (/tmp/iceoryx2/), or a name of your own
+    /// (root /tmp/iceoryx2-NAME/, file prefix iox2_NAME_), e.g. when another user owns the default
+    /// directory. Both processes of a pair must use the same domain.
+    #[arg(long, env = "SPACE_ARM_DOMAIN", default_value = "")]
+    pub domain: String,
     /// Lockstep: wait for every torque and run as fast as the pair can go (default: real time).
     #[arg(long)]
     pub lockstep: bool,

@@ -38,6 +38,8 @@ pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopS
     std::thread::Builder::new()
         .name("plant-reporter".into())
         .spawn(move || {
+            // Started by the loop thread, it would inherit its SCHED_FIFO priority.
+            ipc_types::realtime::run_at_normal_priority();
             let mut reported_misses = 0;
             let mut ticks = 0u64;
             loop {

@@ -3,13 +3,22 @@
 //!
 //! Every step that the system refuses is recorded, and [`RtOutcome::warning`] turns the refusals
 //! into one line, so an unprivileged user still runs everything and is told once what they lack.
+//!
+//! Call [`apply`] after everything the loop touches is allocated and prefaulted and the ports are
+//! open: under a finite `RLIMIT_MEMLOCK` only the pages mapped at that moment are locked (see
+//! [`memory_lock`]).
 
+pub mod memory_lock;
+
+pub use memory_lock::{LockRefusal, Locked};
 use std::fmt;
 
 /// What to apply.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RtRequest {
-    /// Lock current and future pages in RAM (`mlockall`), so no page fault stalls the loop.
+    /// Lock the process's pages in RAM (`mlockall`), so no page fault stalls the loop: current
+    /// and future pages where no limit applies, current pages where a finite limit covers them
+    /// ([`memory_lock::plan`]).
     pub lock_memory: bool,
     /// Bytes of stack to touch up front (with memory locked, they then stay resident).
     pub prefault_stack_bytes: usize,
@@ -55,7 +64,7 @@ impl RtRequest {
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct RtOutcome {
     /// mlockall.
-    pub lock_memory: Option<Result<(), String>>,
+    pub lock_memory: Option<Result<Locked, LockRefusal>>,
     /// Core pinning.
     pub pinning: Option<Result<usize, String>>,
     /// SCHED_FIFO.
@@ -69,13 +78,13 @@ impl RtOutcome {
     pub fn warning(&self) -> Option<String> {
         let mut refused = Vec::new();
         if let Some(Err(e)) = &self.lock_memory {
-            refused.push(format!("memory locking ({e}; raise `ulimit -l` or grant CAP_IPC_LOCK)"));
+            refused.push(format!("memory locking ({e})"));
         }
         if let Some(Err(e)) = &self.pinning {
             refused.push(format!("core pinning ({e})"));
         }
         if let Some(Err(e)) = &self.fifo {
-            refused.push(format!("SCHED_FIFO ({e}; run as root, grant CAP_SYS_NICE or set `ulimit -r`)"));
+            refused.push(format!("SCHED_FIFO ({e})"));
         }
         if let Some(Err(e)) = &self.timer_slack {
             refused.push(format!("timer slack ({e})"));
@@ -92,7 +101,12 @@ impl fmt::Display for RtOutcome {
             Some(Ok(s)) => s.clone(),
             Some(Err(_)) => "refused".to_owned(),
         };
-        let mlock = self.lock_memory.as_ref().map(|r| r.clone().map(|_| "locked".to_owned()));
+        let mlock = self.lock_memory.as_ref().map(|r| {
+            r.clone().map_err(|e| e.to_string()).map(|locked| match locked {
+                Locked::CurrentAndFuture => "locked".to_owned(),
+                Locked::CurrentOnly => "locked (pages mapped at start)".to_owned(),
+            })
+        });
         let pin = self.pinning.as_ref().map(|r| r.clone().map(|c| format!("cpu {c}")));
         let fifo = self.fifo.as_ref().map(|r| r.clone().map(|p| format!("SCHED_FIFO {p}")));
         write!(f, "memory {}, pinning {}, scheduling {}", show(&mlock), show(&pin), show(&fifo))
@@ -120,13 +134,12 @@ fn prefault_stack(bytes: usize) {
 /// Applies `request` to the calling thread (memory locking is process-wide).
 pub fn apply(request: &RtRequest) -> RtOutcome {
     let mut outcome = RtOutcome::default();
-    if request.lock_memory {
-        // SAFETY: mlockall has no memory-safety preconditions.
-        let rc = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) };
-        outcome.lock_memory = Some(if rc == 0 { Ok(()) } else { Err(errno_message()) });
-    }
+    // The stack first, so that locking current pages covers it.
     if request.prefault_stack_bytes > 0 {
         prefault_stack(request.prefault_stack_bytes);
+    }
+    if request.lock_memory {
+        outcome.lock_memory = Some(memory_lock::lock());
     }
     if request.tight_timer_slack {
         // SAFETY: PR_SET_TIMERSLACK takes an unsigned long value and no pointers.
@@ -155,11 +168,42 @@ pub fn apply(request: &RtRequest) -> RtOutcome {
                 p,
                 ThreadSchedulePolicy::Realtime(RealtimeThreadSchedulePolicy::Fifo),
             )
-            .map_err(|e| format!("{e:?}"))
+            .map_err(|e| match e {
+                thread_priority::Error::OS(code) => fifo_refusal(priority, code),
+                other => other.to_string(),
+            })
         });
         outcome.fifo = Some(result.map(|_| priority));
     }
     outcome
+}
+
+/// Why `SCHED_FIFO` at `priority` was refused with OS error `code`, naming the limit in force and
+/// how to raise it.
+fn fifo_refusal(priority: u8, code: i32) -> String {
+    let mut rlim = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+    // SAFETY: `rlim` is a valid, writable rlimit.
+    let limit = if unsafe { libc::getrlimit(libc::RLIMIT_RTPRIO, &mut rlim) } != 0 {
+        "unknown".to_owned()
+    } else if rlim.rlim_cur == libc::RLIM_INFINITY {
+        "unlimited".to_owned()
+    } else {
+        rlim.rlim_cur.to_string()
+    };
+    format!(
+        "{}; RLIMIT_RTPRIO allows {limit}; run as root, grant CAP_SYS_NICE, or raise it to {priority} with \
+         `ulimit -r {priority}` or `rtprio` in /etc/security/limits.conf",
+        std::io::Error::from_raw_os_error(code)
+    )
+}
+
+/// Puts the calling thread back under normal scheduling (`SCHED_OTHER`). Threads inherit their
+/// creator's policy, so a helper thread started by a `SCHED_FIFO` loop (a reporter, a writer)
+/// calls this first: it must never compete with the loop it serves. Lowering needs no privilege.
+pub fn run_at_normal_priority() {
+    let param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: pid 0 is the calling thread; `param` is a valid sched_param for SCHED_OTHER.
+    unsafe { libc::sched_setscheduler(0, libc::SCHED_OTHER, &param) };
 }
 
 #[cfg(test)]
@@ -169,16 +213,22 @@ mod tests {
     #[test]
     fn refusals_become_one_warning_line_and_successes_none() {
         let all_ok = RtOutcome {
-            lock_memory: Some(Ok(())),
+            lock_memory: Some(Ok(Locked::CurrentAndFuture)),
             pinning: Some(Ok(1)),
             fifo: Some(Ok(80)),
             timer_slack: Some(Ok(())),
         };
         assert_eq!(all_ok.warning(), None);
         assert_eq!(all_ok.to_string(), "memory locked, pinning cpu 1, scheduling SCHED_FIFO 80");
-        let refused = RtOutcome { fifo: Some(Err("EPERM".into())), ..all_ok };
+        let refused = RtOutcome {
+            fifo: Some(Err(fifo_refusal(80, libc::EPERM))),
+            lock_memory: Some(Err(LockRefusal::OverLimit { limit_bytes: 8 << 20, needed_bytes: 9 << 20 })),
+            ..all_ok
+        };
         let w = refused.warning().unwrap();
-        assert!(w.starts_with("warning: real-time settings refused") && w.contains("SCHED_FIFO (EPERM"));
+        assert!(w.starts_with("warning: real-time settings refused"), "{w}");
+        assert!(w.contains("SCHED_FIFO (Operation not permitted") && w.contains("`ulimit -r 80`"), "{w}");
+        assert!(w.contains("memory locking (the process maps 9216 KiB"), "{w}");
         assert_eq!(w.lines().count(), 1);
     }
 

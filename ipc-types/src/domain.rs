@@ -1,0 +1,225 @@
+//! iceoryx2 domains: which shared directory and file-name prefix a pair's processes use, and the
+//! check that this user may use them.
+//!
+//! iceoryx2 keeps its node and service records under one root directory (default
+//! `/tmp/iceoryx2/`) and names its shared-memory files with one prefix (default `iox2_`).
+//! Processes see each other only when both agree. The default domain is iceoryx2's own default,
+//! so outside peers with a default iceoryx2 configuration find the pair. A named domain `D` uses
+//! the root `/tmp/iceoryx2-D/` and the prefix `iox2_D_`: a group of processes of its own, for a
+//! user who cannot write the default directory (it was created by another user, e.g. root, and
+//! iceoryx2 creates it `rwxr-x---`) or who wants a pair invisible to default-configured peers.
+
+use iceoryx2::config::Config;
+use iceoryx2::prelude::{FileName, Path, SemanticString};
+use std::fmt;
+use std::os::unix::fs::MetadataExt;
+
+/// Longest domain name accepted (it becomes part of a path and of every shared-memory file name).
+pub const MAX_DOMAIN_LEN: usize = 64;
+
+/// The iceoryx2 domain a process joins.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Domain {
+    name: Option<String>,
+}
+
+/// Why a domain cannot be used.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum DomainError {
+    /// The name is empty, too long, or has a character outside `[A-Za-z0-9_-]`.
+    InvalidName {
+        /// The name as given.
+        name: String,
+    },
+    /// One of the domain's directories exists and belongs to another user who did not give this
+    /// one write access: iceoryx2 would fail with an opaque `InternalError`.
+    ForeignDirectory {
+        /// The directory.
+        path: String,
+        /// Its owner's user name (or uid when it has none).
+        owner: String,
+        /// Its permission bits.
+        mode: u32,
+        /// This process's effective uid.
+        uid: u32,
+        /// The domain's name (`None`: iceoryx2's default domain).
+        domain: Option<String>,
+    },
+}
+
+impl fmt::Display for DomainError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidName { name } => {
+                write!(f, "domain name {name:?} is not allowed: use 1 to {MAX_DOMAIN_LEN} letters, digits, '_' or '-'")
+            }
+            Self::ForeignDirectory { path, owner, mode, uid, domain } => {
+                let which =
+                    domain.as_ref().map_or_else(|| "the default domain".to_owned(), |d| format!("domain {d:?}"));
+                write!(
+                    f,
+                    "iceoryx2's directory {path} (of {which}) belongs to user {owner} (mode {mode:04o}) and this user \
+                     (uid {uid}) cannot write to it; choose a domain of your own with `--domain NAME` (or \
+                     SPACE_ARM_DOMAIN=NAME), which uses /tmp/iceoryx2-NAME/, or ask {owner} to remove {path}"
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for DomainError {}
+
+impl Domain {
+    /// iceoryx2's default domain (its global configuration as loaded from its config files).
+    pub fn iceoryx2_default() -> Self {
+        Self { name: None }
+    }
+
+    /// The domain named `name`, or the default one for `None` or an empty name.
+    pub fn from_option(name: Option<&str>) -> Result<Self, DomainError> {
+        match name {
+            None | Some("") => Ok(Self::iceoryx2_default()),
+            Some(n) => Self::named(n),
+        }
+    }
+
+    /// The domain `name`: root `/tmp/iceoryx2-<name>/`, file prefix `iox2_<name>_`.
+    pub fn named(name: &str) -> Result<Self, DomainError> {
+        let ok = !name.is_empty()
+            && name.len() <= MAX_DOMAIN_LEN
+            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        if ok {
+            Ok(Self { name: Some(name.to_owned()) })
+        } else {
+            Err(DomainError::InvalidName { name: name.to_owned() })
+        }
+    }
+
+    /// The name, `None` for iceoryx2's default domain.
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// The iceoryx2 configuration of this domain: the global one, with root path and prefix
+    /// replaced for a named domain.
+    pub fn config(&self) -> Config {
+        // iceoryx2 warns on stderr when no config file exists and it uses its built-in defaults;
+        // that is the intended setup here, so only its errors are shown.
+        iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
+        let mut config = Config::global_config().clone();
+        if let Some(name) = &self.name {
+            // The name was validated to path- and file-name-safe characters of bounded length.
+            let root = format!("/tmp/iceoryx2-{name}/");
+            let prefix = format!("iox2_{name}_");
+            if let (Ok(root), Ok(prefix)) = (Path::new(root.as_bytes()), FileName::new(prefix.as_bytes())) {
+                config.global.set_root_path(&root);
+                config.global.prefix = prefix;
+            }
+        }
+        config
+    }
+
+    /// Checks that this user may create or use the domain's directories (the root, its services
+    /// and nodes folders), so a foreign one is reported in one clear line rather than as
+    /// iceoryx2's `InternalError`.
+    pub fn check_access(&self) -> Result<(), DomainError> {
+        let config = self.config();
+        let dirs = [
+            config.global.root_path().to_string(),
+            config.global.service_dir().to_string(),
+            config.global.node_dir().to_string(),
+        ];
+        for dir in dirs {
+            let Ok(meta) = std::fs::metadata(&dir) else { continue };
+            if writable(&dir) {
+                continue;
+            }
+            return Err(DomainError::ForeignDirectory {
+                owner: user_name(meta.uid()),
+                path: dir,
+                mode: meta.mode() & 0o7777,
+                // SAFETY: geteuid has no preconditions.
+                uid: unsafe { libc::geteuid() },
+                domain: self.name.clone(),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for Domain {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.name {
+            None => f.write_str("default"),
+            Some(n) => f.write_str(n),
+        }
+    }
+}
+
+/// Whether this process may create entries in `dir` (write and search permission).
+fn writable(dir: &str) -> bool {
+    let Ok(c_path) = std::ffi::CString::new(dir) else { return false };
+    // SAFETY: a valid NUL-terminated path; faccessat reads it only.
+    unsafe { libc::faccessat(libc::AT_FDCWD, c_path.as_ptr(), libc::W_OK | libc::X_OK, libc::AT_EACCESS) == 0 }
+}
+
+/// The user name of `uid` from the password database, or `uid N` when it has none.
+fn user_name(uid: u32) -> String {
+    let mut pwd: libc::passwd = unsafe { std::mem::zeroed() };
+    let mut buf = vec![0 as libc::c_char; 4096];
+    let mut result: *mut libc::passwd = std::ptr::null_mut();
+    // SAFETY: every pointer is valid for the call; `buf` outlives the use of `pwd`'s strings.
+    let rc = unsafe { libc::getpwuid_r(uid, &mut pwd, buf.as_mut_ptr(), buf.len(), &mut result) };
+    if rc == 0 && !result.is_null() {
+        // SAFETY: on success pw_name points to a NUL-terminated string inside `buf`.
+        let name = unsafe { std::ffi::CStr::from_ptr(pwd.pw_name) }.to_string_lossy().into_owned();
+        format!("{name} (uid {uid})")
+    } else {
+        format!("uid {uid}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_named_domain_has_a_root_and_prefix_of_its_own() {
+        let config = Domain::named("lab-1").unwrap().config();
+        assert_eq!(config.global.root_path().to_string(), "/tmp/iceoryx2-lab-1/");
+        assert_eq!(config.global.prefix.to_string(), "iox2_lab-1_");
+        let default = Domain::from_option(None).unwrap().config();
+        assert_eq!(&default, Config::global_config(), "the default domain is iceoryx2's own configuration");
+    }
+
+    #[test]
+    fn domain_names_that_are_not_path_safe_are_refused_with_what_is_allowed() {
+        for bad in ["a/b", "..", "x y", &"d".repeat(MAX_DOMAIN_LEN + 1)] {
+            let err = Domain::named(bad).unwrap_err();
+            assert!(err.to_string().contains("letters, digits, '_' or '-'"), "{err}");
+        }
+    }
+
+    #[test]
+    fn the_foreign_directory_message_names_owner_mode_and_the_fix() {
+        let err = DomainError::ForeignDirectory {
+            path: "/tmp/iceoryx2/".into(),
+            owner: "root (uid 0)".into(),
+            mode: 0o750,
+            uid: 1000,
+            domain: None,
+        };
+        let text = err.to_string();
+        assert!(
+            text.contains("/tmp/iceoryx2/ (of the default domain) belongs to user root (uid 0) (mode 0750)"),
+            "{text}"
+        );
+        assert!(text.contains("`--domain NAME`") && text.contains("/tmp/iceoryx2-NAME/"), "{text}");
+        assert_eq!(text.lines().count(), 1);
+    }
+
+    #[test]
+    fn the_owner_of_uid_0_is_named() {
+        assert_eq!(user_name(0), "root (uid 0)");
+    }
+}
