@@ -21,6 +21,7 @@
 //! feature `realtime`). With `default-features = false` only the layouts and status bits remain.
 
 pub mod clock;
+pub mod console;
 #[cfg(feature = "zero-copy")]
 pub mod domain;
 #[cfg(feature = "realtime")]

@@ -62,7 +62,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(message) => {
-            eprintln!("launch: error: {message}");
+            ipc_types::console_line!("launch: error: {message}");
             ExitCode::from(2)
         }
     }
@@ -129,7 +129,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         };
         pairs.push(RunningPair::start(&binaries, options, &progress)?);
     }
-    eprintln!(
+    ipc_types::console_line!(
         "launch: {} pair(s) of {} ({} s simulated, {} mode, iceoryx2 domain {domain}), writing to {}",
         cli.pairs,
         scenario_path.display(),
@@ -167,7 +167,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             Ok(summary) => println!("{}", format_table(&summary)),
             Err(e) => {
                 all_ok = false;
-                eprintln!("launch: pair {}: no summary: {e}", pair.options.pair);
+                ipc_types::console_line!("launch: pair {}: no summary: {e}", pair.options.pair);
             }
         }
         println!("  run folder: {}", dir.display());

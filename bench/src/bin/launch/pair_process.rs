@@ -182,7 +182,7 @@ impl RunningPair {
                 [(&mut self.plant, exited[0], "plant"), (&mut self.controller, exited[1], "controller")]
             {
                 if !done {
-                    eprintln!(
+                    ipc_types::console_line!(
                         "launch: pair {}: the {name} did not stop {} s after its peer; killing it",
                         self.options.pair,
                         GRACE.as_secs()

@@ -101,7 +101,7 @@ fn run_replay(config: &Path, input: &Path, output: &Path) -> Result<(), String> 
     let summary =
         controller::replay::replay(law.as_mut(), std::io::BufReader::new(reader), std::io::BufWriter::new(writer))
             .map_err(|e| e.to_string())?;
-    eprintln!(
+    ipc_types::console_line!(
         "replayed {} samples through {} ({} rejected, {} with a funnel clamp) into {}",
         summary.samples,
         law.name(),
@@ -118,7 +118,7 @@ fn main() -> ExitCode {
         Command::Replay { config, input, output } => match run_replay(config, input, output) {
             Ok(()) => ExitCode::SUCCESS,
             Err(message) => {
-                eprintln!("error: {message}");
+                ipc_types::console_line!("error: {message}");
                 ExitCode::from(2)
             }
         },

@@ -51,7 +51,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
         Ok(Ending::StartRefused) => ExitCode::from(2),
         Ok(Ending::PlantGone | Ending::NeverConnected) => ExitCode::from(3),
         Err((code, message)) => {
-            eprintln!("controller: error: {message}");
+            ipc_types::console_line!("controller: error: {message}");
             ExitCode::from(code)
         }
     }
@@ -80,9 +80,9 @@ fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
     let request = RtRequest::for_loop(!args.no_rt, !args.no_fifo, args.cpu, args.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
-        eprintln!("controller {}: {warning}", args.pair);
+        ipc_types::console_line!("controller {}: {warning}", args.pair);
     }
-    eprintln!(
+    ipc_types::console_line!(
         "controller {}: {} law, wait {strategy}, {rt}, services {} and {}",
         args.pair,
         law.name(),
@@ -96,7 +96,7 @@ fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
 
     // 6. Report and write what was recorded.
     let counters = law.counters();
-    eprintln!(
+    ipc_types::console_line!(
         "controller {}: {:?} after {} answers ({} steps, {} funnel clamps, {} rejected samples, {} skipped)",
         args.pair,
         ending,
@@ -107,9 +107,11 @@ fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
         stats.skipped_samples
     );
     if stats.log_dropped > 0 {
-        eprintln!(
+        ipc_types::console_line!(
             "controller {}: warning: the log held {} steps; {} later steps were answered but not logged (raise --log-capacity)",
-            args.pair, args.log_capacity, stats.log_dropped
+            args.pair,
+            args.log_capacity,
+            stats.log_dropped
         );
     }
     if let Some(dir) = &args.run_dir {
@@ -147,9 +149,10 @@ fn control_loop(
             }
             if !started {
                 if clock::monotonic_ns() > connect_deadline {
-                    eprintln!(
+                    ipc_types::console_line!(
                         "controller {}: no sensor sample within {} s; giving up",
-                        args.pair, args.connect_timeout_s
+                        args.pair,
+                        args.connect_timeout_s
                     );
                     return Ok(Ending::NeverConnected);
                 }
@@ -158,7 +161,7 @@ fn control_loop(
             match endpoint.peer_state() {
                 PeerState::Alive => continue,
                 state => {
-                    eprintln!(
+                    ipc_types::console_line!(
                         "controller {}: plant is {} ({} ms without a sample); stopping",
                         args.pair,
                         if state == PeerState::Dead { "dead" } else { "gone" },
@@ -196,7 +199,7 @@ fn control_loop(
                     out
                 }
                 Err(e) => {
-                    eprintln!("controller {}: error: cannot start on the first sample: {e}", args.pair);
+                    ipc_types::console_line!("controller {}: error: cannot start on the first sample: {e}", args.pair);
                     let _ = endpoint.send(command(&sample, receive_ns, StepOutput::safe(status::NOT_STARTED)));
                     return Ok(Ending::StartRefused);
                 }

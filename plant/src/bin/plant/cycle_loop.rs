@@ -71,7 +71,7 @@ pub fn run(args: &Args) -> ExitCode {
         Ok(Ending::Completed | Ending::Interrupted) => ExitCode::SUCCESS,
         Ok(Ending::ControllerGone | Ending::ControllerRefusedStart) => ExitCode::from(3),
         Err((code, message)) => {
-            eprintln!("plant {}: error: {message}", args.pair);
+            ipc_types::console_line!("plant {}: error: {message}", args.pair);
             ExitCode::from(code)
         }
     }
@@ -110,7 +110,7 @@ fn apply_realtime(args: &Args, s: &mut Setup) {
     let request = RtRequest::for_loop(!args.no_rt, !args.lockstep, args.cpu, args.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
-        eprintln!("plant {}: {warning}", args.pair);
+        ipc_types::console_line!("plant {}: {warning}", args.pair);
     }
     s.rt_description = rt.to_string();
 }
@@ -144,7 +144,7 @@ fn run_inner(args: &Args) -> Result<Ending, (u8, String)> {
         }
         std::thread::sleep(std::time::Duration::from_millis(1));
     }
-    eprintln!(
+    ipc_types::console_line!(
         "plant {}: {} mode, {} cycles of {} ms, deadline {} µs, wait {}, {}",
         args.pair,
         if s.lockstep { "lockstep" } else { "real-time" },
@@ -163,7 +163,7 @@ fn run_inner(args: &Args) -> Result<Ending, (u8, String)> {
     let _ = reporter.join();
 
     // 4. Report and write what was recorded.
-    eprintln!(
+    ipc_types::console_line!(
         "plant {}: {:?} after {} cycles, {} deadline misses, {} plant overruns, {} late answers, {} rejected commands",
         args.pair,
         ending,
@@ -257,7 +257,10 @@ fn cycle_loop(
                 None if !s.lockstep => break None,
                 None => {
                     if s.endpoint.peer_state() != PeerState::Alive {
-                        eprintln!("plant {}: controller is gone (no answer to cycle {k}); stopping", args.pair);
+                        ipc_types::console_line!(
+                            "plant {}: controller is gone (no answer to cycle {k}); stopping",
+                            args.pair
+                        );
                         s.endpoint.clean_up_dead_nodes();
                         return Ok(Ending::ControllerGone);
                     }
@@ -271,7 +274,7 @@ fn cycle_loop(
         match answer {
             Some(cmd) if acceptable(&cmd) => {
                 if cmd.status & status::NOT_STARTED != 0 {
-                    eprintln!("plant {}: the controller refused to start; stopping", args.pair);
+                    ipc_types::console_line!("plant {}: the controller refused to start; stopping", args.pair);
                     return Ok(Ending::ControllerRefusedStart);
                 }
                 torque = cmd.tau_nm;
@@ -294,7 +297,7 @@ fn cycle_loop(
                 record.missed = true;
                 record.status = status::DEADLINE_MISSED;
                 if consecutive_misses >= MISSES_BEFORE_PEER_CHECK && s.endpoint.peer_state() != PeerState::Alive {
-                    eprintln!(
+                    ipc_types::console_line!(
                         "plant {}: controller is gone ({consecutive_misses} cycles unanswered); stopping",
                         args.pair
                     );

@@ -53,7 +53,7 @@ pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopS
                 if ticks.is_multiple_of(10) || finished {
                     let misses = signals.misses.load(Ordering::Relaxed);
                     if misses > reported_misses {
-                        eprintln!(
+                        ipc_types::console_line!(
                             "plant {pair}: controller missed its deadline at cycle {} ({} misses since the last report, {misses} in all)",
                             signals.last_miss_cycle.load(Ordering::Relaxed),
                             misses - reported_misses
