@@ -24,16 +24,21 @@
     Short links (1, 4, 5, 6): radius 0.04 m, so I_axial = 0.00096 and I_transverse = 0.00448 kg m^2.
   * Joint type: continuous. The simulator has no joint stops, and a revolute joint with limits would
     suggest it does.
-  * Armature 10 kg m^2 per joint, written as <dynamics armature="10.0"/> (an extension read by the plant
-    crate; other URDF parsers ignore the attribute). It is the reflected rotor inertia of a geared joint:
-    e.g. a 1e-4 kg m^2 rotor behind a 316:1 gear reflects 1e-4 * 316^2 = 10 kg m^2; space-arm gears are
-    100:1 to 2000:1. It also decides whether the paper's controller can work at 1 kHz: near steady state
-    the law acts as a damping gain c ~ k (4 / (1 + delta))^2 / alpha_x^2 ~ 1.1e4 N m s/rad (k = 25,
-    alpha_x^T = 0.1), and a loop sampled every h = 1 ms is stable only while c h / I_joint < 2, i.e.
-    I_joint > 5.5 kg m^2. The thin wrist links alone (~5e-4 kg m^2 about a roll axis) would diverge
-    within tens of milliseconds; an independent check found S1 holding with 10 kg m^2 and diverging
-    with 5 kg m^2 or less (shared NOTES section 3).
-  * No damping or friction: the paper's plant has none; <dynamics> carries only the armature.
+  * Armature 10 kg m^2 per joint, written as the armature attribute of <dynamics> (an extension read by
+    the plant crate; other URDF parsers ignore the attribute). It is the reflected rotor inertia of a
+    geared joint: e.g. a 1e-4 kg m^2 rotor behind a 316:1 gear reflects 1e-4 * 316^2 = 10 kg m^2;
+    space-arm gears are 100:1 to 2000:1. It also decides whether the paper's controller can work at
+    1 kHz: near steady state the law acts on x as a gain c ~ k (4 / (1 + delta))^2 / alpha_x^2
+    = 1.1e4 N m s/rad (k = 25, alpha_x^T = 0.1), and a loop sampled every h = 1 ms needs at least
+    c h / I_joint < 2, i.e. I_joint > 5.54 kg m^2. Without armature the wrist joints (down to
+    9.6e-4 kg m^2 about the last roll axis) leave their funnels within 32 to 45 ms. The rule is necessary, not sufficient (the velocity the
+    law sees comes through the tracking differentiator, which lags): measured in lockstep, S1 holds
+    cleanly with 10 kg m^2, and with 9 kg m^2 or less a 22-23 Hz oscillation of joint 5 grows until the
+    torque limit caps it. Derivation and measurements: docs/model-and-limits.md, sections
+    "Sampled-data limit" and "Armature check".
+  * No damping or friction: the paper's plant has none. <dynamics> still says damping="0" friction="0",
+    because urdfdom (the parser of ROS, RViz, MoveIt and Pinocchio) refuses a <dynamics> element with
+    neither attribute, and with it the whole file; the plant's loader applies the same rule.
   * tool0: a massless frame at the end of link 6 (fixed joint), for end-effector poses; the plant merges
     it into link 6 and it changes nothing in the dynamics.
 -->
@@ -53,7 +58,7 @@
     <child link="link_1"/>
     <origin xyz="0 0 0.5" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <dynamics armature="10.0"/>
+    <dynamics damping="0" friction="0" armature="10.0"/>
   </joint>
 
   <!-- Link 1: 0.2 m column along z, 1.2 kg, r = 0.04 m. -->
@@ -71,7 +76,7 @@
     <child link="link_2"/>
     <origin xyz="0 0 0.2" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <dynamics armature="10.0"/>
+    <dynamics damping="0" friction="0" armature="10.0"/>
   </joint>
 
   <!-- Link 2: 1.8 m boom along x, 6.5 kg, r = 0.05 m. -->
@@ -89,7 +94,7 @@
     <child link="link_3"/>
     <origin xyz="1.8 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <dynamics armature="10.0"/>
+    <dynamics damping="0" friction="0" armature="10.0"/>
   </joint>
 
   <!-- Link 3: 1.8 m boom along x, 6.5 kg, r = 0.05 m. -->
@@ -107,7 +112,7 @@
     <child link="link_4"/>
     <origin xyz="1.8 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <dynamics armature="10.0"/>
+    <dynamics damping="0" friction="0" armature="10.0"/>
   </joint>
 
   <!-- Link 4: 0.2 m along x, 1.2 kg, r = 0.04 m. -->
@@ -125,7 +130,7 @@
     <child link="link_5"/>
     <origin xyz="0.2 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <dynamics armature="10.0"/>
+    <dynamics damping="0" friction="0" armature="10.0"/>
   </joint>
 
   <!-- Link 5: 0.2 m along x, 1.2 kg, r = 0.04 m. -->
@@ -143,7 +148,7 @@
     <child link="link_6"/>
     <origin xyz="0.2 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <dynamics armature="10.0"/>
+    <dynamics damping="0" friction="0" armature="10.0"/>
   </joint>
 
   <!-- Link 6: 0.2 m along x, 1.2 kg, r = 0.04 m. -->

@@ -14,10 +14,14 @@
 //! the same wait strategy.
 
 use bench::histogram::{LatencyHistogram, Percentiles, format_ns};
-use ipc_types::domain::Domain;
+use bench::summary::Summary;
 use ipc_types::service::ServiceNames;
-use ipc_types::transport::{ControllerEndpoint, PlantEndpoint, WaitStrategy};
-use ipc_types::{CONTRACT_VERSION, SensorSample, TorqueCommand, clock, realtime};
+use ipc_types::{CONTRACT_VERSION, SensorSample, TorqueCommand};
+use pair_runtime::domain::Domain;
+use pair_runtime::process::stats::read_json;
+use pair_runtime::transport::{ControllerEndpoint, PlantEndpoint};
+use pair_runtime::wait::{WaitKind, WaitStrategy};
+use pair_runtime::{clock, realtime};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -132,25 +136,17 @@ fn closed_loop(seconds: u64, rt: bool) -> (Percentiles, u64, String) {
     }
     let status = cmd.status().expect("run the launcher");
     assert!(status.success(), "the launcher failed");
-    let text = std::fs::read_to_string(out.join("pair0/summary.json")).expect("summary");
-    let summary: serde_json::Value = serde_json::from_str(&text).expect("json");
-    let rt_json = &summary["latency_ns"]["round_trip"];
-    let get = |k: &str| rt_json[k].as_u64().unwrap_or(0);
-    let p = Percentiles {
-        count: get("count"),
-        p50: get("p50"),
-        p99: get("p99"),
-        p999: get("p999"),
-        p9999: 0,
-        max: get("max"),
-    };
-    (p, summary["deadline_misses"].as_u64().unwrap_or(0), summary["plant_realtime"].as_str().unwrap_or("").to_owned())
+    let summary: Summary = read_json(&out.join("pair0/summary.json")).expect("summary");
+    let rt_p = summary.latency_ns["round_trip"];
+    let p = Percentiles { count: rt_p.count, p50: rt_p.p50, p99: rt_p.p99, p999: rt_p.p999, p9999: 0, max: rt_p.max };
+    (p, summary.deadline_misses, summary.plant_realtime)
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--pong") {
-        let strategy = WaitStrategy::parse(&args[i + 2], SPIN_US).expect("strategy");
+        let kind = <WaitKind as clap::ValueEnum>::from_str(&args[i + 2], false).expect("strategy");
+        let strategy = WaitStrategy::new(kind, SPIN_US);
         pong(&args[i + 1], strategy);
         return;
     }

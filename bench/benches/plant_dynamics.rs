@@ -2,8 +2,10 @@
 //!
 //! Every call is timed on its own (`Instant` before and after) into an HDR histogram in nanoseconds,
 //! then p50 / p99 / p99.9 / max are printed beside what Pinocchio 4.1 reaches on the same kind of model
-//! (12-DoF floating base) on this kind of machine (shared NOTES §5: ABA 1.95 µs, CRBA 0.45 µs,
-//! RNEA 0.84 µs, p50). The ratio is ours / Pinocchio's at p50; the goal for ABA is ≤ 1.0.
+//! (12-DoF floating base) on this kind of machine (ABA 1.95 µs, CRBA 0.45 µs, RNEA 0.84 µs, p50;
+//! docs/model-and-limits.md#pinocchio-reference-timings). Those are anchors from an earlier run, not
+//! measured beside ours, so the ratio (ours / Pinocchio's at p50; the goal for ABA is ≤ 1.0) drifts
+//! with the host's load.
 //!
 //! Inputs cycle through 1024 seeded random states so that no call sees the same numbers twice in a row.
 //! The clock's own cost (one `Instant::now()` pair) is measured and printed; it is included in every
@@ -32,7 +34,8 @@ const INPUTS: usize = 1024;
 /// Control period of the plant step (s).
 const PERIOD_S: f64 = 1e-3;
 
-/// Pinocchio 4.1, 12-DoF floating-base model of this arm, p50 on a 2-vCPU VM (NOTES §5), ns.
+/// Pinocchio 4.1, 12-DoF floating-base model of this arm, p50 on a 2-vCPU VM, ns
+/// (docs/model-and-limits.md#pinocchio-reference-timings).
 const PINOCCHIO_ABA_NS: f64 = 1950.0;
 const PINOCCHIO_CRBA_NS: f64 = 450.0;
 const PINOCCHIO_RNEA_NS: f64 = 840.0;

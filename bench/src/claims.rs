@@ -3,7 +3,9 @@
 //! Each claim names the scenarios it compares, the measured values, and whether it holds. The
 //! report writes them as a table (`REPORT.md`) and as `claims.json`, which CI checks.
 
-use crate::run_folder::{Columns, read_json};
+use crate::run_folder::Columns;
+use crate::summary::{JointSummary, Summary};
+use pair_runtime::process::stats::read_json;
 use serde::Serialize;
 use std::path::Path;
 
@@ -26,7 +28,7 @@ pub struct Claim {
 #[derive(Debug, Clone)]
 pub struct RunFacts {
     /// `summary.json`.
-    pub summary: serde_json::Value,
+    pub summary: Summary,
     /// `controller.csv`.
     pub log: Columns,
     /// `telemetry.csv`.
@@ -43,18 +45,17 @@ impl RunFacts {
         })
     }
 
-    fn joints(&self) -> Vec<serde_json::Value> {
-        self.summary["joints"].as_array().cloned().unwrap_or_default()
+    fn joints(&self) -> &[JointSummary] {
+        &self.summary.joints
     }
 
-    fn all_joints(&self, key: &str) -> bool {
-        let joints = self.joints();
-        !joints.is_empty() && joints.iter().all(|j| j[key].as_bool() == Some(true))
+    fn all_joints(&self, holds: impl Fn(&JointSummary) -> bool) -> bool {
+        !self.joints().is_empty() && self.joints().iter().all(holds)
     }
 
     /// Largest commanded |τ| over all joints, N m.
     pub fn peak_torque(&self) -> f64 {
-        self.joints().iter().filter_map(|j| j["max_abs_tau"].as_f64()).fold(0.0, f64::max)
+        self.joints().iter().map(|j| j.max_abs_tau).fold(0.0, f64::max)
     }
 
     /// Root-mean-square commanded torque over all joints and steps, N m: the control effort (the
@@ -74,7 +75,7 @@ impl RunFacts {
     pub fn latest_settling(&self) -> f64 {
         self.joints()
             .iter()
-            .flat_map(|j| [j["settled_at_s"].as_f64(), j["x_settled_at_s"].as_f64()])
+            .flat_map(|j| [j.settled_at_s, j.x_settled_at_s])
             .map(|t| t.unwrap_or(f64::INFINITY))
             .fold(0.0, f64::max)
     }
@@ -106,19 +107,17 @@ impl RunFacts {
         Ok(worst)
     }
 
-    fn count(&self, key: &str) -> u64 {
-        self.summary[key].as_u64().unwrap_or(0)
+    fn funnels_held(&self) -> bool {
+        self.all_joints(|j| j.q_inside_funnel_always) && self.all_joints(|j| j.x_inside_funnel_always)
     }
 
     fn held_bounds(&self) -> bool {
-        self.all_joints("q_inside_funnel_always")
-            && self.all_joints("x_inside_funnel_always")
-            && self.count("funnel_clamps") == 0
+        self.funnels_held() && self.summary.funnel_clamps == 0
     }
 }
 
 fn bounds_claim(id: &'static str, scenarios: &'static str, run: &RunFacts) -> Claim {
-    let t = run.summary["settling_time_s"].as_f64().unwrap_or(f64::NAN);
+    let t = run.summary.settling_time_s;
     let settled = run.latest_settling();
     Claim {
         id,
@@ -126,14 +125,15 @@ fn bounds_claim(id: &'static str, scenarios: &'static str, run: &RunFacts) -> Cl
         scenarios,
         measured: format!(
             "funnels held at every step: {}; funnel clamps {}; last entry into the steady-state region at {settled:.3} s (T = {t} s); inside it from T on: {}",
-            run.all_joints("q_inside_funnel_always") && run.all_joints("x_inside_funnel_always"),
-            run.count("funnel_clamps"),
-            run.all_joints("q_inside_steady_region_after_t") && run.all_joints("x_inside_steady_region_after_t")
+            run.funnels_held(),
+            run.summary.funnel_clamps,
+            run.all_joints(|j| j.q_inside_steady_region_after_t)
+                && run.all_joints(|j| j.x_inside_steady_region_after_t)
         ),
         holds: run.held_bounds()
             && settled <= t
-            && run.all_joints("q_inside_steady_region_after_t")
-            && run.all_joints("x_inside_steady_region_after_t"),
+            && run.all_joints(|j| j.q_inside_steady_region_after_t)
+            && run.all_joints(|j| j.x_inside_steady_region_after_t),
     }
 }
 
@@ -187,12 +187,8 @@ pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<V
         });
     }
     if let Some(s5) = get("s5") {
-        let crossed: Vec<String> = s5
-            .joints()
-            .iter()
-            .filter(|j| j["q_inside_funnel_always"].as_bool() == Some(false))
-            .map(|j| format!("q̃{}", j["joint"]))
-            .collect();
+        let crossed: Vec<String> =
+            s5.joints().iter().filter(|j| !j.q_inside_funnel_always).map(|j| format!("q̃{}", j.joint)).collect();
         claims.push(Claim {
             id: "traditional_ppc_lets_a_state_cross_its_practical_bound",
             statement: "the traditional PPC bounds only x, so some joint error crosses the practical (PTPPC) bound",
@@ -200,7 +196,7 @@ pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<V
             measured: if crossed.is_empty() {
                 format!(
                     "no joint error left the PTPPC's q funnel; x held its exponential funnel: {}; peak |τ| {:.3} N m",
-                    s5.all_joints("x_inside_funnel_always"),
+                    s5.all_joints(|j| j.x_inside_funnel_always),
                     s5.peak_torque()
                 )
             } else {
@@ -217,15 +213,15 @@ pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<V
             measured: format!(
                 "funnel clamps {} (θ left Ω between samples); x held its funnel on every joint: {}; peak |τ| {:.1} N m (limit 100). \
                  By lockstep search (`feasibility`) the loop holds (no clamp, no torque at its limit) down to α^T_x ≈ 0.095 rad/s; the c·h/I rule predicts 0.074",
-                s4.count("funnel_clamps"),
-                s4.all_joints("x_inside_funnel_always"),
+                s4.summary.funnel_clamps,
+                s4.all_joints(|j| j.x_inside_funnel_always),
                 s4.peak_torque()
             ),
             holds: s4.held_bounds(),
         });
     }
     if let Some(s4h) = get("s4_holdable") {
-        let worst_q = s4h.joints().iter().filter_map(|j| j["worst_abs_q_err_after_t"].as_f64()).fold(0.0, f64::max);
+        let worst_q = s4h.joints().iter().map(|j| j.worst_abs_q_err_after_t).fold(0.0, f64::max);
         claims.push(bounds_claim("s4_holdable_bounds_and_convergence_before_t", "S4 with α^T_x = 0.1", s4h));
         claims.last_mut().expect("just pushed").measured.push_str(&format!("; worst |q̃| after T {worst_q:.2e} rad"));
     }

@@ -2,9 +2,10 @@
 
 use crate::claims::RunFacts;
 use crate::plots::{Curve, Panel, draw_figure, draw_percentiles};
-use crate::run_folder::{Columns, read_json};
+use crate::run_folder::Columns;
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
+use pair_runtime::process::stats::{ControllerStats, read_json};
 use std::path::{Path, PathBuf};
 
 /// Every `STRIDE`-th sample is drawn (2000 points over 40 s at 1 kHz).
@@ -38,9 +39,10 @@ impl FigureRun<'_> {
 
     /// Funnel boundaries (upper, lower) of joint `j` for `q` or `x`.
     fn funnel(&self, which: &str, j: usize, t: &[f64]) -> Result<(Vec<f64>, Vec<f64>), String> {
-        let stats = read_json(&self.dir.join("controller_stats.json"))?;
-        let delta = stats["delta"].as_f64().unwrap_or(self.scenario.controller.delta);
-        let positive = stats[format!("{which}_branch_non_negative")][j - 1].as_bool().unwrap_or(true);
+        let stats: ControllerStats = read_json(&self.dir.join("controller_stats.json"))?;
+        let delta = stats.delta;
+        let branches = if which == "q" { &stats.q_branch_non_negative } else { &stats.x_branch_non_negative };
+        let positive = branches.get(j - 1).copied().unwrap_or(true);
         let logged = self.col(&self.facts.log, &format!("alpha_{which}_{j}"))?;
         let c = &self.scenario.controller;
         let practical = PerformanceFunction {

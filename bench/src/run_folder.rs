@@ -53,9 +53,3 @@ impl Columns {
         names.into_iter().map(|(_, n)| n).collect()
     }
 }
-
-/// Reads a JSON file.
-pub fn read_json(path: &Path) -> Result<serde_json::Value, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
-}

@@ -2,10 +2,11 @@
 //! how the errors behaved against their funnels. Written as `summary.json` and printed as a table.
 
 use crate::histogram::{LatencyHistogram, Percentiles, format_ns};
-use crate::run_folder::{Columns, read_json};
+use crate::run_folder::Columns;
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
-use serde::Serialize;
+use pair_runtime::process::stats::{ControllerEnding, ControllerStats, Mode, PlantEnding, PlantStats, read_json};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -13,7 +14,7 @@ use std::path::Path;
 pub const LATENCY_NAMES: [&str; 5] = ["round_trip", "compute", "sensor_one_way", "torque_one_way", "wake_lateness"];
 
 /// Percentiles of one latency, ns.
-#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
 pub struct LatencyPercentiles {
     /// Samples.
     pub count: u64,
@@ -34,7 +35,7 @@ impl From<Percentiles> for LatencyPercentiles {
 }
 
 /// How one joint did.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct JointSummary {
     /// 1-based joint index.
     pub joint: usize,
@@ -64,18 +65,18 @@ pub struct JointSummary {
 }
 
 /// The summary of one pair's run.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
     /// Pair name.
     pub pair: String,
-    /// `realtime` or `lockstep`.
-    pub mode: String,
+    /// Real time or lockstep.
+    pub mode: Mode,
     /// Control law name.
     pub law: String,
     /// How the plant's loop ended.
-    pub plant_ending: String,
+    pub plant_ending: PlantEnding,
     /// How the controller's loop ended.
-    pub controller_ending: String,
+    pub controller_ending: ControllerEnding,
     /// Cycles run.
     pub cycles: u64,
     /// Cycles planned.
@@ -87,6 +88,8 @@ pub struct Summary {
     pub plant_overruns: u64,
     /// Answers that arrived after their cycle's deadline.
     pub late_answers: u64,
+    /// Answers that arrived in time but could not be applied (the previous torque was held).
+    pub rejected_commands: u64,
     /// Funnel clamp events (joints × steps), q and x together.
     pub funnel_clamps: u64,
     /// Prescribed settling time T, s.
@@ -110,6 +113,8 @@ pub fn latency_samples(timing: &Columns) -> Result<BTreeMap<&'static str, Vec<u6
     let (scheduled, wake, publish) = (col("scheduled_ns")?, col("wake_ns")?, col("publish_ns")?);
     let (c_recv, c_send, t_recv, missed) =
         (col("controller_receive_ns")?, col("controller_send_ns")?, col("torque_receive_ns")?, col("missed")?);
+    // A rejected command's stamps are not trusted (it may be of another layout).
+    let rejected = col("rejected").unwrap_or_else(|_| vec![0.0; timing.len()]);
     let mut out: BTreeMap<&'static str, Vec<u64>> = LATENCY_NAMES.iter().map(|n| (*n, Vec::new())).collect();
     let diff = |a: f64, b: f64| (a - b).max(0.0) as u64;
     let mut push = |name: &'static str, v: u64| out.get_mut(name).expect("named").push(v);
@@ -117,7 +122,7 @@ pub fn latency_samples(timing: &Columns) -> Result<BTreeMap<&'static str, Vec<u6
         if scheduled[i] > 0.0 {
             push("wake_lateness", diff(wake[i], scheduled[i]));
         }
-        if missed[i] != 0.0 {
+        if missed[i] != 0.0 || rejected[i] != 0.0 {
             continue;
         }
         push("sensor_one_way", diff(c_recv[i], publish[i]));
@@ -147,8 +152,8 @@ fn inside(e: f64, alpha: f64, delta: f64, non_negative: bool) -> bool {
 
 /// Builds the summary of the run in `dir` for `scenario`.
 pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Result<Summary, String> {
-    let plant = read_json(&dir.join("plant_stats.json"))?;
-    let ctrl = read_json(&dir.join("controller_stats.json"))?;
+    let plant: PlantStats = read_json(&dir.join("plant_stats.json"))?;
+    let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
     let timing = Columns::read(&dir.join("timing.csv"))?;
     let log = Columns::read(&dir.join("controller.csv"))?;
     let hist = latency_histograms(&timing)?;
@@ -157,7 +162,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
     let t_settle = c.settling_time_s;
     let delta = c.delta;
     let profile = DecayProfile::PrescribedTime { settling_time_s: t_settle, gamma: c.gamma };
-    let branch = |key: &str, i: usize| ctrl[key][i].as_bool().unwrap_or(true);
+    let branch = |side: &[bool], i: usize| side.get(i).copied().unwrap_or(true);
     let t = log.column("t_s")?;
     let mut joints = Vec::new();
     for i in 0..6 {
@@ -172,7 +177,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         let q_funnel =
             PerformanceFunction { profile, initial: c.funnel_q.initial.0[i], steady: c.funnel_q.steady.0[i] };
         let (bound_q, bound_x) = (c.funnel_q.steady.0[i], c.funnel_x.steady.0[i]);
-        let (qb, xb) = (branch("q_branch_non_negative", i), branch("x_branch_non_negative", i));
+        let (qb, xb) = (branch(&ctrl.q_branch_non_negative, i), branch(&ctrl.x_branch_non_negative, i));
         let mut js = JointSummary {
             joint: j,
             worst_abs_q_err_after_t: 0.0,
@@ -209,31 +214,25 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         }
         joints.push(js);
     }
-    let text = |v: &serde_json::Value| v.as_str().unwrap_or("?").to_owned();
-    let count = |v: &serde_json::Value| v.as_u64().unwrap_or(0);
-    let clamps: u64 = ["q_clamps", "x_clamps"]
-        .iter()
-        .flat_map(|k| ctrl[*k].as_array().cloned().unwrap_or_default())
-        .map(|v| v.as_u64().unwrap_or(0))
-        .sum();
     Ok(Summary {
         pair: pair.to_owned(),
-        mode: text(&plant["mode"]),
-        law: text(&ctrl["law"]),
-        plant_ending: text(&plant["ending"]),
-        controller_ending: text(&ctrl["ending"]),
-        cycles: count(&plant["cycles"]),
-        cycles_planned: count(&plant["cycles_planned"]),
-        deadline_misses: count(&plant["deadline_misses"]),
-        plant_overruns: count(&plant["plant_overruns"]),
-        late_answers: count(&plant["late_answers"]),
-        funnel_clamps: clamps,
+        mode: plant.mode,
+        law: ctrl.law,
+        plant_ending: plant.ending,
+        controller_ending: ctrl.ending,
+        cycles: plant.cycles,
+        cycles_planned: plant.cycles_planned,
+        deadline_misses: plant.deadline_misses,
+        plant_overruns: plant.plant_overruns,
+        late_answers: plant.late_answers,
+        rejected_commands: plant.rejected_commands,
+        funnel_clamps: ctrl.q_clamps.iter().chain(&ctrl.x_clamps).sum(),
         settling_time_s: t_settle,
         latency_ns: hist.iter().map(|(k, h)| ((*k).to_owned(), h.percentiles().into())).collect(),
         joints,
-        plant_realtime: text(&plant["realtime"]),
-        controller_realtime: text(&ctrl["realtime"]),
-        wait: text(&plant["wait"]),
+        plant_realtime: plant.realtime,
+        controller_realtime: ctrl.realtime,
+        wait: plant.wait,
     })
 }
 

@@ -1,23 +1,52 @@
 //! The controller's part of a scenario file (`[controller]` and `[reference]`), validated
-//! before anything starts.
+//! before anything starts (feature `scenario`).
 //!
 //! A scenario file is TOML; the plant and the launcher read their own tables (`[plant]`,
 //! `[run]`) from the same file and this module ignores them. Inside the tables read here unknown
 //! keys are errors, so a misspelt gain cannot silently fall back to a default. Per-joint values
-//! take a number (all joints) or an array of six. See `scenarios/s1.toml` for a complete example.
+//! take a number (all joints) or an array of six: scenario files are for the wire contract's
+//! [`JOINT_COUNT`] joints. See `scenarios/s1.toml` for a complete example.
+//!
+//! This layer only reads: the tables become typed parameters ([`PtppcParams`],
+//! [`TraditionalPpcParams`], [`Reference`]), and the laws' constructors check them, so a file and
+//! code are held to the same rules with the same messages.
+//!
+//! ```
+//! use controller::{ControlLaw, ControllerScenario};
+//! let text = r#"
+//!     [reference]
+//!     kind = "set_point"
+//!     q_deg = 10.0
+//!     [controller]
+//!     delta = 0.9
+//!     gamma = 0.8
+//!     xi = 0.6
+//!     k = 3.0
+//!     settling_time_s = 20.0
+//!     funnel_q = { initial = 1.32, steady = 0.01 }
+//!     funnel_x = { initial = 1.72, steady = 0.1 }
+//! "#;
+//! let mut law = ControllerScenario::from_toml_str(text)?.build()?;
+//! assert_eq!(law.name(), "ptppc");
+//! assert!(law.start(0.0, &[0.0; 6])?.tau_nm.iter().all(|t| *t > 0.0));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
-use crate::funnel::FunnelSet;
 use crate::law::ControlLaw;
+use crate::params::{FunnelParams, PtppcParams, TdParams, TraditionalPpcParams};
 use crate::per_joint::PerJoint;
 use crate::performance::DecayProfile;
 use crate::ppc::TraditionalPpc;
 use crate::ptppc::Ptppc;
 use crate::reference::Reference;
-use crate::td::{TdGains, TrackingDifferentiator};
-use crate::tracking::TrackingCore;
+use crate::td::TdGains;
+use crate::validation::finite_each;
+use ipc_types::JOINT_COUNT;
 use serde::Deserialize;
 use std::path::Path;
-use thiserror::Error;
+
+pub use crate::params::DEFAULT_TORQUE_LIMIT_NM;
+pub use crate::validation::ConfigError;
 
 /// Which control law to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -79,9 +108,6 @@ impl Default for TdConfig {
         }
     }
 }
-
-/// Default torque limit per joint, N m. The paper has none; its S1 torques stay below 15 N m.
-pub const DEFAULT_TORQUE_LIMIT_NM: f64 = 100.0;
 
 fn default_torque_limit() -> PerJoint {
     PerJoint::all(DEFAULT_TORQUE_LIMIT_NM)
@@ -152,195 +178,109 @@ pub struct ControllerScenario {
     pub reference: ReferenceConfig,
 }
 
-/// Why a configuration was refused.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ConfigError {
-    /// The file could not be read.
-    #[error("cannot read scenario file {path}: {message}")]
-    Read {
-        /// The path given.
-        path: String,
-        /// The operating system's reason.
-        message: String,
-    },
-    /// The text is not valid TOML or does not match the expected tables and types.
-    #[error("scenario file is not valid: {message}")]
-    Parse {
-        /// The parser's message, with line and column.
-        message: String,
-    },
-    /// A number lies outside its allowed range.
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        /// The key, e.g. `controller.funnel_q.initial[3]` (joint index 1-based).
-        field: String,
-        /// The value found.
-        value: f64,
-        /// The allowed range, in words.
-        allowed: String,
-    },
-    /// ξ does not exceed the largest decay rate of the q funnels (Theorem 1: ξ > max H_q).
-    #[error(
-        "controller.xi = {xi} must exceed max_t H_q(t) = {required:.6} 1/s (Theorem 1), computed from \
-         funnel_q, settling_time_s and gamma"
-    )]
-    XiTooSmall {
-        /// The ξ given, 1/s.
-        xi: f64,
-        /// max H_q, 1/s.
-        required: f64,
-    },
-    /// A key needed by the chosen options is missing, or two keys exclude each other.
-    #[error("{field}: {reason}")]
-    Inconsistent {
-        /// The key concerned.
-        field: String,
-        /// What is needed instead.
-        reason: String,
-    },
-}
-
-/// Checks that `value` lies in the open interval (lo, hi).
-fn open_interval(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
-    if value > lo && value < hi {
-        Ok(())
-    } else {
-        Err(ConfigError::OutOfRange { field: field.into(), value, allowed: format!("{lo} < value < {hi}") })
-    }
-}
-
-/// Checks that `value` is finite and > 0.
-fn positive(field: &str, value: f64) -> Result<(), ConfigError> {
-    if value > 0.0 && value.is_finite() {
-        Ok(())
-    } else {
-        Err(ConfigError::OutOfRange { field: field.into(), value, allowed: "a finite number > 0".into() })
-    }
-}
-
-/// Checks that every joint's value is finite and > 0.
-fn positive_each(field: &str, values: &PerJoint) -> Result<(), ConfigError> {
-    for (i, &v) in values.0.iter().enumerate() {
-        positive(&format!("{field}[{}]", i + 1), v)?;
-    }
-    Ok(())
-}
-
-fn finite_each(field: &str, values: &PerJoint) -> Result<(), ConfigError> {
-    for (i, &v) in values.0.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(ConfigError::OutOfRange {
-                field: format!("{field}[{}]", i + 1),
-                value: v,
-                allowed: "a finite number".into(),
-            });
-        }
-    }
-    Ok(())
-}
-
 impl FunnelConfig {
-    fn validate(&self, name: &str) -> Result<(), ConfigError> {
-        positive_each(&format!("controller.{name}.steady"), &self.steady)?;
-        for i in 0..6 {
-            let (a0, at) = (self.initial.0[i], self.steady.0[i]);
-            if !(a0 > at && a0.is_finite()) {
-                return Err(ConfigError::OutOfRange {
-                    field: format!("controller.{name}.initial[{}]", i + 1),
-                    value: a0,
-                    allowed: format!("a finite number > controller.{name}.steady[{}] = {at} (α⁰ > α^T > 0)", i + 1),
-                });
-            }
-        }
-        Ok(())
+    /// The typed funnel widths.
+    pub fn to_params(&self) -> FunnelParams<JOINT_COUNT> {
+        FunnelParams { initial: self.initial.0, steady: self.steady.0 }
     }
+}
+
+impl TdConfig {
+    /// The typed gains and sub-steps.
+    pub fn to_params(&self) -> TdParams<JOINT_COUNT> {
+        TdParams {
+            gains: std::array::from_fn(|i| TdGains {
+                p0: self.p0.0[i],
+                p1: self.p1.0[i],
+                p2: self.p2.0[i],
+                s1: self.s1.0[i],
+                s2: self.s2.0[i],
+            }),
+            substeps: self.substeps,
+        }
+    }
+}
+
+/// The typed parameters of the law a `[controller]` table selects.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LawParams {
+    /// `law = "ptppc"`.
+    Ptppc(PtppcParams<JOINT_COUNT>),
+    /// `law = "traditional_ppc"`.
+    TraditionalPpc(TraditionalPpcParams<JOINT_COUNT>),
 }
 
 impl ControllerConfig {
     /// The decay profile of eq. (6) shared by both PTPPC funnels.
     pub fn prescribed_time_profile(&self) -> DecayProfile {
-        DecayProfile::PrescribedTime { settling_time_s: self.settling_time_s, gamma: self.gamma }
-    }
-
-    fn funnel_q_set(&self) -> FunnelSet {
-        FunnelSet::new(self.prescribed_time_profile(), self.funnel_q.initial.0, self.funnel_q.steady.0, self.delta)
+        self.ptppc_params().prescribed_time_profile()
     }
 
     /// Theorem 1's lower bound on ξ: max over t and joints of H_q, 1/s.
     pub fn xi_lower_bound(&self) -> f64 {
-        self.funnel_q_set().max_decay_rate()
+        self.ptppc_params().xi_lower_bound()
+    }
+
+    /// The table read as PTPPC parameters (whatever `law` says; not validated).
+    pub fn ptppc_params(&self) -> PtppcParams<JOINT_COUNT> {
+        PtppcParams {
+            delta: self.delta,
+            gamma: self.gamma,
+            xi: self.xi,
+            k: self.k.0,
+            settling_time_s: self.settling_time_s,
+            torque_limit_nm: self.torque_limit_nm.0,
+            funnel_q: self.funnel_q.to_params(),
+            funnel_x: self.funnel_x.to_params(),
+            td: self.td.to_params(),
+        }
+    }
+
+    /// The table read as traditional-PPC parameters, if it has a `[controller.traditional_ppc]`
+    /// table (not validated).
+    pub fn traditional_ppc_params(&self) -> Option<TraditionalPpcParams<JOINT_COUNT>> {
+        self.traditional_ppc.map(|t| TraditionalPpcParams {
+            delta: self.delta,
+            xi: self.xi,
+            k: self.k.0,
+            decay_rate_per_s: t.decay_rate_per_s,
+            torque_limit_nm: self.torque_limit_nm.0,
+            funnel_x: self.funnel_x.to_params(),
+            td: self.td.to_params(),
+        })
+    }
+
+    /// The typed parameters of the law `law` selects. What only a file can get wrong is checked
+    /// here: a traditional-PPC file must have its `[controller.traditional_ppc]` table, and its PTPPC
+    /// part (the funnel the paper's comparison judges the law against) must be in range too.
+    /// Everything else is checked by the parameters' own `validate`.
+    pub fn law_params(&self) -> Result<LawParams, ConfigError> {
+        match self.law {
+            LawKind::Ptppc => Ok(LawParams::Ptppc(self.ptppc_params())),
+            LawKind::TraditionalPpc => {
+                self.ptppc_params().validate_ranges()?;
+                self.traditional_ppc_params().map(LawParams::TraditionalPpc).ok_or_else(|| ConfigError::Inconsistent {
+                    field: "controller.traditional_ppc".into(),
+                    reason: "law = \"traditional_ppc\" needs a [controller.traditional_ppc] table with decay_rate_per_s (β of eq. 52)".into(),
+                })
+            }
+        }
     }
 
     /// Checks every rule; the first broken one is returned, naming the key, its value and the
     /// allowed range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        open_interval("controller.delta", self.delta, 0.0, 1.0)?;
-        open_interval("controller.gamma", self.gamma, 0.0, 1.0)?;
-        positive("controller.settling_time_s", self.settling_time_s)?;
-        positive("controller.xi", self.xi)?;
-        positive_each("controller.k", &self.k)?;
-        positive_each("controller.torque_limit_nm", &self.torque_limit_nm)?;
-        self.funnel_q.validate("funnel_q")?;
-        self.funnel_x.validate("funnel_x")?;
-        let td = &self.td;
-        for (name, v) in [("p0", &td.p0), ("p1", &td.p1), ("p2", &td.p2), ("s1", &td.s1), ("s2", &td.s2)] {
-            positive_each(&format!("controller.td.{name}"), v)?;
+        match self.law_params()? {
+            LawParams::Ptppc(p) => p.validate(),
+            LawParams::TraditionalPpc(p) => p.validate(),
         }
-        if !(1..=1000).contains(&td.substeps) {
-            return Err(ConfigError::OutOfRange {
-                field: "controller.td.substeps".into(),
-                value: f64::from(td.substeps),
-                allowed: "an integer from 1 to 1000".into(),
-            });
-        }
-        match (self.law, &self.traditional_ppc) {
-            (LawKind::Ptppc, _) => {
-                let required = self.xi_lower_bound();
-                // NaN-safe: anything but a definite "greater" is refused.
-                if self.xi.partial_cmp(&required) != Some(std::cmp::Ordering::Greater) {
-                    return Err(ConfigError::XiTooSmall { xi: self.xi, required });
-                }
-            }
-            (LawKind::TraditionalPpc, None) => {
-                return Err(ConfigError::Inconsistent {
-                    field: "controller.traditional_ppc".into(),
-                    reason: "law = \"traditional_ppc\" needs a [controller.traditional_ppc] table with decay_rate_per_s (β of eq. 52)".into(),
-                });
-            }
-            (LawKind::TraditionalPpc, Some(t)) => {
-                positive("controller.traditional_ppc.decay_rate_per_s", t.decay_rate_per_s)?
-            }
-        }
-        Ok(())
-    }
-
-    fn td_gains(&self) -> [TdGains; 6] {
-        let td = &self.td;
-        std::array::from_fn(|i| TdGains {
-            p0: td.p0.0[i],
-            p1: td.p1.0[i],
-            p2: td.p2.0[i],
-            s1: td.s1.0[i],
-            s2: td.s2.0[i],
-        })
     }
 
     /// Validates, then builds the configured law tracking `reference`.
     pub fn build(&self, reference: Reference) -> Result<Box<dyn ControlLaw>, ConfigError> {
-        self.validate()?;
-        let td = TrackingDifferentiator::new(self.td_gains(), self.td.substeps);
-        let core = TrackingCore::new(td, reference, self.xi, self.torque_limit_nm.0);
-        Ok(match (self.law, self.traditional_ppc) {
-            (LawKind::TraditionalPpc, Some(t)) => {
-                let profile = DecayProfile::Exponential { decay_rate_per_s: t.decay_rate_per_s };
-                let funnel_x = FunnelSet::new(profile, self.funnel_x.initial.0, self.funnel_x.steady.0, self.delta);
-                Box::new(TraditionalPpc::new(core, funnel_x, self.k.0))
-            }
-            _ => {
-                let profile = self.prescribed_time_profile();
-                let funnel_x = FunnelSet::new(profile, self.funnel_x.initial.0, self.funnel_x.steady.0, self.delta);
-                Box::new(Ptppc::new(core, self.funnel_q_set(), funnel_x, self.k.0))
-            }
+        Ok(match self.law_params()? {
+            LawParams::Ptppc(p) => Box::new(Ptppc::new(p, reference)?),
+            LawParams::TraditionalPpc(p) => Box::new(TraditionalPpc::new(p, reference)?),
         })
     }
 }
@@ -348,34 +288,30 @@ impl ControllerConfig {
 impl ReferenceConfig {
     /// Validates and converts to a [`Reference`].
     pub fn to_reference(&self) -> Result<Reference, ConfigError> {
-        match self {
+        let reference = match self {
             Self::SetPoint { q_rad, q_deg } => match (q_rad, q_deg) {
-                (Some(rad), None) => {
-                    finite_each("reference.q_rad", rad)?;
-                    Ok(Reference::SetPoint { q_rad: rad.0 })
-                }
+                (Some(rad), None) => Reference::SetPoint { q_rad: rad.0 },
                 (None, Some(deg)) => {
-                    finite_each("reference.q_deg", deg)?;
-                    Ok(Reference::SetPoint { q_rad: deg.0.map(f64::to_radians) })
+                    // Degrees are a file's key only; checked before conversion so the message names it.
+                    finite_each("reference.q_deg", &deg.0)?;
+                    Reference::SetPoint { q_rad: deg.0.map(f64::to_radians) }
                 }
-                _ => Err(ConfigError::Inconsistent {
-                    field: "reference".into(),
-                    reason: "kind = \"set_point\" needs exactly one of q_rad or q_deg".into(),
-                }),
+                _ => {
+                    return Err(ConfigError::Inconsistent {
+                        field: "reference".into(),
+                        reason: "kind = \"set_point\" needs exactly one of q_rad or q_deg".into(),
+                    });
+                }
             },
-            Self::Sinusoid { amplitude_rad, angular_frequency_rad_s, phase_rad, offset_rad } => {
-                finite_each("reference.amplitude_rad", amplitude_rad)?;
-                finite_each("reference.angular_frequency_rad_s", angular_frequency_rad_s)?;
-                finite_each("reference.phase_rad", phase_rad)?;
-                finite_each("reference.offset_rad", offset_rad)?;
-                Ok(Reference::Sinusoid {
-                    amplitude_rad: amplitude_rad.0,
-                    angular_frequency_rad_s: angular_frequency_rad_s.0,
-                    phase_rad: phase_rad.0,
-                    offset_rad: offset_rad.0,
-                })
-            }
-        }
+            Self::Sinusoid { amplitude_rad, angular_frequency_rad_s, phase_rad, offset_rad } => Reference::Sinusoid {
+                amplitude_rad: amplitude_rad.0,
+                angular_frequency_rad_s: angular_frequency_rad_s.0,
+                phase_rad: phase_rad.0,
+                offset_rad: offset_rad.0,
+            },
+        };
+        reference.validate()?;
+        Ok(reference)
     }
 }
 

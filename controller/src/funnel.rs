@@ -1,4 +1,4 @@
-//! A set of six funnels (one per joint) sharing one decay profile: α_i(t), θ_i, η_i and R_i.
+//! A set of `N` funnels (one per joint) sharing one decay profile: α_i(t), θ_i, η_i and R_i.
 
 use crate::performance::{DecayProfile, PerformanceFunction, ProfileValue};
 use crate::transform::{Branch, ErrorTransform};
@@ -18,25 +18,25 @@ pub struct FunnelSample {
     pub clamped: bool,
 }
 
-/// Six funnels α_i(t) = φ(t)(α⁰_i − α^∞_i) + α^∞_i with one profile φ and one δ.
+/// `N` funnels α_i(t) = φ(t)(α⁰_i − α^∞_i) + α^∞_i with one profile φ and one δ.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FunnelSet {
+pub struct FunnelSet<const N: usize = 6> {
     /// Shared decay profile.
     pub profile: DecayProfile,
     /// α⁰ per joint.
-    pub initial: [f64; 6],
+    pub initial: [f64; N],
     /// α^T (or α^∞) per joint.
-    pub steady: [f64; 6],
+    pub steady: [f64; N],
     /// Overshoot index δ ∈ (0, 1).
     pub delta: f64,
     /// Branch per joint, fixed at start.
-    pub branches: [Branch; 6],
+    pub branches: [Branch; N],
 }
 
-impl FunnelSet {
+impl<const N: usize> FunnelSet<N> {
     /// A funnel set with every branch non-negative until [`fix_branches`](Self::fix_branches).
-    pub fn new(profile: DecayProfile, initial: [f64; 6], steady: [f64; 6], delta: f64) -> Self {
-        Self { profile, initial, steady, delta, branches: [Branch::NonNegative; 6] }
+    pub fn new(profile: DecayProfile, initial: [f64; N], steady: [f64; N], delta: f64) -> Self {
+        Self { profile, initial, steady, delta, branches: [Branch::NonNegative; N] }
     }
 
     /// Joint `i`'s performance function.
@@ -45,30 +45,30 @@ impl FunnelSet {
     }
 
     /// Fixes each joint's branch by the sign of its first error (eq. 4).
-    pub fn fix_branches(&mut self, first_errors: &[f64; 6]) {
+    pub fn fix_branches(&mut self, first_errors: &[f64; N]) {
         self.branches = first_errors.map(Branch::for_initial_error);
     }
 
     /// The first joint (0-based) whose |e(0)| is not below α⁰, if any: Theorem 1 needs
     /// α⁰ > |e(0)|.
-    pub fn first_violation(&self, first_errors: &[f64; 6]) -> Option<usize> {
+    pub fn first_violation(&self, first_errors: &[f64; N]) -> Option<usize> {
         // NaN-safe: anything but a definite "less" is a violation.
-        (0..6).find(|&i| first_errors[i].abs().partial_cmp(&self.initial[i]) != Some(std::cmp::Ordering::Less))
+        (0..N).find(|&i| first_errors[i].abs().partial_cmp(&self.initial[i]) != Some(std::cmp::Ordering::Less))
     }
 
     /// Largest H = −α̇/α over time and joints (Theorem 1's l_H), 1/s.
     pub fn max_decay_rate(&self) -> f64 {
-        (0..6).map(|i| self.performance_function(i).max_decay_rate()).fold(0.0, f64::max)
+        (0..N).map(|i| self.performance_function(i).max_decay_rate()).fold(0.0, f64::max)
     }
 
-    /// Evaluates all six funnels at profile value `phi` for the errors `e`.
+    /// Evaluates all `N` funnels at profile value `phi` for the errors `e`.
     ///
     /// Real-time safe: no allocation; finite output for finite input.
     #[inline]
-    pub fn evaluate(&self, phi: ProfileValue, e: &[f64; 6]) -> [FunnelSample; 6] {
-        let mut out = [FunnelSample::default(); 6];
+    pub fn evaluate(&self, phi: ProfileValue, e: &[f64; N]) -> [FunnelSample; N] {
+        let mut out = [FunnelSample::default(); N];
         let inv_delta = 1.0 / self.delta;
-        for i in 0..6 {
+        for i in 0..N {
             let (alpha, _) = self.performance_function(i).at_profile(phi);
             let inv_alpha = 1.0 / alpha;
             let transform = ErrorTransform { delta: self.delta, branch: self.branches[i] };

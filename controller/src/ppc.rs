@@ -10,89 +10,81 @@
 //! bound the PTPPC would have imposed (the paper's q̃₅).
 
 use crate::funnel::FunnelSet;
-use crate::law::{ControlLaw, InitialConditionError, StepCounters, StepDiagnostics, StepOutput};
+use crate::funnel_law::{FunnelLaw, FunnelTerms, FunnelTorque, sealed};
+use crate::law::InitialConditionError;
+use crate::params::TraditionalPpcParams;
+use crate::reference::Reference;
+use crate::td::TrackingDifferentiator;
 use crate::tracking::{TrackingCore, TrackingErrors, check_auxiliary_funnels};
 use crate::transform::Branch;
-use ipc_types::status;
+use crate::validation::ConfigError;
 
-/// Exponential-funnel PPC on x only.
+/// Exponential-funnel PPC on x only, for `N` joints (default 6). Built by `TraditionalPpc::new`
+/// from [`TraditionalPpcParams`]; runs as a [`ControlLaw`](crate::ControlLaw).
+pub type TraditionalPpc<const N: usize = 6> = FunnelLaw<N, TraditionalPpcTerms<N>>;
+
+/// The traditional PPC's funnel terms: τ = −k R_x η_x on an exponential funnel of x.
 #[derive(Debug, Clone)]
-pub struct TraditionalPpc {
-    core: TrackingCore,
-    funnel_x: FunnelSet,
-    k: [f64; 6],
+pub struct TraditionalPpcTerms<const N: usize> {
+    funnel_x: FunnelSet<N>,
+    k: [f64; N],
     /// Sign of q̃(0) per joint, for diagnostics (q̃ has no funnel here).
-    q_branch_non_negative: [bool; 6],
-    diagnostics: StepDiagnostics,
+    q_branch_non_negative: [bool; N],
 }
 
-impl TraditionalPpc {
-    /// Assembles the law from validated parts (see [`crate::config::ControllerConfig::build`]).
-    pub(crate) fn new(core: TrackingCore, funnel_x: FunnelSet, k: [f64; 6]) -> Self {
-        Self { core, funnel_x, k, q_branch_non_negative: [true; 6], diagnostics: StepDiagnostics::default() }
+impl<const N: usize> sealed::Sealed for TraditionalPpcTerms<N> {}
+
+impl<const N: usize> FunnelTerms<N> for TraditionalPpcTerms<N> {
+    const NAME: &'static str = "traditional_ppc";
+
+    fn check_initial(&self, first: &TrackingErrors<N>) -> Result<(), InitialConditionError> {
+        check_auxiliary_funnels(&self.funnel_x, first)
+    }
+
+    fn fix_branches(&mut self, first: &TrackingErrors<N>) {
+        self.funnel_x.fix_branches(&first.x);
+        self.q_branch_non_negative = first.q_err.map(|v| Branch::for_initial_error(v) == Branch::NonNegative);
     }
 
     #[inline]
-    fn control(&mut self, e: &TrackingErrors) -> StepOutput {
+    fn evaluate(&self, e: &TrackingErrors<N>) -> FunnelTorque<N> {
         let phi = self.funnel_x.profile.evaluate(e.since_start_s);
         let fx = self.funnel_x.evaluate(phi, &e.x);
-        let mut tau = [0.0; 6];
-        let mut bits = e.status_bits;
-        for i in 0..6 {
-            tau[i] = -self.k[i] * fx[i].r * fx[i].eta;
-            if fx[i].clamped {
-                bits |= status::CLAMP_X_JOINT0 << i;
-                self.core.counters.x_clamps[i] += 1;
-            }
-        }
-        self.diagnostics = StepDiagnostics {
-            time_s: e.since_start_s,
-            q_ref_rad: e.q_ref,
-            qd_ref_rad_s: e.qd_ref,
-            q_err_rad: e.q_err,
-            velocity_estimate_rad_s: e.velocity,
-            x: e.x,
-            alpha_q: [f64::INFINITY; 6],
-            alpha_x: fx.map(|f| f.alpha),
-            delta: self.funnel_x.delta,
-            q_branch_non_negative: self.q_branch_non_negative,
-            x_branch_non_negative: self.funnel_x.branches.map(|b| b == Branch::NonNegative),
+        let mut out = FunnelTorque {
+            tau_nm: [0.0; N],
+            alpha_q: [f64::INFINITY; N],
+            alpha_x: [0.0; N],
+            q_clamped: [false; N],
+            x_clamped: [false; N],
         };
-        self.core.finish(tau, bits)
+        for i in 0..N {
+            out.tau_nm[i] = -self.k[i] * fx[i].r * fx[i].eta;
+            out.alpha_x[i] = fx[i].alpha;
+            out.x_clamped[i] = fx[i].clamped;
+        }
+        out
+    }
+
+    fn delta(&self) -> f64 {
+        self.funnel_x.delta
+    }
+
+    fn branches_non_negative(&self) -> ([bool; N], [bool; N]) {
+        (self.q_branch_non_negative, self.funnel_x.branches.map(|b| b == Branch::NonNegative))
     }
 }
 
-impl ControlLaw for TraditionalPpc {
-    fn name(&self) -> &'static str {
-        "traditional_ppc"
-    }
-
-    fn start(&mut self, t0: f64, q0: &[f64; 6]) -> Result<StepOutput, InitialConditionError> {
-        let e = self.core.start(t0, q0)?;
-        check_auxiliary_funnels(&self.funnel_x, &e)?;
-        self.funnel_x.fix_branches(&e.x);
-        self.q_branch_non_negative = e.q_err.map(|v| Branch::for_initial_error(v) == Branch::NonNegative);
-        self.core.commit_start(t0);
-        Ok(self.control(&e))
-    }
-
-    #[inline]
-    fn step(&mut self, t: f64, q: &[f64; 6]) -> StepOutput {
-        match self.core.accept(t, q) {
-            Ok(e) => self.control(&e),
-            Err(safe) => safe,
-        }
-    }
-
-    fn diagnostics(&self) -> &StepDiagnostics {
-        &self.diagnostics
-    }
-
-    fn counters(&self) -> &StepCounters {
-        &self.core.counters
-    }
-
-    fn reset(&mut self) {
-        self.core.reset();
+impl<const N: usize> FunnelLaw<N, TraditionalPpcTerms<N>> {
+    /// A traditional PPC tracking `reference`, after checking `params` (then the reference)
+    /// against every rule; the error names the first broken one (see
+    /// [`TraditionalPpcParams::validate`]).
+    pub fn new(params: TraditionalPpcParams<N>, reference: Reference<N>) -> Result<Self, ConfigError> {
+        params.validate()?;
+        reference.validate()?;
+        let td = TrackingDifferentiator::new(params.td.gains, params.td.substeps);
+        let core = TrackingCore::new(td, reference, params.xi, params.torque_limit_nm);
+        let terms =
+            TraditionalPpcTerms { funnel_x: params.funnel_x_set(), k: params.k, q_branch_non_negative: [true; N] };
+        Ok(Self::from_parts(core, terms))
     }
 }

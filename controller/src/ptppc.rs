@@ -7,114 +7,102 @@
 //! τ   = −R_q q̃ − η_q − k R_x η_x                    (29)  N m
 //! ```
 //!
-//! All matrices are diagonal, so the law is six independent scalar laws sharing a clock.
+//! All matrices are diagonal, so the law is `N` independent scalar laws sharing a clock.
 
-use crate::funnel::{FunnelSample, FunnelSet};
-use crate::law::{ControlLaw, InitialConditionError, StepCounters, StepDiagnostics, StepOutput};
+use crate::funnel::FunnelSet;
+use crate::funnel_law::{FunnelLaw, FunnelTerms, FunnelTorque, sealed};
+use crate::law::InitialConditionError;
+use crate::params::PtppcParams;
 use crate::performance::DecayProfile;
+use crate::reference::Reference;
+use crate::td::TrackingDifferentiator;
 use crate::tracking::{TrackingCore, TrackingErrors, check_angle_funnels, check_auxiliary_funnels};
 use crate::transform::Branch;
-use ipc_types::status;
+use crate::validation::ConfigError;
 
-/// The paper's controller: funnels on q̃ and x, both narrowing to their steady width at T.
+/// The paper's controller for `N` joints (default 6): funnels on q̃ and x, both narrowing to their
+/// steady width at T. Built by `Ptppc::new` from [`PtppcParams`]; runs as a
+/// [`ControlLaw`](crate::ControlLaw).
+pub type Ptppc<const N: usize = 6> = FunnelLaw<N, PtppcTerms<N>>;
+
+/// The PTPPC's funnel terms: eq. (29) on funnels of q̃ and x.
 #[derive(Debug, Clone)]
-pub struct Ptppc {
-    core: TrackingCore,
-    funnel_q: FunnelSet,
-    funnel_x: FunnelSet,
-    k: [f64; 6],
-    diagnostics: StepDiagnostics,
+pub struct PtppcTerms<const N: usize> {
+    funnel_q: FunnelSet<N>,
+    funnel_x: FunnelSet<N>,
+    k: [f64; N],
 }
 
-impl Ptppc {
-    /// Assembles the law from validated parts (see [`crate::config::ControllerConfig::build`]).
-    pub(crate) fn new(core: TrackingCore, funnel_q: FunnelSet, funnel_x: FunnelSet, k: [f64; 6]) -> Self {
-        Self { core, funnel_q, funnel_x, k, diagnostics: StepDiagnostics::default() }
+impl<const N: usize> sealed::Sealed for PtppcTerms<N> {}
+
+impl<const N: usize> FunnelTerms<N> for PtppcTerms<N> {
+    const NAME: &'static str = "ptppc";
+
+    fn check_initial(&self, first: &TrackingErrors<N>) -> Result<(), InitialConditionError> {
+        check_angle_funnels(&self.funnel_q, first)?;
+        check_auxiliary_funnels(&self.funnel_x, first)
+    }
+
+    fn fix_branches(&mut self, first: &TrackingErrors<N>) {
+        self.funnel_q.fix_branches(&first.q_err);
+        self.funnel_x.fix_branches(&first.x);
     }
 
     /// Eq. (29) for one accepted sample.
     #[inline]
-    fn control(&mut self, e: &TrackingErrors) -> StepOutput {
+    fn evaluate(&self, e: &TrackingErrors<N>) -> FunnelTorque<N> {
         // One shared profile: the paper imposes identical γ and T on both funnels.
         let phi = self.funnel_q.profile.evaluate(e.since_start_s);
         let fq = self.funnel_q.evaluate(phi, &e.q_err);
         let fx = self.funnel_x.evaluate(phi, &e.x);
-        let mut tau = [0.0; 6];
-        let mut bits = e.status_bits;
-        for i in 0..6 {
-            tau[i] = -fq[i].r * fq[i].error_used - fq[i].eta - self.k[i] * fx[i].r * fx[i].eta;
-            if fq[i].clamped {
-                bits |= status::CLAMP_Q_JOINT0 << i;
-                self.core.counters.q_clamps[i] += 1;
-            }
-            if fx[i].clamped {
-                bits |= status::CLAMP_X_JOINT0 << i;
-                self.core.counters.x_clamps[i] += 1;
-            }
+        let mut out = FunnelTorque {
+            tau_nm: [0.0; N],
+            alpha_q: [0.0; N],
+            alpha_x: [0.0; N],
+            q_clamped: [false; N],
+            x_clamped: [false; N],
+        };
+        for i in 0..N {
+            out.tau_nm[i] = -fq[i].r * fq[i].error_used - fq[i].eta - self.k[i] * fx[i].r * fx[i].eta;
+            out.alpha_q[i] = fq[i].alpha;
+            out.alpha_x[i] = fx[i].alpha;
+            out.q_clamped[i] = fq[i].clamped;
+            out.x_clamped[i] = fx[i].clamped;
         }
-        self.record(e, &fq, &fx);
-        self.core.finish(tau, bits)
+        out
     }
 
-    fn record(&mut self, e: &TrackingErrors, fq: &[FunnelSample; 6], fx: &[FunnelSample; 6]) {
-        self.diagnostics = StepDiagnostics {
-            time_s: e.since_start_s,
-            q_ref_rad: e.q_ref,
-            qd_ref_rad_s: e.qd_ref,
-            q_err_rad: e.q_err,
-            velocity_estimate_rad_s: e.velocity,
-            x: e.x,
-            alpha_q: fq.map(|f| f.alpha),
-            alpha_x: fx.map(|f| f.alpha),
-            delta: self.funnel_q.delta,
-            q_branch_non_negative: self.funnel_q.branches.map(|b| b == Branch::NonNegative),
-            x_branch_non_negative: self.funnel_x.branches.map(|b| b == Branch::NonNegative),
-        };
+    fn delta(&self) -> f64 {
+        self.funnel_q.delta
+    }
+
+    fn branches_non_negative(&self) -> ([bool; N], [bool; N]) {
+        (
+            self.funnel_q.branches.map(|b| b == Branch::NonNegative),
+            self.funnel_x.branches.map(|b| b == Branch::NonNegative),
+        )
+    }
+}
+
+impl<const N: usize> FunnelLaw<N, PtppcTerms<N>> {
+    /// A PTPPC tracking `reference`, after checking `params` (then the reference) against every
+    /// rule; the error names the first broken one (see [`PtppcParams::validate`]).
+    pub fn new(params: PtppcParams<N>, reference: Reference<N>) -> Result<Self, ConfigError> {
+        params.validate()?;
+        reference.validate()?;
+        let td = TrackingDifferentiator::new(params.td.gains, params.td.substeps);
+        let core = TrackingCore::new(td, reference, params.xi, params.torque_limit_nm);
+        let terms = PtppcTerms { funnel_q: params.funnel_q_set(), funnel_x: params.funnel_x_set(), k: params.k };
+        Ok(Self::from_parts(core, terms))
     }
 
     /// Theorem 1's lower bound on ξ: max over t and joints of H_q = −α̇_q/α_q, 1/s.
     pub fn xi_lower_bound(&self) -> f64 {
-        self.funnel_q.max_decay_rate()
+        self.terms().funnel_q.max_decay_rate()
     }
 
     /// The shared decay profile of both funnels.
     pub fn profile(&self) -> DecayProfile {
-        self.funnel_q.profile
-    }
-}
-
-impl ControlLaw for Ptppc {
-    fn name(&self) -> &'static str {
-        "ptppc"
-    }
-
-    fn start(&mut self, t0: f64, q0: &[f64; 6]) -> Result<StepOutput, InitialConditionError> {
-        let e = self.core.start(t0, q0)?;
-        check_angle_funnels(&self.funnel_q, &e)?;
-        check_auxiliary_funnels(&self.funnel_x, &e)?;
-        self.funnel_q.fix_branches(&e.q_err);
-        self.funnel_x.fix_branches(&e.x);
-        self.core.commit_start(t0);
-        Ok(self.control(&e))
-    }
-
-    #[inline]
-    fn step(&mut self, t: f64, q: &[f64; 6]) -> StepOutput {
-        match self.core.accept(t, q) {
-            Ok(e) => self.control(&e),
-            Err(safe) => safe,
-        }
-    }
-
-    fn diagnostics(&self) -> &StepDiagnostics {
-        &self.diagnostics
-    }
-
-    fn counters(&self) -> &StepCounters {
-        &self.core.counters
-    }
-
-    fn reset(&mut self) {
-        self.core.reset();
+        self.terms().funnel_q.profile
     }
 }

@@ -1,27 +1,29 @@
 //! Joint-angle references q_r(t) and their velocities q̇_r(t).
 
-/// A reference trajectory for the six joints; t is the scenario's simulated time, seconds.
+use crate::validation::{ConfigError, finite_each};
+
+/// A reference trajectory for `N` joints (default 6); t is the scenario's simulated time, seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Reference {
+pub enum Reference<const N: usize = 6> {
     /// Constant set-point q_r (rad), q̇_r = 0 (scenarios S1–S3, S5).
     SetPoint {
         /// Target joint angles, rad.
-        q_rad: [f64; 6],
+        q_rad: [f64; N],
     },
     /// Per joint q_r = A sin(ω t + φ) + c, q̇_r = A ω cos(ω t + φ) (eq. 51, scenario S4).
     Sinusoid {
         /// Amplitude A, rad.
-        amplitude_rad: [f64; 6],
+        amplitude_rad: [f64; N],
         /// Angular frequency ω, rad/s.
-        angular_frequency_rad_s: [f64; 6],
+        angular_frequency_rad_s: [f64; N],
         /// Phase φ, rad.
-        phase_rad: [f64; 6],
+        phase_rad: [f64; N],
         /// Offset c, rad.
-        offset_rad: [f64; 6],
+        offset_rad: [f64; N],
     },
 }
 
-impl Reference {
+impl Reference<6> {
     /// Eq. (51) as printed: q_r1 = −q_r2 = 0.436 sin(0.025π t + 0.5π) + 0.436, likewise 0.262
     /// for joints 3–4 and 0.175 for joints 5–6.
     pub fn paper_eq51() -> Self {
@@ -33,16 +35,32 @@ impl Reference {
             offset_rad: a,
         }
     }
+}
+
+impl<const N: usize> Reference<N> {
+    /// Checks that every number is finite; the error names the scenario-file key
+    /// (`reference.q_rad[i]`, `reference.amplitude_rad[i]`, …, joint index 1-based).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        match self {
+            Self::SetPoint { q_rad } => finite_each("reference.q_rad", q_rad),
+            Self::Sinusoid { amplitude_rad, angular_frequency_rad_s, phase_rad, offset_rad } => {
+                finite_each("reference.amplitude_rad", amplitude_rad)?;
+                finite_each("reference.angular_frequency_rad_s", angular_frequency_rad_s)?;
+                finite_each("reference.phase_rad", phase_rad)?;
+                finite_each("reference.offset_rad", offset_rad)
+            }
+        }
+    }
 
     /// (q_r(t), q̇_r(t)) in rad and rad/s. Real-time safe: no allocation.
     #[inline]
-    pub fn at(&self, t: f64) -> ([f64; 6], [f64; 6]) {
+    pub fn at(&self, t: f64) -> ([f64; N], [f64; N]) {
         match self {
-            Self::SetPoint { q_rad } => (*q_rad, [0.0; 6]),
+            Self::SetPoint { q_rad } => (*q_rad, [0.0; N]),
             Self::Sinusoid { amplitude_rad, angular_frequency_rad_s, phase_rad, offset_rad } => {
-                let mut q = [0.0; 6];
-                let mut qd = [0.0; 6];
-                for i in 0..6 {
+                let mut q = [0.0; N];
+                let mut qd = [0.0; N];
+                for i in 0..N {
                     let (s, c) = (angular_frequency_rad_s[i] * t + phase_rad[i]).sin_cos();
                     q[i] = amplitude_rad[i] * s + offset_rad[i];
                     qd[i] = amplitude_rad[i] * angular_frequency_rad_s[i] * c;
@@ -81,5 +99,20 @@ mod tests {
     fn a_set_point_has_zero_velocity() {
         let r = Reference::SetPoint { q_rad: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6] };
         assert_eq!(r.at(12.0), ([0.1, 0.2, 0.3, 0.4, 0.5, 0.6], [0.0; 6]));
+    }
+
+    #[test]
+    fn a_non_finite_reference_is_refused_naming_the_key_and_joint() {
+        let r = Reference::SetPoint { q_rad: [0.0, f64::NAN, 0.0] };
+        assert_eq!(
+            r.validate().unwrap_err().to_string(),
+            "reference.q_rad[2] = NaN is out of range: allowed a finite number"
+        );
+        let mut s = Reference::paper_eq51();
+        if let Reference::Sinusoid { phase_rad, .. } = &mut s {
+            phase_rad[5] = f64::INFINITY;
+        }
+        assert!(s.validate().unwrap_err().to_string().starts_with("reference.phase_rad[6] = inf"));
+        assert_eq!(Reference::paper_eq51().validate(), Ok(()));
     }
 }

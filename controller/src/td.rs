@@ -201,7 +201,7 @@ impl StepCoefficients {
 }
 
 /// g(ω) and g′(ω) with the polynomial sinh/cosh, plus whether both arguments were in the
-/// polynomial's range (|x| ≤ 0.5). Branch-free so six joints interleave.
+/// polynomial's range (|x| ≤ 0.5). Branch-free so the joints interleave.
 #[inline(always)]
 fn residual_small(c: &StepCoefficients, y0: f64, w0: f64, q_end: f64, w: f64) -> (f64, f64, bool) {
     let xa = c.s1 * (y0 + c.h * w - q_end);
@@ -213,7 +213,7 @@ fn residual_small(c: &StepCoefficients, y0: f64, w0: f64, q_end: f64, w: f64) ->
     (value, slope, xa.abs() <= 0.5 && xb.abs() <= 0.5)
 }
 
-/// [`backward_euler_step`] for six joints at once, with a fast path for the common case.
+/// [`backward_euler_step`] for `N` joints at once, with a fast path for the common case.
 ///
 /// Fast path: two Newton evaluations from ω₀ with the polynomial sinh (both arguments small),
 /// accepted when the second step is below tolerance or, by quadratic convergence, the third
@@ -222,11 +222,16 @@ fn residual_small(c: &StepCoefficients, y0: f64, w0: f64, q_end: f64, w: f64) ->
 /// to the same tolerance, and which one runs is a function of the inputs alone, so runs remain
 /// reproducible bit for bit.
 #[inline]
-pub fn backward_euler_step_all(gains: &[TdGains; 6], states: &mut [TdState; 6], q_end: &[f64; 6], h: f64) -> bool {
-    let mut w1 = [0.0; 6];
-    let mut w2 = [0.0; 6];
-    let mut accepted = [false; 6];
-    for j in 0..6 {
+pub fn backward_euler_step_all<const N: usize>(
+    gains: &[TdGains; N],
+    states: &mut [TdState; N],
+    q_end: &[f64; N],
+    h: f64,
+) -> bool {
+    let mut w1 = [0.0; N];
+    let mut w2 = [0.0; N];
+    let mut accepted = [false; N];
+    for j in 0..N {
         let c = StepCoefficients::new(&gains[j], h);
         let (y0, w0) = (states[j].position, states[j].velocity);
         let (v0, s0, ok0) = residual_small(&c, y0, w0, q_end[j], w0);
@@ -239,7 +244,7 @@ pub fn backward_euler_step_all(gains: &[TdGains; 6], states: &mut [TdState; 6], 
         accepted[j] = ok0 && ok1 && (step2 <= tolerance || step2 * step2 <= tolerance * step1);
     }
     let mut saturated = false;
-    for j in 0..6 {
+    for j in 0..N {
         if accepted[j] {
             states[j] = TdState { position: states[j].position + h * w2[j], velocity: w2[j] };
         } else {
@@ -251,24 +256,24 @@ pub fn backward_euler_step_all(gains: &[TdGains; 6], states: &mut [TdState; 6], 
     saturated
 }
 
-/// Six joints' differentiators integrated together at the controller's sample period.
+/// `N` joints' differentiators (default 6) integrated together at the controller's sample period.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TrackingDifferentiator {
-    gains: [TdGains; 6],
+pub struct TrackingDifferentiator<const N: usize = 6> {
+    gains: [TdGains; N],
     substeps: u32,
-    states: [TdState; 6],
-    last_input: [f64; 6],
+    states: [TdState; N],
+    last_input: [f64; N],
 }
 
-impl TrackingDifferentiator {
+impl<const N: usize> TrackingDifferentiator<N> {
     /// A differentiator with per-joint gains, taking `substeps` (≥ 1) backward-Euler steps per
     /// sample interval. Starts at rest at q = 0; call [`reset`](Self::reset) with the first sample.
-    pub fn new(gains: [TdGains; 6], substeps: u32) -> Self {
-        Self { gains, substeps: substeps.max(1), states: [TdState::default(); 6], last_input: [0.0; 6] }
+    pub fn new(gains: [TdGains; N], substeps: u32) -> Self {
+        Self { gains, substeps: substeps.max(1), states: [TdState::default(); N], last_input: [0.0; N] }
     }
 
     /// Starts the estimate at y = q0, ω = 0 (the paper's q̇(0) = 0).
-    pub fn reset(&mut self, q0: &[f64; 6]) {
+    pub fn reset(&mut self, q0: &[f64; N]) {
         for (state, &q) in self.states.iter_mut().zip(q0) {
             *state = TdState { position: q, velocity: 0.0 };
         }
@@ -280,13 +285,13 @@ impl TrackingDifferentiator {
     /// signal is assumed to move steadily between samples). Returns whether any sinh saturated.
     ///
     /// Real-time safe: no allocation, no lock, bounded work.
-    pub fn advance(&mut self, dt: f64, q: &[f64; 6]) -> bool {
+    pub fn advance(&mut self, dt: f64, q: &[f64; N]) -> bool {
         let n = self.substeps;
         let h = dt / f64::from(n);
         let mut saturated = false;
         for step in 1..=n {
             let fraction = f64::from(step) / f64::from(n);
-            let q_end: [f64; 6] = std::array::from_fn(|j| self.last_input[j] + (q[j] - self.last_input[j]) * fraction);
+            let q_end: [f64; N] = std::array::from_fn(|j| self.last_input[j] + (q[j] - self.last_input[j]) * fraction);
             saturated |= backward_euler_step_all(&self.gains, &mut self.states, &q_end, h);
         }
         self.last_input = *q;
@@ -294,12 +299,12 @@ impl TrackingDifferentiator {
     }
 
     /// Current estimates y (rad) and ω (rad/s) of every joint.
-    pub fn states(&self) -> &[TdState; 6] {
+    pub fn states(&self) -> &[TdState; N] {
         &self.states
     }
 
     /// Current velocity estimates ω, rad/s.
-    pub fn velocities(&self) -> [f64; 6] {
+    pub fn velocities(&self) -> [f64; N] {
         self.states.map(|s| s.velocity)
     }
 }

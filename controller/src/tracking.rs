@@ -2,32 +2,35 @@
 //! limiting the torque.
 
 use crate::funnel::FunnelSet;
-use crate::law::{InitialConditionError, StepCounters, StepOutput};
+use crate::law::{InitialConditionError, StepCounters, StepOutput, StepStatus};
 use crate::reference::Reference;
 use crate::td::TrackingDifferentiator;
 use ipc_types::status;
 
-/// Tracking errors at one accepted sample.
+/// Tracking errors of `N` joints at one accepted sample: what a law's funnel terms see.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct TrackingErrors {
+pub struct TrackingErrors<const N: usize = 6> {
     /// Time since start (the funnels' clock), s.
     pub since_start_s: f64,
     /// q_r(t), rad.
-    pub q_ref: [f64; 6],
+    pub q_ref: [f64; N],
     /// q̇_r(t), rad/s.
-    pub qd_ref: [f64; 6],
+    pub qd_ref: [f64; N],
     /// q̃ = q − q_r, rad.
-    pub q_err: [f64; 6],
+    pub q_err: [f64; N],
     /// ω, rad/s.
-    pub velocity: [f64; 6],
+    pub velocity: [f64; N],
     /// x = ξ q̃ + ω − q̇_r, rad/s.
-    pub x: [f64; 6],
+    pub x: [f64; N],
     /// Status bits raised while accepting (TD saturation).
     pub status_bits: u32,
 }
 
 /// Theorem 1's initial condition on the q funnels: α⁰_q,i > |q̃_i(0)| for every joint.
-pub(crate) fn check_angle_funnels(funnels: &FunnelSet, e: &TrackingErrors) -> Result<(), InitialConditionError> {
+pub(crate) fn check_angle_funnels<const N: usize>(
+    funnels: &FunnelSet<N>,
+    e: &TrackingErrors<N>,
+) -> Result<(), InitialConditionError> {
     match funnels.first_violation(&e.q_err) {
         Some(i) => Err(InitialConditionError::AngleOutsideFunnel {
             joint: i + 1,
@@ -39,7 +42,10 @@ pub(crate) fn check_angle_funnels(funnels: &FunnelSet, e: &TrackingErrors) -> Re
 }
 
 /// Theorem 1's initial condition on the x funnels: α⁰_x,i > |x_i(0)| for every joint.
-pub(crate) fn check_auxiliary_funnels(funnels: &FunnelSet, e: &TrackingErrors) -> Result<(), InitialConditionError> {
+pub(crate) fn check_auxiliary_funnels<const N: usize>(
+    funnels: &FunnelSet<N>,
+    e: &TrackingErrors<N>,
+) -> Result<(), InitialConditionError> {
     match funnels.first_violation(&e.x) {
         Some(i) => Err(InitialConditionError::AuxiliaryOutsideFunnel {
             joint: i + 1,
@@ -52,27 +58,27 @@ pub(crate) fn check_auxiliary_funnels(funnels: &FunnelSet, e: &TrackingErrors) -
 
 /// Input gate, TD, reference and torque limit of a funnel law.
 #[derive(Debug, Clone)]
-pub(crate) struct TrackingCore {
-    td: TrackingDifferentiator,
-    reference: Reference,
+pub(crate) struct TrackingCore<const N: usize> {
+    td: TrackingDifferentiator<N>,
+    reference: Reference<N>,
     xi: f64,
-    torque_limit_nm: [f64; 6],
+    torque_limit_nm: [f64; N],
     /// (t0, t of the last accepted sample) once started.
     clock: Option<(f64, f64)>,
-    pub counters: StepCounters,
+    pub counters: StepCounters<N>,
 }
 
-impl TrackingCore {
-    pub fn new(td: TrackingDifferentiator, reference: Reference, xi: f64, torque_limit_nm: [f64; 6]) -> Self {
+impl<const N: usize> TrackingCore<N> {
+    pub fn new(td: TrackingDifferentiator<N>, reference: Reference<N>, xi: f64, torque_limit_nm: [f64; N]) -> Self {
         Self { td, reference, xi, torque_limit_nm, clock: None, counters: StepCounters::default() }
     }
 
-    fn errors_at(&self, t: f64, t0: f64, q: &[f64; 6], status_bits: u32) -> TrackingErrors {
+    fn errors_at(&self, t: f64, t0: f64, q: &[f64; N], status_bits: u32) -> TrackingErrors<N> {
         let (q_ref, qd_ref) = self.reference.at(t);
         let velocity = self.td.velocities();
-        let mut q_err = [0.0; 6];
-        let mut x = [0.0; 6];
-        for i in 0..6 {
+        let mut q_err = [0.0; N];
+        let mut x = [0.0; N];
+        for i in 0..N {
             q_err[i] = q[i] - q_ref[i];
             x[i] = self.xi * q_err[i] + (velocity[i] - qd_ref[i]);
         }
@@ -80,7 +86,7 @@ impl TrackingCore {
     }
 
     /// Starts the TD at rest at q0 and returns the errors of the first sample.
-    pub fn start(&mut self, t0: f64, q0: &[f64; 6]) -> Result<TrackingErrors, InitialConditionError> {
+    pub fn start(&mut self, t0: f64, q0: &[f64; N]) -> Result<TrackingErrors<N>, InitialConditionError> {
         if !t0.is_finite() || q0.iter().any(|v| !v.is_finite()) {
             return Err(InitialConditionError::NonFiniteInput { time_s: t0 });
         }
@@ -101,7 +107,7 @@ impl TrackingCore {
 
     /// Gates the sample and advances the TD; on rejection returns the safe output to send.
     #[inline]
-    pub fn accept(&mut self, t: f64, q: &[f64; 6]) -> Result<TrackingErrors, StepOutput> {
+    pub fn accept(&mut self, t: f64, q: &[f64; N]) -> Result<TrackingErrors<N>, StepOutput<N>> {
         let Some((t0, t_prev)) = self.clock else {
             return Err(StepOutput::safe(status::NOT_STARTED));
         };
@@ -121,9 +127,9 @@ impl TrackingCore {
     /// Limits τ to ±torque limit, counts the step, and packs the output. A non-finite τ cannot
     /// arise from finite funnel terms, but is mapped to the safe output rather than sent.
     #[inline]
-    pub fn finish(&mut self, tau: [f64; 6], mut status_bits: u32) -> StepOutput {
-        let mut out = [0.0; 6];
-        for i in 0..6 {
+    pub fn finish(&mut self, tau: [f64; N], mut status_bits: u32) -> StepOutput<N> {
+        let mut out = [0.0; N];
+        for i in 0..N {
             let limit = self.torque_limit_nm[i];
             if tau[i].abs() > limit {
                 status_bits |= status::TORQUE_SATURATED;
@@ -138,6 +144,6 @@ impl TrackingCore {
             self.counters.rejected_non_finite += 1;
             return StepOutput::safe(status_bits | status::REJECTED_NON_FINITE);
         }
-        StepOutput { tau_nm: out, status: crate::law::StepStatus(status_bits) }
+        StepOutput { tau_nm: out, status: StepStatus(status_bits) }
     }
 }

@@ -36,8 +36,8 @@ extern "C" {
 /* SpaceArmTorqueCommand.status; joint-indexed bits are BASE << joint, joint 0..5 */
 #define SPACE_ARM_STATUS_CLAMP_Q_JOINT0 (1u << 0)
 #define SPACE_ARM_STATUS_CLAMP_X_JOINT0 (1u << 8)
-#define SPACE_ARM_STATUS_CLAMP_Q_MASK (0x3fu << 0)
-#define SPACE_ARM_STATUS_CLAMP_X_MASK (0x3fu << 8)
+#define SPACE_ARM_STATUS_CLAMP_Q_MASK (0xffu << 0)
+#define SPACE_ARM_STATUS_CLAMP_X_MASK (0xffu << 8)
 #define SPACE_ARM_STATUS_REJECTED_NON_FINITE (1u << 16)
 #define SPACE_ARM_STATUS_REJECTED_OUT_OF_ORDER (1u << 17)
 #define SPACE_ARM_STATUS_TORQUE_SATURATED (1u << 18)

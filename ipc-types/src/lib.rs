@@ -14,26 +14,13 @@
 //! Units are in the field names: `_s` seconds, `_ns` nanoseconds of `CLOCK_MONOTONIC`,
 //! `_rad` radians, `_nm` newton metres.
 //!
-//! Besides the contract, this crate holds the little that both processes need at the boundary
-//! (the workspace's top level is fixed, so it lives here, each piece behind a feature):
-//! the shared [`clock`], Ctrl-C handling ([`shutdown`]), the iceoryx2 pair transport with its
-//! wait strategies (`transport`, feature `zero-copy`) and the real-time setup (`realtime`,
-//! feature `realtime`). With `default-features = false` only the layouts and status bits remain.
+//! This crate is the contract only: no transport, no dependency. The iceoryx2 transport, the
+//! wait strategies and the process runtime are the `pair-runtime` crate (`ipc-types/runtime`),
+//! which registers these types with iceoryx2 under [`SENSOR_SAMPLE_TYPE_NAME`] and
+//! [`TORQUE_COMMAND_TYPE_NAME`] through [`WirePayload`].
 
-pub mod clock;
-pub mod console;
-#[cfg(feature = "zero-copy")]
-pub mod domain;
-#[cfg(feature = "realtime")]
-pub mod realtime;
 pub mod service;
-pub mod shutdown;
 pub mod status;
-#[cfg(feature = "zero-copy")]
-pub mod transport;
-
-#[cfg(feature = "zero-copy")]
-use iceoryx2::prelude::ZeroCopySend;
 
 pub use service::{ServiceNameError, ServiceNames};
 
@@ -61,8 +48,6 @@ pub const SENSOR_FLAG_LOCKSTEP: u32 = 1 << 1;
 /// Joint angles measured by the plant at the start of cycle `cycle` (plant → controller).
 ///
 /// Layout (80 bytes, 8-byte aligned): see `include/space_arm_ipc.h`.
-#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend))]
-#[cfg_attr(feature = "zero-copy", type_name("space_arm::SensorSample::v1"))]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct SensorSample {
@@ -83,8 +68,6 @@ pub struct SensorSample {
 /// Joint torques answering one [`SensorSample`] (controller → plant).
 ///
 /// Layout (88 bytes, 8-byte aligned): see `include/space_arm_ipc.h`.
-#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend))]
-#[cfg_attr(feature = "zero-copy", type_name("space_arm::TorqueCommand::v1"))]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct TorqueCommand {
@@ -102,4 +85,26 @@ pub struct TorqueCommand {
     pub send_time_ns: u64,
     /// Joint torques τ, newton metres; always finite.
     pub tau_nm: [f64; JOINT_COUNT],
+}
+
+/// A sample type of this contract: what a transport needs to carry it between processes.
+///
+/// # Safety
+///
+/// Implementors are `#[repr(C)]`, `Copy`, hold only fixed-size numbers (no pointers, no
+/// references, no padding that carries meaning) and have the layout `include/space_arm_ipc.h`
+/// declares, so their bytes may be shared with another process as they are.
+pub unsafe trait WirePayload: Copy + Default + core::fmt::Debug + 'static {
+    /// The type name peers register (iceoryx2 matches it together with size and alignment).
+    const TYPE_NAME: &'static str;
+}
+
+// SAFETY: `#[repr(C)]`, `Copy`, numbers only; layout checked against the C header by the tests.
+unsafe impl WirePayload for SensorSample {
+    const TYPE_NAME: &'static str = SENSOR_SAMPLE_TYPE_NAME;
+}
+
+// SAFETY: as for `SensorSample`.
+unsafe impl WirePayload for TorqueCommand {
+    const TYPE_NAME: &'static str = TORQUE_COMMAND_TYPE_NAME;
 }

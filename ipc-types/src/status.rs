@@ -1,7 +1,8 @@
 //! Bits of [`TorqueCommand::status`](crate::TorqueCommand::status).
 //!
-//! The controller sets them; the plant counts them. Joint-indexed bits are `BASE << joint` for
-//! joints 0‥5.
+//! The controller sets them; the plant counts them. Joint-indexed bits are `BASE << joint`; the
+//! word has room for joints 0‥7 (the wire carries [`JOINT_COUNT`](crate::JOINT_COUNT) = 6, a
+//! library law may have up to 8 joints with a bit each).
 
 /// Joint `i`'s normalised angle error θ_q left the open set Ω and was held just inside it:
 /// `CLAMP_Q_JOINT0 << i`.
@@ -9,10 +10,10 @@ pub const CLAMP_Q_JOINT0: u32 = 1 << 0;
 /// Joint `i`'s normalised auxiliary state θ_x left Ω and was held just inside it:
 /// `CLAMP_X_JOINT0 << i`.
 pub const CLAMP_X_JOINT0: u32 = 1 << 8;
-/// Mask of all six q-funnel clamp bits.
-pub const CLAMP_Q_MASK: u32 = 0x3f;
-/// Mask of all six x-funnel clamp bits.
-pub const CLAMP_X_MASK: u32 = 0x3f << 8;
+/// Mask of the q-funnel clamp bits of joints 0‥7.
+pub const CLAMP_Q_MASK: u32 = 0xff;
+/// Mask of the x-funnel clamp bits of joints 0‥7.
+pub const CLAMP_X_MASK: u32 = 0xff << 8;
 /// The input had a non-finite time or joint angle; the safe output (zero torque) was sent and the
 /// controller state was not advanced.
 pub const REJECTED_NON_FINITE: u32 = 1 << 16;

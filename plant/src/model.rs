@@ -4,13 +4,50 @@
 //! Every body has its own frame: the URDF link frame of the first link of that body (links attached by
 //! fixed joints are merged into the body they hang on). Every joint is a revolute joint about a unit axis
 //! that is fixed in the child body's frame.
-
-use std::path::Path;
+//!
+//! This module knows nothing of URDF: the URDF reader (`urdf_loader.rs`) builds these types and adds the
+//! loading methods to [`ModelLoader`] and [`ArmModel`], so the dependency runs one way only.
 
 use crate::error::ModelLoadError;
 use crate::math::kernel::{M3, Rigid, Sym6, V3};
-use crate::math::{Axis, Matrix3, Matrix6, Rotation, Transform, Vector3, axis_angle_rotation, skew};
-pub use crate::urdf_loader::ModelLoader;
+use crate::math::{Axis, Matrix3, Matrix6, Rotation, Transform, Vector3, skew};
+
+/// Loads URDF models (builder: set options, then `load_file` or `load_str`).
+///
+/// The options live here; the loading methods [`load_file`](ModelLoader::load_file) and
+/// [`load_str`](ModelLoader::load_str) are added by the URDF reader (`urdf_loader.rs`), and `load_str`
+/// lists the rules a URDF must follow.
+///
+/// ```
+/// use plant::model::{ArmModel, BaseKind, ModelLoader};
+/// let urdf = r#"<robot name="one">
+///   <link name="world"/>
+///   <link name="bar"><inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+///     <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial></link>
+///   <joint name="hinge" type="continuous"><parent link="world"/><child link="bar"/>
+///     <axis xyz="0 0 1"/><dynamics damping="0" friction="0" armature="0.5"/></joint>
+/// </robot>"#;
+/// let model: ArmModel<1> = ModelLoader::new().base(BaseKind::Fixed).load_str(urdf)?;
+/// assert_eq!(model.armature(), [0.5]);
+/// # Ok::<(), plant::error::ModelLoadError>(())
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ModelLoader {
+    pub(crate) base: BaseKind,
+}
+
+impl ModelLoader {
+    /// A loader for floating-base models.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Chooses a floating (default) or fixed base.
+    pub fn base(mut self, base: BaseKind) -> Self {
+        self.base = base;
+        self
+    }
+}
 
 /// How the base (body 0) moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -135,13 +172,6 @@ pub struct ArmModel<const N: usize> {
 }
 
 impl<const N: usize> ArmModel<N> {
-    /// Loads a floating-base model from a URDF file (armature read from `<dynamics armature="…"/>`).
-    ///
-    /// Shorthand for `ModelLoader::new().load_file(path)`; see [`ModelLoader`] for the rules.
-    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self, ModelLoadError> {
-        ModelLoader::new().load_file(path)
-    }
-
     /// Builds a model from parts (used by the loader and by tests that build models in code).
     ///
     /// `base_inertia`: spatial inertia of the base at its frame origin, base frame. `joints` in chain
@@ -238,11 +268,4 @@ impl<const N: usize> ArmModel<N> {
         self.gravity = gravity;
         self
     }
-}
-
-/// Rotation matrix of URDF roll-pitch-yaw angles (rad): `R = Rz(yaw) Ry(pitch) Rx(roll)`.
-pub fn rpy_matrix(rpy: &Vector3) -> Matrix3 {
-    axis_angle_rotation(&Vector3::z(), rpy.z)
-        * axis_angle_rotation(&Vector3::y(), rpy.y)
-        * axis_angle_rotation(&Vector3::x(), rpy.x)
 }

@@ -1,22 +1,8 @@
 //! URDF → [`ArmModel`]: parse with urdf-rs, merge fixed joints, check the chain, read the armature.
 //!
-//! Rules (each broken rule is one [`ModelLoadError`] variant):
-//! - exactly one root link; every other link is the child of exactly one joint; all links reachable;
-//! - joint types `revolute` and `continuous` (both move; limits are ignored: the simulator has no joint
-//!   stops) and `fixed` (merged into the parent body); any other type is refused; `<mimic>` is refused;
-//! - after merging, each body has at most one moving child joint (a serial chain), and there are exactly
-//!   `N` moving joints;
-//! - a moving joint's axis has length > 1e-9 (it is normalised; any direction is allowed);
-//! - every link's mass is ≥ 0; a link with mass > 0 has a positive-definite inertia tensor; a link with
-//!   mass 0 must have zero inertia (a massless frame) and is allowed only where another link of the same
-//!   body carries mass (or as the root of a fixed-base model);
-//! - all numbers finite.
-//!
-//! **Armature extension.** urdf-rs keeps `<dynamics damping friction>` only, so the loader reads one
-//! more attribute from the same XML: `<joint …><dynamics armature="10.0"/></joint>`, the reflected rotor
-//! inertia in kg m² added to that joint's diagonal of the mass matrix (the name follows MuJoCo's and
-//! Pinocchio's `armature`). Absent means 0. Parsers that do not know the attribute (urdfdom, Pinocchio,
-//! urdf-rs) ignore it, so the file stays a valid URDF. It is ignored on fixed joints.
+//! A leaf module: it builds the types of [`crate::model`] and adds the loading methods to
+//! [`ModelLoader`] and [`ArmModel`]; nothing else in the crate imports from it. The rules a URDF must
+//! follow are listed on [`ModelLoader::load_str`], where users of the crate see them.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -24,28 +10,8 @@ use std::path::Path;
 use urdf_rs::JointType;
 
 use crate::error::ModelLoadError;
-use crate::math::{Matrix3, Matrix6, Vector3, rigid_body_inertia};
-use crate::model::{ArmModel, BaseKind, JointBody, rpy_matrix};
-
-/// Loads URDF models (builder: set options, then `load_file` or `load_str`).
-///
-/// ```
-/// use plant::model::{ArmModel, BaseKind, ModelLoader};
-/// let urdf = r#"<robot name="one">
-///   <link name="world"/>
-///   <link name="bar"><inertial><origin xyz="0.5 0 0"/><mass value="2"/>
-///     <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial></link>
-///   <joint name="hinge" type="continuous"><parent link="world"/><child link="bar"/>
-///     <axis xyz="0 0 1"/><dynamics armature="0.5"/></joint>
-/// </robot>"#;
-/// let model: ArmModel<1> = ModelLoader::new().base(BaseKind::Fixed).load_str(urdf)?;
-/// assert_eq!(model.armature(), [0.5]);
-/// # Ok::<(), plant::error::ModelLoadError>(())
-/// ```
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct ModelLoader {
-    base: BaseKind,
-}
+use crate::math::{Matrix3, Matrix6, Vector3, rigid_body_inertia, rpy_matrix};
+use crate::model::{ArmModel, BaseKind, JointBody, ModelLoader};
 
 /// Mass properties of one link in its own frame, after validation.
 struct LinkMass {
@@ -64,18 +30,7 @@ struct MovingJoint {
 }
 
 impl ModelLoader {
-    /// A loader for floating-base models.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Chooses a floating (default) or fixed base.
-    pub fn base(mut self, base: BaseKind) -> Self {
-        self.base = base;
-        self
-    }
-
-    /// Reads and loads a URDF file.
+    /// Reads and loads a URDF file; see [`load_str`](Self::load_str) for the rules.
     pub fn load_file<const N: usize>(&self, path: impl AsRef<Path>) -> Result<ArmModel<N>, ModelLoadError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path)
@@ -84,27 +39,71 @@ impl ModelLoader {
     }
 
     /// Loads a URDF given as text.
+    ///
+    /// Rules (each broken rule is one [`ModelLoadError`] variant):
+    /// - exactly one root link; every other link is the child of exactly one joint; all links reachable;
+    /// - joint types `revolute` and `continuous` (both move; limits are ignored: the simulator has no
+    ///   joint stops) and `fixed` (merged into the parent body); any other type is refused; `<mimic>` is
+    ///   refused;
+    /// - after merging, each body has at most one moving child joint (a serial chain), and there are
+    ///   exactly `N` moving joints;
+    /// - a moving joint's axis has length > 1e-9 (it is normalised; any direction is allowed);
+    /// - every link's mass is ≥ 0; a link with mass > 0 has a positive-definite inertia tensor; a link
+    ///   with mass 0 must have zero inertia (a massless frame) and is allowed only where another link of
+    ///   the same body carries mass (or as the root of a fixed-base model);
+    /// - every `<dynamics>` element has a `damping` or a `friction` attribute (or both), as urdfdom, the
+    ///   parser of ROS, RViz, MoveIt and Pinocchio, demands: a file those tools refuse is refused here
+    ///   too ([`ModelLoadError::UrdfParse`] naming the joint);
+    /// - all numbers finite.
+    ///
+    /// **Armature extension.** urdf-rs keeps `<dynamics damping friction>` only, so the loader reads
+    /// one more attribute from the same XML: `<dynamics damping="0" friction="0" armature="10.0"/>`, the
+    /// reflected rotor inertia in kg m² added to that joint's diagonal of the mass matrix (the name
+    /// follows MuJoCo's and Pinocchio's `armature`). Absent means 0. Parsers that do not know the
+    /// attribute (urdfdom, Pinocchio, urdf-rs) ignore it, so the file stays a valid URDF. It is ignored
+    /// on fixed joints. Damping and friction themselves are not modelled (the paper's plant has none).
     pub fn load_str<const N: usize>(&self, urdf: &str) -> Result<ArmModel<N>, ModelLoadError> {
         let robot = urdf_rs::read_from_string(urdf).map_err(|e| ModelLoadError::UrdfParse { reason: e.to_string() })?;
-        let armature = read_armature_attributes(urdf)?;
+        let armature = read_joint_dynamics(urdf)?;
         build_model(&robot, &armature, self.base)
     }
 }
 
-/// Reads `armature` of `<joint><dynamics armature="…"/></joint>` for every joint that has one (as text).
-fn read_armature_attributes(urdf: &str) -> Result<HashMap<String, String>, ModelLoadError> {
+impl<const N: usize> ArmModel<N> {
+    /// Loads a floating-base model from a URDF file (armature read from `<dynamics armature="…"/>`).
+    ///
+    /// Shorthand for `ModelLoader::new().load_file(path)`; see [`ModelLoader::load_str`] for the rules.
+    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self, ModelLoadError> {
+        ModelLoader::new().load_file(path)
+    }
+}
+
+/// Checks every joint's `<dynamics>` elements against urdfdom's rule (a `damping` or a `friction`
+/// attribute), and returns the `armature` text of every joint that has one.
+fn read_joint_dynamics(urdf: &str) -> Result<HashMap<String, String>, ModelLoadError> {
     let doc = roxmltree::Document::parse(urdf).map_err(|e| ModelLoadError::UrdfParse { reason: e.to_string() })?;
-    let mut out = HashMap::new();
+    let mut armature = HashMap::new();
     for joint in doc.root_element().children().filter(|n| n.has_tag_name("joint")) {
         let Some(name) = joint.attribute("name") else {
             continue;
         };
-        let value = joint.children().filter(|n| n.has_tag_name("dynamics")).find_map(|d| d.attribute("armature"));
-        if let Some(value) = value {
-            out.insert(name.to_owned(), value.to_owned());
+        for dynamics in joint.children().filter(|n| n.has_tag_name("dynamics")) {
+            if dynamics.attribute("damping").is_none() && dynamics.attribute("friction").is_none() {
+                return Err(ModelLoadError::UrdfParse {
+                    reason: format!(
+                        "joint '{name}' has a <dynamics> element with neither damping nor friction, which \
+                         urdfdom (ROS, RViz, MoveIt, Pinocchio) refuses; allowed: damping=\"…\", friction=\"…\" \
+                         or both beside the armature, e.g. <dynamics damping=\"0\" friction=\"0\" armature=\"10\"/>"
+                    ),
+                });
+            }
+            // The first armature counts, as urdfdom reads only a joint's first <dynamics>.
+            if let Some(value) = dynamics.attribute("armature") {
+                armature.entry(name.to_owned()).or_insert_with(|| value.to_owned());
+            }
         }
     }
-    Ok(out)
+    Ok(armature)
 }
 
 fn finite3(v: &[f64; 3]) -> bool {
@@ -158,7 +157,7 @@ fn link_mass(link: &urdf_rs::Link) -> Result<LinkMass, ModelLoadError> {
     Ok(LinkMass { mass, com, inertia_com })
 }
 
-/// Builds the model from a parsed robot; see the module doc for the rules.
+/// Builds the model from a parsed robot; see [`ModelLoader::load_str`] for the rules.
 fn build_model<const N: usize>(
     robot: &urdf_rs::Robot,
     armature: &HashMap<String, String>,

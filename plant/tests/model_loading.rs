@@ -125,9 +125,33 @@ fn a_mimic_joint_is_refused() {
 #[test]
 fn a_bad_armature_value_is_refused_with_its_text() {
     for value in ["-1", "abc", "inf"] {
-        let body = format!(r#"<axis xyz="0 0 1"/><dynamics armature="{value}"/>"#);
+        let body = format!(r#"<axis xyz="0 0 1"/><dynamics damping="0" friction="0" armature="{value}"/>"#);
         let err = load1(&one_joint("continuous", &body, GOOD_INERTIAL)).expect_err("bad armature");
         assert_eq!(err, ModelLoadError::InvalidArmature { joint: "j".into(), value: value.into() });
+    }
+}
+
+#[test]
+fn a_dynamics_element_without_damping_or_friction_is_refused_as_urdfdom_refuses_it() {
+    let body = r#"<axis xyz="0 0 1"/><dynamics armature="10"/>"#;
+    let err = load1(&one_joint("continuous", body, GOOD_INERTIAL)).expect_err("armature-only <dynamics>");
+    assert!(matches!(err, ModelLoadError::UrdfParse { .. }), "{err:?}");
+    let message = err.to_string();
+    for needed in ["joint 'j'", "neither damping nor friction", "urdfdom", r#"damping="0" friction="0""#] {
+        assert!(message.contains(needed), "message lacks {needed:?}: {message}");
+    }
+    // urdfdom applies the rule to every joint, fixed ones included.
+    let fixed = one_joint("fixed", r#"<dynamics armature="1"/>"#, GOOD_INERTIAL);
+    let err = ModelLoader::new().load_str::<0>(&fixed).expect_err("armature-only <dynamics> on a fixed joint");
+    assert!(err.to_string().contains("joint 'j' has a <dynamics> element with neither damping nor friction"), "{err}");
+}
+
+#[test]
+fn a_dynamics_element_with_only_damping_or_only_friction_loads() {
+    for dynamics in [r#"<dynamics damping="0" armature="2"/>"#, r#"<dynamics friction="0.1" armature="2"/>"#] {
+        let body = format!(r#"<axis xyz="0 0 1"/>{dynamics}"#);
+        let model = load1(&one_joint("continuous", &body, GOOD_INERTIAL)).expect(dynamics);
+        assert_eq!(model.armature(), [2.0], "{dynamics}");
     }
 }
 

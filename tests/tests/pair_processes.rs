@@ -124,7 +124,10 @@ fn two_pairs_in_parallel_give_the_same_results_as_one_pair() {
 /// Index of the first missed cycle in a run's timing.csv, if any.
 fn first_miss(dir: &Path) -> Option<usize> {
     let text = std::fs::read_to_string(dir.join("timing.csv")).unwrap();
-    text.lines().skip(1).position(|l| l.ends_with(",1"))
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let missed = header.iter().position(|c| *c == "missed").expect("a missed column");
+    lines.position(|l| l.split(',').nth(missed) == Some("1"))
 }
 
 #[test]

@@ -64,15 +64,25 @@ fn constants_match_the_c_header() {
 }
 
 #[test]
-fn type_names_match_the_c_header_and_the_iceoryx2_derive() {
+fn type_names_match_the_c_header_and_the_iceoryx2_registration() {
     use iceoryx2::prelude::ZeroCopySend;
+    use pair_runtime::wire::Wire;
     let (sensor, torque) = c_header::type_names();
     assert_eq!(sensor, ipc_types::SENSOR_SAMPLE_TYPE_NAME);
     assert_eq!(torque, ipc_types::TORQUE_COMMAND_TYPE_NAME);
     // SAFETY: type_name only returns the attribute's string.
     unsafe {
-        assert_eq!(SensorSample::type_name(), ipc_types::SENSOR_SAMPLE_TYPE_NAME);
-        assert_eq!(TorqueCommand::type_name(), ipc_types::TORQUE_COMMAND_TYPE_NAME);
+        assert_eq!(<Wire<SensorSample> as ZeroCopySend>::type_name(), ipc_types::SENSOR_SAMPLE_TYPE_NAME);
+        assert_eq!(<Wire<TorqueCommand> as ZeroCopySend>::type_name(), ipc_types::TORQUE_COMMAND_TYPE_NAME);
     }
     assert!(sensor.ends_with(&format!("::v{}", ipc_types::CONTRACT_VERSION)));
+}
+
+#[test]
+fn the_iceoryx2_payload_wrapper_keeps_the_contract_layout() {
+    use pair_runtime::wire::Wire;
+    assert_eq!(size_of::<Wire<SensorSample>>(), size_of::<SensorSample>());
+    assert_eq!(align_of::<Wire<SensorSample>>(), align_of::<SensorSample>());
+    assert_eq!(size_of::<Wire<TorqueCommand>>(), size_of::<TorqueCommand>());
+    assert_eq!(align_of::<Wire<TorqueCommand>>(), align_of::<TorqueCommand>());
 }

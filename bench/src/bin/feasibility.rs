@@ -2,17 +2,20 @@
 //! pair the smallest steady funnel widths α^T_x and α^T_q that the sampled loop still holds, and
 //! prints beside them what the sampled-data rule predicts from the model's joint inertias.
 //!
-//! Rule (NOTES §3): near steady state the law damps x with a gain c ≈ k (4/(1+δ))²/α_x², and a
-//! loop sampled every h seconds stays stable only while c·h/I < 2, so α_x ≳ √(k (4/(1+δ))² h / (2 I))
-//! per joint, with I the joint's diagonal of the mass matrix D(q0) (armature included).
+//! Rule (derived in docs/model-and-limits.md#sampled-data-limit): near steady state the law damps x
+//! with a gain c ≈ k (4/(1+δ))²/α_x², and a loop sampled every h seconds stays stable only while
+//! c·h/I < 2, so α_x ≳ √(k (4/(1+δ))² h / (2 I)) per joint, with I the joint's diagonal of the mass
+//! matrix D(q0) (armature included). The rule is necessary, not sufficient: the velocity the law sees
+//! comes through the tracking differentiator, whose lag makes the measured limit tighter (same doc).
 //! "Holds" means: every joint's q̃ and x inside their funnels at every step, no funnel clamp, no
 //! torque at its limit (a loop chattering against the actuator limit is not holding), and both
 //! inside their steady-state regions from T on.
 
 use bench::lockstep;
-use bench::run_folder::read_json;
+use bench::summary::Summary;
 use clap::Parser;
 use controller::ControllerScenario;
+use pair_runtime::process::stats::{ControllerStats, read_json};
 use plant::config::PlantConfig;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -78,15 +81,16 @@ fn holds(launcher: &Path, work: &Path, name: &str, text: &str) -> Result<bool, S
     let file = work.join(format!("{name}.toml"));
     std::fs::write(&file, text).map_err(|e| e.to_string())?;
     let dir = lockstep::run(launcher, &file, &work.join(name))?;
-    let s = read_json(&dir.join("summary.json"))?;
-    let controller = read_json(&dir.join("controller_stats.json"))?;
-    let all = |key: &str| s["joints"].as_array().is_some_and(|j| j.iter().all(|j| j[key].as_bool() == Some(true)));
-    Ok(s["funnel_clamps"].as_u64() == Some(0)
-        && controller["saturated_steps"].as_u64() == Some(0)
-        && all("q_inside_funnel_always")
-        && all("x_inside_funnel_always")
-        && all("q_inside_steady_region_after_t")
-        && all("x_inside_steady_region_after_t"))
+    let s: Summary = read_json(&dir.join("summary.json"))?;
+    let controller: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
+    Ok(s.funnel_clamps == 0
+        && controller.saturated_steps == 0
+        && s.joints.iter().all(|j| {
+            j.q_inside_funnel_always
+                && j.x_inside_funnel_always
+                && j.q_inside_steady_region_after_t
+                && j.x_inside_steady_region_after_t
+        }))
 }
 
 /// Smallest value that holds, by bisection on a log scale to `precision`: from `start` it walks

@@ -109,9 +109,9 @@ fn report_markdown(
         let what = SCENARIOS.iter().find(|(n, _)| n == name).map_or("", |(_, w)| *w);
         md.push_str(&format!(
             "| {name} | {what} | {} | {:.3} | {} | {} |\n",
-            run.summary["law"].as_str().unwrap_or("?"),
+            run.summary.law,
             run.peak_torque(),
-            run.summary["funnel_clamps"],
+            run.summary.funnel_clamps,
             match run.latest_settling() {
                 t if t.is_finite() => format!("{t:.3}"),
                 _ => "never".into(),

@@ -10,13 +10,15 @@
 //!
 //! The public API uses nalgebra's fixed-size types (aliases below). The dynamics' inner loops run on a
 //! crate-internal array kernel with the same conventions (see `kernel.rs` for why), and joint
-//! transforms about a coordinate axis use a plane-rotation form (`rotation.rs`).
+//! transforms about a coordinate axis use a plane-rotation form (`rotation.rs`, beside the axis-angle and
+//! roll-pitch-yaw rotation matrices).
 
 pub(crate) mod kernel;
 mod rotation;
 mod transform;
 
 pub(crate) use rotation::{Axis, Rotation};
+pub use rotation::{axis_angle_rotation, rpy_matrix};
 pub use transform::Transform;
 
 use kernel::{M3, SV, Sym6, V3};
@@ -71,14 +73,6 @@ pub fn cross_motion(v: &Vector6, m: &Vector6) -> Vector6 {
 /// `f = I v` it is the gyroscopic term of the Newton–Euler equation. Same coordinates for both.
 pub fn cross_force(v: &Vector6, f: &Vector6) -> Vector6 {
     SV::from_na(v).cross_force(&SV::from_na(f)).to_na()
-}
-
-/// Rotation matrix of angle `theta` (rad) about the unit axis `axis` (Rodrigues' formula):
-/// `R = 1 + sin θ [a]× + (1 − cos θ) [a]×²`. Rotates vectors actively (child axes in parent coordinates).
-pub fn axis_angle_rotation(axis: &Vector3, theta: f64) -> Matrix3 {
-    let k = skew(axis);
-    let (s, c) = theta.sin_cos();
-    Matrix3::identity() + k * s + (k * k) * (1.0 - c)
 }
 
 /// Spatial inertia at a frame origin of a rigid body of mass `m` (kg) with centre of mass `c` (m, frame

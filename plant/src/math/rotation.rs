@@ -1,4 +1,5 @@
-//! The rotation part `E` of a Plücker transform, with a cheap form for joints about a coordinate axis.
+//! Rotations: the matrices a model is built from (axis-angle, URDF roll-pitch-yaw), and the rotation
+//! part `E` of a Plücker transform with a cheap form for joints about a coordinate axis.
 //!
 //! Most URDF joints turn about x, y or z of a frame that is not rotated against its parent. Their `E` is
 //! a plane rotation, and every product with it touches two rows or columns instead of three: a tensor's
@@ -6,12 +7,32 @@
 //! specialises its `JointModelRX/RY/RZ` for the same reason.
 
 use super::kernel::{M3, V3};
+use super::{Matrix3, Vector3, skew};
+
+/// Rotation matrix of angle `theta` (rad) about the unit axis `axis` (Rodrigues' formula):
+/// `R = 1 + sin θ [a]× + (1 − cos θ) [a]×²`. Rotates vectors actively (child axes in parent coordinates).
+pub fn axis_angle_rotation(axis: &Vector3, theta: f64) -> Matrix3 {
+    let k = skew(axis);
+    let (s, c) = theta.sin_cos();
+    Matrix3::identity() + k * s + (k * k) * (1.0 - c)
+}
+
+/// Rotation matrix of URDF roll-pitch-yaw angles `[roll, pitch, yaw]` (rad): `R = Rz(yaw) Ry(pitch)
+/// Rx(roll)`, i.e. roll about x first, then pitch about the fixed y, then yaw about the fixed z.
+pub fn rpy_matrix(rpy: &Vector3) -> Matrix3 {
+    axis_angle_rotation(&Vector3::z(), rpy.z)
+        * axis_angle_rotation(&Vector3::y(), rpy.y)
+        * axis_angle_rotation(&Vector3::x(), rpy.x)
+}
 
 /// A coordinate axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Axis {
+    /// The x axis.
     X,
+    /// The y axis.
     Y,
+    /// The z axis.
     Z,
 }
 
@@ -137,6 +158,15 @@ impl Rotation {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rpy_matches_nalgebras_roll_pitch_yaw_and_turns_x_to_y_under_a_quarter_yaw() {
+        let quarter_yaw = rpy_matrix(&Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+        assert!((quarter_yaw * Vector3::x() - Vector3::y()).norm() < 1e-15);
+        let (roll, pitch, yaw) = (0.3, -1.1, 2.4);
+        let expected = nalgebra::Rotation3::from_euler_angles(roll, pitch, yaw);
+        assert!((rpy_matrix(&Vector3::new(roll, pitch, yaw)) - expected.matrix()).norm() < 1e-15);
+    }
 
     #[test]
     fn the_planar_form_agrees_with_its_matrix_for_every_axis() {

@@ -29,7 +29,7 @@ CASES = 24
 
 xml = open(URDF).read()
 xml = xml.replace('type="continuous"', 'type="revolute"')
-xml = re.sub(r"(<dynamics armature=\"[^\"]*\"/>)",
+xml = re.sub(r"(<dynamics [^>]*/>)",
              r'<limit lower="-10" upper="10" effort="1000" velocity="100"/>', xml)
 model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
 assert model.nq == 13 and model.nv == 12, (model.nq, model.nv)

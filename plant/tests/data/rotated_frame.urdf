@@ -18,7 +18,7 @@
     <origin xyz="0.1 0.2 0.3" rpy="0.3 -0.7 1.1"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3" upper="3" effort="100" velocity="10"/>
-    <dynamics armature="0.7"/>
+    <dynamics damping="0" friction="0" armature="0.7"/>
   </joint>
   <link name="link_1">
     <inertial>
@@ -33,7 +33,7 @@
     <origin xyz="0.8 0.1 -0.2" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-3" upper="3" effort="100" velocity="10"/>
-    <dynamics armature="0.4"/>
+    <dynamics damping="0" friction="0" armature="0.4"/>
   </joint>
   <link name="link_2">
     <inertial>

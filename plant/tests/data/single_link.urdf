@@ -17,7 +17,7 @@
     <child link="bar"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <dynamics armature="0.5"/>
+    <dynamics damping="0" friction="0" armature="0.5"/>
   </joint>
   <link name="bar">
     <inertial>

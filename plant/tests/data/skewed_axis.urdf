@@ -19,7 +19,7 @@
     <origin xyz="0.1 0.2 0.3" rpy="0 0 0"/>
     <axis xyz="-0.01579352911863996 -0.6825356334181358 0.7306816499355124"/>
     <limit lower="-3" upper="3" effort="100" velocity="10"/>
-    <dynamics armature="0.7"/>
+    <dynamics damping="0" friction="0" armature="0.7"/>
   </joint>
   <link name="link_1">
     <inertial>
@@ -34,7 +34,7 @@
     <origin xyz="0.18692644129639743 0.7081804613070848 0.3918404519280126" rpy="0.3 -0.7 1.1"/>
     <axis xyz="1 0 0"/>
     <limit lower="-3" upper="3" effort="100" velocity="10"/>
-    <dynamics armature="0.4"/>
+    <dynamics damping="0" friction="0" armature="0.4"/>
   </joint>
   <link name="link_2">
     <inertial>

@@ -7,8 +7,9 @@ mod pair_process;
 use bench::summary::{format_table, summarize, write_histograms};
 use clap::Parser;
 use controller::ControllerScenario;
-use ipc_types::shutdown;
 use pair_process::{PairOptions, RunningPair};
+use pair_runtime::process::options::{ServiceArgs, WaitArgs};
+use pair_runtime::{console_line, shutdown};
 use plant::config::PlantConfig;
 use plant::run_config::RunConfig;
 use std::path::PathBuf;
@@ -36,23 +37,15 @@ struct Cli {
     /// Override run.deadline_us of the scenario.
     #[arg(long)]
     deadline_us: Option<u64>,
-    /// Wait strategy of both processes: busy-poll, event, spin-then-sleep.
-    #[arg(long, default_value = "spin-then-sleep")]
-    wait: String,
-    /// Spin window of spin-then-sleep, µs.
-    #[arg(long, default_value_t = 100)]
-    spin_us: u64,
+    /// Wait strategy of both processes.
+    #[command(flatten)]
+    wait: WaitArgs,
     /// Do not apply real-time settings in either process.
     #[arg(long)]
     no_rt: bool,
-    /// Service-name prefix.
-    #[arg(long, default_value = ipc_types::service::DEFAULT_PREFIX)]
-    prefix: String,
-    /// iceoryx2 domain: empty for iceoryx2's default (/tmp/iceoryx2/), or a name of your own
-    /// (root /tmp/iceoryx2-NAME/, file prefix iox2_NAME_), e.g. when another user owns the default
-    /// directory. Both processes of a pair must use the same domain.
-    #[arg(long, env = "SPACE_ARM_DOMAIN", default_value = "")]
-    domain: String,
+    /// Service prefix and iceoryx2 domain of every pair.
+    #[command(flatten)]
+    service: ServiceArgs,
     /// No progress bar.
     #[arg(long)]
     no_progress: bool,
@@ -62,7 +55,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(message) => {
-            ipc_types::console_line!("launch: error: {message}");
+            console_line!("launch: error: {message}");
             ExitCode::from(2)
         }
     }
@@ -89,7 +82,6 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         run_config.deadline_us = d;
     }
     run_config.validate().map_err(|e| format!("{e} (from the command line)"))?;
-    ipc_types::transport::WaitStrategy::parse(&cli.wait, cli.spin_us)?;
     if !(1..=16).contains(&cli.pairs) {
         return Err(format!("--pairs {} is out of range: allowed 1 to 16", cli.pairs));
     }
@@ -98,7 +90,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
         PathBuf::from("runs").join(format!("{stem}-{secs}"))
     });
-    let domain = ipc_types::domain::Domain::from_option(Some(&cli.domain)).map_err(|e| e.to_string())?;
+    let domain = cli.service.domain().map_err(|e| e.to_string())?;
     domain.check_access().map_err(|e| e.to_string())?;
     let binaries = pair_process::Binaries::next_to_this_executable()?;
     shutdown::install_handler();
@@ -114,12 +106,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         let options = PairOptions {
             scenario: scenario_path.clone(),
             pair: format!("{}-{}-{i}", sanitize(&stem), std::process::id()),
-            prefix: cli.prefix.clone(),
-            domain: cli.domain.clone(),
+            service: cli.service.clone(),
             run_dir: out.join(format!("pair{i}")),
             lockstep: cli.lockstep,
-            wait: cli.wait.clone(),
-            spin_us: cli.spin_us,
+            wait: cli.wait,
             no_rt: cli.no_rt,
             plant_cpu: (2 * i) % cpus,
             controller_cpu: (2 * i + 1) % cpus,
@@ -129,7 +119,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         };
         pairs.push(RunningPair::start(&binaries, options, &progress)?);
     }
-    ipc_types::console_line!(
+    console_line!(
         "launch: {} pair(s) of {} ({} s simulated, {} mode, iceoryx2 domain {domain}), writing to {}",
         cli.pairs,
         scenario_path.display(),
@@ -167,7 +157,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             Ok(summary) => println!("{}", format_table(&summary)),
             Err(e) => {
                 all_ok = false;
-                ipc_types::console_line!("launch: pair {}: no summary: {e}", pair.options.pair);
+                console_line!("launch: pair {}: no summary: {e}", pair.options.pair);
             }
         }
         println!("  run folder: {}", dir.display());

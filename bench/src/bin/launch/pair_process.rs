@@ -1,5 +1,7 @@
 //! Starting, watching and stopping the two processes of one pair.
 
+use pair_runtime::console_line;
+use pair_runtime::process::options::{ServiceArgs, WaitArgs};
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -56,18 +58,14 @@ pub struct PairOptions {
     pub scenario: PathBuf,
     /// Pair name (distinct service names).
     pub pair: String,
-    /// Service-name prefix.
-    pub prefix: String,
-    /// iceoryx2 domain name (empty: iceoryx2's default).
-    pub domain: String,
+    /// Service prefix and iceoryx2 domain.
+    pub service: ServiceArgs,
     /// Run folder.
     pub run_dir: PathBuf,
     /// Lockstep mode.
     pub lockstep: bool,
-    /// Wait strategy name.
-    pub wait: String,
-    /// Spin window, µs.
-    pub spin_us: u64,
+    /// Wait strategy.
+    pub wait: WaitArgs,
     /// Real-time settings off.
     pub no_rt: bool,
     /// CPU of the plant's loop.
@@ -80,6 +78,20 @@ pub struct PairOptions {
     pub deadline_us: Option<u64>,
     /// Cycles the run will have.
     pub cycles: u64,
+}
+
+impl PairOptions {
+    /// The options both processes of the pair take (`ProcessArgs`), pinned to `cpu`.
+    fn add_process_args(&self, cmd: &mut Command, cpu: usize) {
+        let wait = clap::ValueEnum::to_possible_value(&self.wait.wait).expect("every strategy has a name");
+        cmd.arg("--scenario")
+            .arg(&self.scenario)
+            .args(["--pair", &self.pair, "--prefix", &self.service.prefix, "--domain", &self.service.domain])
+            .args(["--wait", wait.get_name(), "--spin-us", &self.wait.spin_us.to_string()])
+            .args(["--cpu", &cpu.to_string()])
+            .arg("--run-dir")
+            .arg(&self.run_dir);
+    }
 }
 
 /// One running pair.
@@ -103,27 +115,12 @@ impl RunningPair {
         std::fs::create_dir_all(&options.run_dir)
             .map_err(|e| format!("cannot create run folder {}: {e}", options.run_dir.display()))?;
         let mut controller = Command::new(&binaries.controller);
-        controller
-            .arg("run")
-            .arg("--scenario")
-            .arg(&options.scenario)
-            .args(["--pair", &options.pair, "--prefix", &options.prefix, "--wait", &options.wait])
-            .args(["--domain", &options.domain])
-            .args(["--spin-us", &options.spin_us.to_string(), "--cpu", &options.controller_cpu.to_string()])
-            .args(["--log-capacity", &(options.cycles + 16).to_string()])
-            .arg("--run-dir")
-            .arg(&options.run_dir);
+        controller.arg("run");
+        options.add_process_args(&mut controller, options.controller_cpu);
+        controller.args(["--log-capacity", &(options.cycles + 16).to_string()]);
         let mut plant = Command::new(&binaries.plant);
-        plant
-            .arg("--scenario")
-            .arg(&options.scenario)
-            .args(["--pair", &options.pair, "--prefix", &options.prefix, "--wait", &options.wait])
-            .args(["--domain", &options.domain])
-            .args(["--spin-us", &options.spin_us.to_string(), "--cpu", &options.plant_cpu.to_string()])
-            .arg("--run-dir")
-            .arg(&options.run_dir)
-            .arg("--progress")
-            .stdout(Stdio::piped());
+        options.add_process_args(&mut plant, options.plant_cpu);
+        plant.arg("--progress").stdout(Stdio::piped());
         if options.lockstep {
             plant.arg("--lockstep");
             controller.arg("--no-fifo");
@@ -182,7 +179,7 @@ impl RunningPair {
                 [(&mut self.plant, exited[0], "plant"), (&mut self.controller, exited[1], "controller")]
             {
                 if !done {
-                    ipc_types::console_line!(
+                    console_line!(
                         "launch: pair {}: the {name} did not stop {} s after its peer; killing it",
                         self.options.pair,
                         GRACE.as_secs()

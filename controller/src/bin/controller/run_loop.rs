@@ -3,38 +3,67 @@
 //! sample → step → send } → write the log.
 //!
 //! The loop allocates nothing (the log is preallocated and prefaulted), takes no lock shared
-//! with another thread, and does no I/O but the iceoryx2 send and the event waits.
+//! with another thread, does no I/O but the iceoryx2 send and the event waits, and builds no
+//! `String`, not even on its error path (its errors are `Copy` enums).
 
-use crate::RunArgs;
+use crate::{DEFAULT_CPU, RunArgs};
 use controller::diagnostics_log::{self, LogRecord};
 use controller::{ControlLaw, ControllerScenario, StepOutput};
-use ipc_types::domain::Domain;
-use ipc_types::realtime::{self, RtRequest};
-use ipc_types::service::ServiceNames;
-use ipc_types::transport::{ControllerEndpoint, PeerState};
-use ipc_types::{
-    CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, clock, shutdown,
-    status,
-};
+use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
+use pair_runtime::process::exit::ProcessExit;
+use pair_runtime::process::options::ValidatedProcessArgs;
+use pair_runtime::process::stats::{ControllerEnding, ControllerStats, write_json};
+use pair_runtime::realtime::{self, RtRequest};
+use pair_runtime::transport::{ControllerEndpoint, OpenError, PeerState, ReceiveError, SendError};
+use pair_runtime::{clock, console_line, shutdown};
 use std::io::Write;
-use std::process::ExitCode;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
 
-/// Why the loop ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Ending {
-    /// The plant flagged its last sample and it was answered.
-    LastSample,
-    /// SIGINT or SIGTERM.
-    Interrupted,
-    /// The plant's node died or left without a last sample.
-    PlantGone,
-    /// No first sample within the connect timeout.
-    NeverConnected,
-    /// The first sample violated the law's initial conditions.
-    StartRefused,
+/// Why `controller run` failed.
+#[derive(Debug, Error)]
+enum RunError {
+    /// The command line or the scenario was refused before anything started.
+    #[error("{0}")]
+    Invalid(String),
+    /// The pair's endpoint could not be opened.
+    #[error(transparent)]
+    Open(#[from] OpenError),
+    /// The loop's transport failed.
+    #[error(transparent)]
+    Loop(#[from] LoopError),
+    /// The records could not be written.
+    #[error("cannot write to {}: {source}", dir.display())]
+    Write {
+        /// The run folder.
+        dir: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
-/// Counters of one run, written to `controller_stats.json`.
+impl RunError {
+    fn exit(&self) -> ProcessExit {
+        match self {
+            Self::Invalid(_) | Self::Open(OpenError::Domain(_)) => ProcessExit::InvalidInput,
+            Self::Open(_) | Self::Loop(_) | Self::Write { .. } => ProcessExit::RuntimeFailure,
+        }
+    }
+}
+
+/// What can fail inside the loop: allocation-free.
+#[derive(Debug, Error)]
+enum LoopError {
+    /// Receiving or waiting failed.
+    #[error(transparent)]
+    Receive(#[from] ReceiveError),
+    /// Sending the torque failed.
+    #[error(transparent)]
+    Send(#[from] SendError),
+}
+
+/// Counters of one run.
 #[derive(Debug, Default)]
 struct RunStats {
     answered: u64,
@@ -43,28 +72,26 @@ struct RunStats {
     log_dropped: u64,
 }
 
-/// `controller run`: returns the process exit code (0 ended normally, 1 transport failure,
-/// 2 invalid configuration or initial condition, 3 plant gone).
-pub fn run(args: &RunArgs) -> ExitCode {
+/// `controller run`: the process exit code (see [`ProcessExit`]).
+pub fn run(args: &RunArgs) -> ProcessExit {
     match run_inner(args) {
-        Ok(Ending::LastSample | Ending::Interrupted) => ExitCode::SUCCESS,
-        Ok(Ending::StartRefused) => ExitCode::from(2),
-        Ok(Ending::PlantGone | Ending::NeverConnected) => ExitCode::from(3),
-        Err((code, message)) => {
-            ipc_types::console_line!("controller: error: {message}");
-            ExitCode::from(code)
+        Ok(ControllerEnding::LastSample | ControllerEnding::Interrupted) => ProcessExit::Ok,
+        Ok(ControllerEnding::StartRefused) => ProcessExit::InvalidInput,
+        Ok(ControllerEnding::PlantGone | ControllerEnding::NeverConnected) => ProcessExit::PeerGone,
+        Err(error) => {
+            console_line!("controller {}: error: {error}", args.process.pair);
+            error.exit()
         }
     }
 }
 
-fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
+fn run_inner(args: &RunArgs) -> Result<ControllerEnding, RunError> {
+    let pair = &args.process.pair;
     // 1. Validate everything before anything starts.
-    let strategy = args.wait_strategy().map_err(|e| (2, e))?;
-    let scenario = ControllerScenario::from_file(&args.scenario).map_err(|e| (2, e.to_string()))?;
-    let mut law = scenario.build().map_err(|e| (2, e.to_string()))?;
-    let names = ServiceNames::new(&args.prefix, &args.pair).map_err(|e| (2, e.to_string()))?;
-    let domain = Domain::from_option(Some(&args.domain)).map_err(|e| (2, e.to_string()))?;
-    domain.check_access().map_err(|e| (2, e.to_string()))?;
+    let options = args.process.validate().map_err(|e| RunError::Invalid(e.to_string()))?;
+    let scenario =
+        ControllerScenario::from_file(&args.process.scenario).map_err(|e| RunError::Invalid(e.to_string()))?;
+    let mut law = scenario.build().map_err(|e| RunError::Invalid(e.to_string()))?;
     shutdown::install_handler();
 
     // 2. Preallocate the log, touching every page so the loop never page-faults on it.
@@ -73,50 +100,49 @@ fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
     log.clear();
 
     // 3. Open the pair.
-    let endpoint = ControllerEndpoint::open_controller(&args.pair, &names, &domain).map_err(|e| (1, e.to_string()))?;
+    let endpoint = ControllerEndpoint::open_controller(pair, &options.names, &options.domain)?;
 
     // 4. Real-time setup, last, so that locking memory covers everything the loop touches: one
     //    warning if anything is refused.
-    let request = RtRequest::for_loop(!args.no_rt, !args.no_fifo, args.cpu, args.priority);
+    let cpu = args.process.cpu.unwrap_or(DEFAULT_CPU);
+    let request = RtRequest::for_loop(!args.process.no_rt, !args.no_fifo, cpu, args.process.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
-        ipc_types::console_line!("controller {}: {warning}", args.pair);
+        console_line!("controller {pair}: {warning}");
     }
-    ipc_types::console_line!(
-        "controller {}: {} law, wait {strategy}, {rt}, services {} and {}",
-        args.pair,
+    console_line!(
+        "controller {pair}: {} law, wait {}, {rt}, services {} and {}",
         law.name(),
-        names.sensor,
-        names.torque
+        options.strategy,
+        options.names.sensor,
+        options.names.torque
     );
 
     // 5. The loop.
     let mut stats = RunStats::default();
-    let ending = control_loop(args, &endpoint, law.as_mut(), strategy, &mut log, &mut stats)?;
+    let ending = control_loop(pair, &options, &endpoint, law.as_mut(), &mut log, &mut stats)?;
 
     // 6. Report and write what was recorded.
     let counters = law.counters();
-    ipc_types::console_line!(
-        "controller {}: {:?} after {} answers ({} steps, {} funnel clamps, {} rejected samples, {} skipped)",
-        args.pair,
-        ending,
+    console_line!(
+        "controller {pair}: {ending:?} after {} answers ({} steps, {} funnel clamps, {} rejected samples, {} skipped, {} of another contract version)",
         stats.answered,
         counters.steps,
         counters.funnel_clamps(),
         counters.rejected_non_finite + counters.rejected_out_of_order,
-        stats.skipped_samples
+        stats.skipped_samples,
+        stats.version_mismatches
     );
     if stats.log_dropped > 0 {
-        ipc_types::console_line!(
-            "controller {}: warning: the log held {} steps; {} later steps were answered but not logged (raise --log-capacity)",
-            args.pair,
+        console_line!(
+            "controller {pair}: warning: the log held {} steps; {} later steps were answered but not logged (raise --log-capacity)",
             args.log_capacity,
             stats.log_dropped
         );
     }
-    if let Some(dir) = &args.run_dir {
-        write_outputs(dir, law.as_ref(), &log, &stats, ending, &rt.to_string(), strategy.name())
-            .map_err(|e| (1, format!("cannot write to {}: {e}", dir.display())))?;
+    if let Some(dir) = &args.process.run_dir {
+        let summary = controller_stats(law.as_ref(), &log, &stats, ending, rt.to_string(), options.strategy.name());
+        write_outputs(dir, &log, &summary).map_err(|source| RunError::Write { dir: dir.clone(), source })?;
     }
     Ok(ending)
 }
@@ -124,15 +150,14 @@ fn run_inner(args: &RunArgs) -> Result<Ending, (u8, String)> {
 /// Waits for, answers and logs samples until the plant's last sample, Ctrl-C, or the plant's
 /// disappearance.
 fn control_loop(
-    args: &RunArgs,
+    pair: &str,
+    options: &ValidatedProcessArgs,
     endpoint: &ControllerEndpoint,
     law: &mut dyn ControlLaw,
-    strategy: ipc_types::transport::WaitStrategy,
     log: &mut Vec<LogRecord>,
     stats: &mut RunStats,
-) -> Result<Ending, (u8, String)> {
-    let peer_timeout_ns = args.peer_timeout_ms * 1_000_000;
-    let connect_deadline = clock::monotonic_ns() + (args.connect_timeout_s * 1e9) as u64;
+) -> Result<ControllerEnding, LoopError> {
+    let connect_deadline = clock::monotonic_ns() + options.connect_timeout_ns;
     let mut started = false;
     let mut last_arrival_ns = clock::monotonic_ns();
     let mut expected_ns = last_arrival_ns;
@@ -140,53 +165,45 @@ fn control_loop(
     loop {
         // Wait for a sample (or a slice of silence long enough to check on the plant).
         let now = clock::monotonic_ns();
-        let received = endpoint
-            .wait_receive(strategy, expected_ns.max(now), now + peer_timeout_ns)
-            .map_err(|e| (1, e.to_string()))?;
+        let received = endpoint.wait_receive(options.strategy, expected_ns.max(now), now + options.peer_timeout_ns)?;
         let Some(mut sample) = received else {
             if shutdown::requested() {
-                return Ok(Ending::Interrupted);
+                return Ok(ControllerEnding::Interrupted);
             }
             if !started {
                 if clock::monotonic_ns() > connect_deadline {
-                    ipc_types::console_line!(
-                        "controller {}: no sensor sample within {} s; giving up",
-                        args.pair,
-                        args.connect_timeout_s
+                    console_line!(
+                        "controller {pair}: no sensor sample within {} s; giving up",
+                        options.connect_timeout_ns as f64 / 1e9
                     );
-                    return Ok(Ending::NeverConnected);
+                    return Ok(ControllerEnding::NeverConnected);
                 }
                 continue;
             }
             match endpoint.peer_state() {
                 PeerState::Alive => continue,
                 state => {
-                    ipc_types::console_line!(
-                        "controller {}: plant is {} ({} ms without a sample); stopping",
-                        args.pair,
+                    console_line!(
+                        "controller {pair}: plant is {} ({} ms without a sample); stopping",
                         if state == PeerState::Dead { "dead" } else { "gone" },
                         (clock::monotonic_ns() - last_arrival_ns) / 1_000_000
                     );
                     endpoint.clean_up_dead_nodes();
-                    return Ok(Ending::PlantGone);
+                    return Ok(ControllerEnding::PlantGone);
                 }
             }
         };
         let receive_ns = clock::monotonic_ns();
         // Fell behind: answer only the newest sample; the TD handles the longer interval.
-        while let Some(newer) = endpoint.try_receive().map_err(|e| (1, e.to_string()))? {
+        while let Some(newer) = endpoint.try_receive()? {
             stats.skipped_samples += 1;
             sample = newer;
         }
+        // A sample of another contract version cannot be read safely: drop it, count it, and
+        // answer nothing (the plant sees a miss).
         if sample.contract_version != CONTRACT_VERSION {
             stats.version_mismatches += 1;
-            return Err((
-                2,
-                format!(
-                    "plant speaks contract version {}, this controller {CONTRACT_VERSION}",
-                    sample.contract_version
-                ),
-            ));
+            continue;
         }
 
         // Step the law.
@@ -199,15 +216,15 @@ fn control_loop(
                     out
                 }
                 Err(e) => {
-                    ipc_types::console_line!("controller {}: error: cannot start on the first sample: {e}", args.pair);
+                    console_line!("controller {pair}: error: cannot start on the first sample: {e}");
                     let _ = endpoint.send(command(&sample, receive_ns, StepOutput::safe(status::NOT_STARTED)));
-                    return Ok(Ending::StartRefused);
+                    return Ok(ControllerEnding::StartRefused);
                 }
             }
         };
 
         // Answer.
-        endpoint.send(command(&sample, receive_ns, output)).map_err(|e| (1, e.to_string()))?;
+        endpoint.send(command(&sample, receive_ns, output))?;
         stats.answered += 1;
         if log.len() < log.capacity() {
             log.push(LogRecord { cycle: sample.cycle, diagnostics: *law.diagnostics(), output });
@@ -215,7 +232,7 @@ fn control_loop(
             stats.log_dropped += 1;
         }
         if sample.flags & SENSOR_FLAG_LAST_SAMPLE != 0 {
-            return Ok(Ending::LastSample);
+            return Ok(ControllerEnding::LastSample);
         }
         // In real time the next sample is published one period after this one was (the period
         // is read off the samples' simulated times). Predicting from the publish stamp, not from
@@ -243,39 +260,42 @@ fn command(sample: &SensorSample, receive_ns: u64, output: StepOutput) -> Torque
     }
 }
 
-fn write_outputs(
-    dir: &std::path::Path,
+fn controller_stats(
     law: &dyn ControlLaw,
     log: &[LogRecord],
     stats: &RunStats,
-    ending: Ending,
-    rt: &str,
+    ending: ControllerEnding,
+    realtime: String,
     wait: &str,
-) -> std::io::Result<()> {
+) -> ControllerStats {
+    let counters = law.counters();
+    let d = law.diagnostics();
+    ControllerStats {
+        law: law.name().to_owned(),
+        ending,
+        answered: stats.answered,
+        logged: log.len() as u64,
+        log_dropped: stats.log_dropped,
+        skipped_samples: stats.skipped_samples,
+        version_mismatches: stats.version_mismatches,
+        steps: counters.steps,
+        q_clamps: counters.q_clamps.to_vec(),
+        x_clamps: counters.x_clamps.to_vec(),
+        rejected_non_finite: counters.rejected_non_finite,
+        rejected_out_of_order: counters.rejected_out_of_order,
+        saturated_steps: counters.saturated,
+        delta: d.delta,
+        q_branch_non_negative: d.q_branch_non_negative.to_vec(),
+        x_branch_non_negative: d.x_branch_non_negative.to_vec(),
+        realtime,
+        wait: wait.to_owned(),
+    }
+}
+
+fn write_outputs(dir: &Path, log: &[LogRecord], stats: &ControllerStats) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let mut csv = std::io::BufWriter::new(std::fs::File::create(dir.join("controller.csv"))?);
     diagnostics_log::write_csv(log, &mut csv)?;
     csv.flush()?;
-    let counters = law.counters();
-    let d = law.diagnostics();
-    let json = serde_json::json!({
-        "law": law.name(),
-        "ending": format!("{ending:?}"),
-        "answered": stats.answered,
-        "logged": log.len(),
-        "log_dropped": stats.log_dropped,
-        "skipped_samples": stats.skipped_samples,
-        "steps": counters.steps,
-        "q_clamps": counters.q_clamps,
-        "x_clamps": counters.x_clamps,
-        "rejected_non_finite": counters.rejected_non_finite,
-        "rejected_out_of_order": counters.rejected_out_of_order,
-        "saturated_steps": counters.saturated,
-        "delta": d.delta,
-        "q_branch_non_negative": d.q_branch_non_negative,
-        "x_branch_non_negative": d.x_branch_non_negative,
-        "realtime": rt,
-        "wait": wait,
-    });
-    std::fs::write(dir.join("controller_stats.json"), serde_json::to_string_pretty(&json)? + "\n")
+    write_json(&dir.join("controller_stats.json"), stats)
 }

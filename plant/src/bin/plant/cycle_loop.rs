@@ -1,48 +1,98 @@
 //! The plant process's 1 kHz loop, top to bottom: validate → open the pair → preallocate the
 //! records → lock memory, pin, raise priority (warn and carry on if refused) → wait for the
-//! controller → loop { sleep to
-//! the absolute wake-up → publish q_k → wait for τ_k until the deadline (else hold τ_{k−1}, count
-//! the miss) → integrate [t_k, t_k+1] → record } → write the records.
+//! controller → loop { wake up at the absolute time → publish q_k → await τ_k until the deadline
+//! → apply it (or hold τ_{k−1}) → integrate [t_k, t_k+1] → record } → write the records.
 //!
 //! Simulated time is t_k = k·h in both modes, and a real-time run with no misses applies exactly
 //! the torques a lockstep run applies, so the two trajectories are identical bit for bit.
 //! The loop allocates nothing (records go to preallocated, prefaulted buffers), shares only
-//! relaxed atomics with the reporter thread, and does no I/O but the iceoryx2 calls.
+//! relaxed atomics with the reporter thread, does no I/O but the iceoryx2 calls, and builds no
+//! `String`, not even on its error path.
 
-use crate::Args;
 use crate::reporter::{self, LoopSignals};
 use crate::timing_log::{self, CycleTiming};
-use ipc_types::domain::Domain;
-use ipc_types::realtime::{self, RtRequest};
-use ipc_types::service::ServiceNames;
-use ipc_types::transport::{PeerState, PlantEndpoint, WaitStrategy};
-use ipc_types::{CONTRACT_VERSION, SensorSample, TorqueCommand, clock, shutdown, status};
+use crate::{Args, DEFAULT_CPU};
+use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
+use pair_runtime::process::exit::ProcessExit;
+use pair_runtime::process::options::ValidatedProcessArgs;
+use pair_runtime::process::stats::{Mode, PlantEnding, PlantStats, write_json};
+use pair_runtime::realtime::{self, RtRequest};
+use pair_runtime::transport::{OpenError, PeerState, PlantEndpoint, ReceiveError, SendError};
+use pair_runtime::{clock, console_line, shutdown};
 use plant::Plant;
 use plant::config::PlantConfig;
+use plant::error::PlantStepError;
 use plant::run_config::RunConfig;
 use plant::telemetry::TelemetryRecord;
 use std::io::Write;
-use std::process::ExitCode;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
+use thiserror::Error;
 
 /// Consecutive real-time misses after which the controller's node is looked up.
 const MISSES_BEFORE_PEER_CHECK: u32 = 5;
 
-/// Why the loop ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Ending {
-    /// All cycles ran.
-    Completed,
-    /// SIGINT or SIGTERM.
-    Interrupted,
-    /// The controller's node died or left.
-    ControllerGone,
-    /// The controller refused to start (initial condition outside its funnels).
-    ControllerRefusedStart,
+/// Why the plant failed.
+#[derive(Debug, Error)]
+enum RunError {
+    /// The command line or the scenario was refused before anything started.
+    #[error("{0}")]
+    Invalid(String),
+    /// The pair's endpoint could not be opened.
+    #[error(transparent)]
+    Open(#[from] OpenError),
+    /// No controller connected in time.
+    #[error("no controller connected within {seconds} s")]
+    NeverConnected {
+        /// The connect timeout, s.
+        seconds: f64,
+    },
+    /// The loop failed.
+    #[error(transparent)]
+    Loop(#[from] LoopError),
+    /// The records could not be written.
+    #[error("cannot write to {}: {source}", dir.display())]
+    Write {
+        /// The run folder.
+        dir: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
-/// Counters of one run, for `plant_stats.json`.
+impl RunError {
+    fn exit(&self) -> ProcessExit {
+        match self {
+            Self::Invalid(_) | Self::Open(OpenError::Domain(_)) => ProcessExit::InvalidInput,
+            Self::NeverConnected { .. } => ProcessExit::PeerGone,
+            Self::Open(_) | Self::Loop(_) | Self::Write { .. } => ProcessExit::RuntimeFailure,
+        }
+    }
+}
+
+/// What can fail inside the loop: allocation-free.
+#[derive(Debug, Error)]
+enum LoopError {
+    /// Publishing the sensor sample failed.
+    #[error(transparent)]
+    Send(#[from] SendError),
+    /// Receiving or waiting failed.
+    #[error(transparent)]
+    Receive(#[from] ReceiveError),
+    /// The simulation refused or failed a step.
+    #[error("plant step at cycle {cycle}: {source}")]
+    Step {
+        /// The cycle.
+        cycle: u64,
+        /// Why.
+        #[source]
+        source: PlantStepError,
+    },
+}
+
+/// Counters of one run.
 #[derive(Debug, Default)]
 struct RunStats {
     cycles: u64,
@@ -56,50 +106,48 @@ struct RunStats {
 
 /// Everything the loop needs, set up and validated before it starts.
 struct Setup {
+    options: ValidatedProcessArgs,
     run: RunConfig,
     plant: Plant<6>,
     endpoint: PlantEndpoint,
-    strategy: WaitStrategy,
     lockstep: bool,
     rt_description: String,
 }
 
-/// `plant`: returns the exit code (0 completed or interrupted, 1 transport or I/O failure,
-/// 2 invalid configuration, 3 controller gone or refused to start).
-pub fn run(args: &Args) -> ExitCode {
+/// `plant`: the process exit code (see [`ProcessExit`]).
+pub fn run(args: &Args) -> ProcessExit {
     match run_inner(args) {
-        Ok(Ending::Completed | Ending::Interrupted) => ExitCode::SUCCESS,
-        Ok(Ending::ControllerGone | Ending::ControllerRefusedStart) => ExitCode::from(3),
-        Err((code, message)) => {
-            ipc_types::console_line!("plant {}: error: {message}", args.pair);
-            ExitCode::from(code)
+        Ok(PlantEnding::Completed | PlantEnding::Interrupted) => ProcessExit::Ok,
+        Ok(PlantEnding::ControllerGone | PlantEnding::ControllerRefusedStart) => ProcessExit::PeerGone,
+        Err(error) => {
+            console_line!("plant {}: error: {error}", args.process.pair);
+            error.exit()
         }
     }
 }
 
-fn setup(args: &Args) -> Result<Setup, (u8, String)> {
+fn setup(args: &Args) -> Result<Setup, RunError> {
+    let invalid = |e: &dyn std::fmt::Display| RunError::Invalid(e.to_string());
     // 1. Validate everything before anything starts.
-    let strategy = WaitStrategy::parse(&args.wait, args.spin_us).map_err(|e| (2, e))?;
-    let mut run = RunConfig::from_toml_file(&args.scenario).map_err(|e| (2, e.to_string()))?;
+    let options = args.process.validate().map_err(|e| invalid(&e))?;
+    let scenario = &args.process.scenario;
+    let mut run = RunConfig::from_toml_file(scenario).map_err(|e| invalid(&e))?;
     if let Some(d) = args.duration_s {
         run.duration_s = d;
     }
     if let Some(d) = args.deadline_us {
         run.deadline_us = d;
     }
-    run.validate().map_err(|e| (2, format!("{e} (from the command line)")))?;
-    let config = PlantConfig::from_toml_file(&args.scenario).map_err(|e| (2, e.to_string()))?;
-    let scenario_dir = args.scenario.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
-    let model = config.load_model::<6>(&scenario_dir).map_err(|e| (2, e.to_string()))?;
-    let plant = Plant::new(model, &config).map_err(|e| (2, e.to_string()))?;
-    let names = ServiceNames::new(&args.prefix, &args.pair).map_err(|e| (2, e.to_string()))?;
-    let domain = Domain::from_option(Some(&args.domain)).map_err(|e| (2, e.to_string()))?;
-    domain.check_access().map_err(|e| (2, e.to_string()))?;
+    run.validate().map_err(|e| RunError::Invalid(format!("{e} (from the command line)")))?;
+    let config = PlantConfig::from_toml_file(scenario).map_err(|e| invalid(&e))?;
+    let scenario_dir = scenario.parent().map(Path::to_path_buf).unwrap_or_default();
+    let model = config.load_model::<6>(&scenario_dir).map_err(|e| invalid(&e))?;
+    let plant = Plant::new(model, &config).map_err(|e| invalid(&e))?;
     shutdown::install_handler();
 
     // 2. Open the pair.
-    let endpoint = PlantEndpoint::open_plant(&args.pair, &names, &domain).map_err(|e| (1, e.to_string()))?;
-    Ok(Setup { run, plant, endpoint, strategy, lockstep: args.lockstep, rt_description: String::new() })
+    let endpoint = PlantEndpoint::open_plant(&args.process.pair, &options.names, &options.domain)?;
+    Ok(Setup { options, run, plant, endpoint, lockstep: args.lockstep, rt_description: String::new() })
 }
 
 /// Real-time setup, once the records are preallocated and the ports are open, so that locking
@@ -107,15 +155,17 @@ fn setup(args: &Args) -> Result<Setup, (u8, String)> {
 /// one: a SCHED_FIFO thread computing flat out would starve the machine, so it keeps normal
 /// priority. One warning line if anything is refused.
 fn apply_realtime(args: &Args, s: &mut Setup) {
-    let request = RtRequest::for_loop(!args.no_rt, !args.lockstep, args.cpu, args.priority);
+    let cpu = args.process.cpu.unwrap_or(DEFAULT_CPU);
+    let request = RtRequest::for_loop(!args.process.no_rt, !args.lockstep, cpu, args.process.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
-        ipc_types::console_line!("plant {}: {warning}", args.pair);
+        console_line!("plant {}: {warning}", args.process.pair);
     }
     s.rt_description = rt.to_string();
 }
 
-fn run_inner(args: &Args) -> Result<Ending, (u8, String)> {
+fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
+    let pair = &args.process.pair;
     let mut s = setup(args)?;
     let cycles = s.run.cycles();
     let blank = TelemetryRecord::<6> {
@@ -134,48 +184,44 @@ fn run_inner(args: &Args) -> Result<Ending, (u8, String)> {
     apply_realtime(args, &mut s);
 
     // 3. Wait for the controller to connect.
-    let connect_deadline = clock::monotonic_ns() + (args.connect_timeout_s * 1e9) as u64;
+    let connect_deadline = clock::monotonic_ns() + s.options.connect_timeout_ns;
     while !s.endpoint.peer_connected() {
         if shutdown::requested() {
-            return Ok(Ending::Interrupted);
+            return Ok(PlantEnding::Interrupted);
         }
         if clock::monotonic_ns() > connect_deadline {
-            return Err((3, format!("no controller connected within {} s", args.connect_timeout_s)));
+            return Err(RunError::NeverConnected { seconds: args.process.connect_timeout_s });
         }
         std::thread::sleep(std::time::Duration::from_millis(1));
     }
-    ipc_types::console_line!(
-        "plant {}: {} mode, {} cycles of {} ms, deadline {} µs, wait {}, {}",
-        args.pair,
+    console_line!(
+        "plant {pair}: {} mode, {cycles} cycles of {} ms, deadline {} µs, wait {}, {}",
         if s.lockstep { "lockstep" } else { "real-time" },
-        cycles,
         s.run.period_s * 1e3,
         s.run.deadline_us,
-        s.strategy,
+        s.options.strategy,
         s.rt_description
     );
 
     let signals = Arc::new(LoopSignals::default());
-    let reporter = reporter::spawn(args.pair.clone(), cycles, args.progress, signals.clone());
+    let reporter = reporter::spawn(pair.clone(), cycles, args.progress, signals.clone());
     let mut stats = RunStats::default();
-    let ending = cycle_loop(args, &mut s, cycles, &signals, &mut telemetry, &mut timing, &mut stats)?;
+    let ending = CycleLoop::new(pair, &mut s, &signals, &mut telemetry, &mut timing, &mut stats).run(cycles)?;
     signals.finished.store(true, Ordering::Relaxed);
     let _ = reporter.join();
 
     // 4. Report and write what was recorded.
-    ipc_types::console_line!(
-        "plant {}: {:?} after {} cycles, {} deadline misses, {} plant overruns, {} late answers, {} rejected commands",
-        args.pair,
-        ending,
+    console_line!(
+        "plant {pair}: {ending:?} after {} cycles, {} deadline misses, {} plant overruns, {} late answers, {} rejected commands",
         stats.cycles,
         stats.deadline_misses,
         stats.plant_overruns,
         stats.late_answers,
         stats.rejected_commands
     );
-    if let Some(dir) = &args.run_dir {
+    if let Some(dir) = &args.process.run_dir {
         write_outputs(dir, &s, &telemetry, &timing, &stats, ending)
-            .map_err(|e| (1, format!("cannot write to {}: {e}", dir.display())))?;
+            .map_err(|source| RunError::Write { dir: dir.clone(), source })?;
     }
     Ok(ending)
 }
@@ -193,138 +239,207 @@ fn acceptable(cmd: &TorqueCommand) -> bool {
     cmd.contract_version == CONTRACT_VERSION && cmd.tau_nm.iter().all(|t| t.is_finite())
 }
 
-#[allow(clippy::too_many_arguments)]
-fn cycle_loop(
-    args: &Args,
-    s: &mut Setup,
-    cycles: u64,
-    signals: &LoopSignals,
-    telemetry: &mut Vec<TelemetryRecord<6>>,
-    timing: &mut Vec<CycleTiming>,
-    stats: &mut RunStats,
-) -> Result<Ending, (u8, String)> {
-    let h = s.run.period_s;
-    let period_ns = s.run.period_ns();
-    let deadline_ns = s.run.deadline_us * 1000;
-    let peer_timeout_ns = args.peer_timeout_ms * 1_000_000;
-    let flags_mode = if s.lockstep { ipc_types::SENSOR_FLAG_LOCKSTEP } else { 0 };
-    let mut wake = clock::WakeLatency::default();
-    let mut torque = [0.0f64; 6];
-    let mut consecutive_misses = 0u32;
-    // The first wake-up is one period from now, leaving the controller time to get ready.
-    let start_ns = clock::monotonic_ns() + period_ns;
+/// What [`CycleLoop::await_answer`] got.
+enum Answer {
+    /// The command answering this cycle.
+    Command(TorqueCommand),
+    /// None by the deadline (real time).
+    Missed,
+}
 
-    for k in 0..cycles {
-        // Wake up at the cycle's absolute time (real time) or at once (lockstep).
-        let scheduled_ns = if s.lockstep { 0 } else { start_ns + k * period_ns };
-        if !s.lockstep {
-            // A timer wake-up of a halted vCPU costs tens of µs; with a spinning strategy the
-            // loop wakes that much early and spins the rest of the way to the exact time.
-            wake.sleep_then_spin_until_ns(scheduled_ns, s.strategy.wake_lead_ns());
-        }
-        if shutdown::requested() {
-            return Ok(Ending::Interrupted);
-        }
-        let wake_ns = clock::monotonic_ns();
+/// One run of the cycle loop: the state that lives from cycle to cycle.
+struct CycleLoop<'a> {
+    pair: &'a str,
+    s: &'a mut Setup,
+    signals: &'a LoopSignals,
+    telemetry: &'a mut Vec<TelemetryRecord<6>>,
+    timing: &'a mut Vec<CycleTiming>,
+    stats: &'a mut RunStats,
+    /// The torque applied over the current step (held on a miss or a rejection).
+    torque: [f64; 6],
+    consecutive_misses: u32,
+    wake: clock::WakeLatency,
+}
 
-        // Publish q_k.
-        let t_k = k as f64 * h;
-        let last = if k + 1 == cycles { ipc_types::SENSOR_FLAG_LAST_SAMPLE } else { 0 };
+impl<'a> CycleLoop<'a> {
+    fn new(
+        pair: &'a str,
+        s: &'a mut Setup,
+        signals: &'a LoopSignals,
+        telemetry: &'a mut Vec<TelemetryRecord<6>>,
+        timing: &'a mut Vec<CycleTiming>,
+        stats: &'a mut RunStats,
+    ) -> Self {
+        Self {
+            pair,
+            s,
+            signals,
+            telemetry,
+            timing,
+            stats,
+            torque: [0.0; 6],
+            consecutive_misses: 0,
+            wake: clock::WakeLatency::default(),
+        }
+    }
+
+    fn run(mut self, cycles: u64) -> Result<PlantEnding, LoopError> {
+        let period_ns = self.s.run.period_ns();
+        // The first wake-up is one period from now, leaving the controller time to get ready.
+        let start_ns = clock::monotonic_ns() + period_ns;
+        for k in 0..cycles {
+            // Wake up at the cycle's absolute time (real time) or at once (lockstep).
+            let scheduled_ns = if self.s.lockstep { 0 } else { start_ns + k * period_ns };
+            self.wake_up(scheduled_ns);
+            if shutdown::requested() {
+                return Ok(PlantEnding::Interrupted);
+            }
+            let wake_ns = clock::monotonic_ns();
+            let publish_ns = self.publish(k, k + 1 == cycles)?;
+            let mut record = CycleTiming { cycle: k, scheduled_ns, wake_ns, publish_ns, ..CycleTiming::default() };
+            let answer = match self.await_answer(k, scheduled_ns, wake_ns, publish_ns)? {
+                Ok(answer) => answer,
+                Err(ending) => return Ok(ending),
+            };
+            if let Err(ending) = self.apply(k, answer, &mut record) {
+                return Ok(ending);
+            }
+            self.integrate(k)?;
+            self.stats.cycles = k + 1;
+            self.signals.cycles_done.store(k + 1, Ordering::Relaxed);
+        }
+        Ok(PlantEnding::Completed)
+    }
+
+    /// Sleeps to `scheduled_ns` (real time). A timer wake-up of a halted vCPU costs tens of µs;
+    /// with a spinning strategy the loop wakes that much early and spins the rest of the way.
+    fn wake_up(&mut self, scheduled_ns: u64) {
+        if !self.s.lockstep {
+            self.wake.sleep_then_spin_until_ns(scheduled_ns, self.s.options.strategy.wake_lead_ns());
+        }
+    }
+
+    /// Publishes q_k; returns the publish time stamp.
+    fn publish(&mut self, k: u64, last: bool) -> Result<u64, LoopError> {
+        let mode = if self.s.lockstep { SENSOR_FLAG_LOCKSTEP } else { 0 };
         let publish_ns = clock::monotonic_ns();
-        let sample = SensorSample {
+        self.s.endpoint.send(SensorSample {
             contract_version: CONTRACT_VERSION,
-            flags: flags_mode | last,
+            flags: mode | if last { SENSOR_FLAG_LAST_SAMPLE } else { 0 },
             cycle: k,
-            sim_time_s: t_k,
+            sim_time_s: k as f64 * self.s.run.period_s,
             publish_time_ns: publish_ns,
-            q_rad: s.plant.joint_angles(),
-        };
-        s.endpoint.send(sample).map_err(|e| (1, e.to_string()))?;
+            q_rad: self.s.plant.joint_angles(),
+        })?;
+        Ok(publish_ns)
+    }
 
-        // Wait for τ_k until the deadline; answers to earlier cycles are late and dropped. The
-        // deadline runs from the scheduled wake-up, or from the actual one if the plant itself
-        // woke late (a plant overrun, counted apart): the controller always gets its budget.
-        if !s.lockstep && wake_ns > scheduled_ns + deadline_ns {
-            stats.plant_overruns += 1;
+    /// Waits for τ_k until the deadline; answers to earlier cycles are late and dropped. The
+    /// deadline runs from the scheduled wake-up, or from the actual one if the plant itself woke
+    /// late (a plant overrun, counted apart): the controller always gets its budget. In lockstep
+    /// it waits as long as the controller is alive. `Err(ending)` ends the run.
+    fn await_answer(
+        &mut self,
+        k: u64,
+        scheduled_ns: u64,
+        wake_ns: u64,
+        publish_ns: u64,
+    ) -> Result<Result<Answer, PlantEnding>, LoopError> {
+        let lockstep = self.s.lockstep;
+        let deadline_ns = self.s.run.deadline_us * 1000;
+        if !lockstep && wake_ns > scheduled_ns + deadline_ns {
+            self.stats.plant_overruns += 1;
         }
         let deadline_at = scheduled_ns.max(wake_ns) + deadline_ns;
-        let answer = loop {
-            let until = if s.lockstep { clock::monotonic_ns() + peer_timeout_ns } else { deadline_at };
-            match s.endpoint.wait_receive(s.strategy, publish_ns, until).map_err(|e| (1, e.to_string()))? {
-                Some(cmd) if cmd.cycle == k => break Some(cmd),
-                Some(_) => stats.late_answers += 1,
-                None if shutdown::requested() => return Ok(Ending::Interrupted),
-                None if !s.lockstep => break None,
+        loop {
+            let until = if lockstep { clock::monotonic_ns() + self.s.options.peer_timeout_ns } else { deadline_at };
+            match self.s.endpoint.wait_receive(self.s.options.strategy, publish_ns, until)? {
+                Some(cmd) if cmd.cycle == k => return Ok(Ok(Answer::Command(cmd))),
+                Some(_) => self.stats.late_answers += 1,
+                None if shutdown::requested() => return Ok(Err(PlantEnding::Interrupted)),
+                None if !lockstep => return Ok(Ok(Answer::Missed)),
                 None => {
-                    if s.endpoint.peer_state() != PeerState::Alive {
-                        ipc_types::console_line!(
-                            "plant {}: controller is gone (no answer to cycle {k}); stopping",
-                            args.pair
-                        );
-                        s.endpoint.clean_up_dead_nodes();
-                        return Ok(Ending::ControllerGone);
+                    if self.s.endpoint.peer_state() != PeerState::Alive {
+                        console_line!("plant {}: controller is gone (no answer to cycle {k}); stopping", self.pair);
+                        self.s.endpoint.clean_up_dead_nodes();
+                        return Ok(Err(PlantEnding::ControllerGone));
                     }
                 }
             }
-        };
-        let torque_receive_ns = clock::monotonic_ns();
+        }
+    }
 
-        // Apply τ_k, or hold τ_{k−1} on a miss or an unusable command.
-        let mut record = CycleTiming { cycle: k, scheduled_ns, wake_ns, publish_ns, ..CycleTiming::default() };
+    /// Applies τ_k, or holds τ_{k−1} on a miss or an unusable command, and records the cycle's
+    /// stamps. `Err(ending)` ends the run.
+    fn apply(&mut self, k: u64, answer: Answer, record: &mut CycleTiming) -> Result<(), PlantEnding> {
+        let torque_receive_ns = clock::monotonic_ns();
         match answer {
-            Some(cmd) if acceptable(&cmd) => {
+            Answer::Command(cmd) if acceptable(&cmd) => {
                 if cmd.status & status::NOT_STARTED != 0 {
-                    ipc_types::console_line!("plant {}: the controller refused to start; stopping", args.pair);
-                    return Ok(Ending::ControllerRefusedStart);
+                    console_line!("plant {}: the controller refused to start; stopping", self.pair);
+                    return Err(PlantEnding::ControllerRefusedStart);
                 }
-                torque = cmd.tau_nm;
-                consecutive_misses = 0;
-                stats.funnel_clamp_cycles += u64::from(cmd.status & (status::CLAMP_Q_MASK | status::CLAMP_X_MASK) != 0);
-                stats.safe_output_cycles += u64::from(cmd.status & status::REJECTED_MASK != 0);
+                self.torque = cmd.tau_nm;
+                self.consecutive_misses = 0;
+                let clamped = cmd.status & (status::CLAMP_Q_MASK | status::CLAMP_X_MASK) != 0;
+                self.stats.funnel_clamp_cycles += u64::from(clamped);
+                self.stats.safe_output_cycles += u64::from(cmd.status & status::REJECTED_MASK != 0);
                 record.controller_receive_ns = cmd.receive_time_ns;
                 record.controller_send_ns = cmd.send_time_ns;
                 record.torque_receive_ns = torque_receive_ns;
                 record.status = cmd.status;
             }
-            other => {
-                if other.is_some() {
-                    stats.rejected_commands += 1;
-                } else {
-                    stats.deadline_misses += 1;
-                    signals.note_miss(k);
+            held => {
+                match held {
+                    // It came in time but cannot be applied: a rejection, not a miss.
+                    Answer::Command(cmd) => {
+                        self.stats.rejected_commands += 1;
+                        record.rejected = true;
+                        record.status = cmd.status;
+                    }
+                    Answer::Missed => {
+                        self.stats.deadline_misses += 1;
+                        self.signals.note_miss(k);
+                        record.missed = true;
+                        record.status = status::DEADLINE_MISSED;
+                    }
                 }
-                consecutive_misses += 1;
-                record.missed = true;
-                record.status = status::DEADLINE_MISSED;
-                if consecutive_misses >= MISSES_BEFORE_PEER_CHECK && s.endpoint.peer_state() != PeerState::Alive {
-                    ipc_types::console_line!(
-                        "plant {}: controller is gone ({consecutive_misses} cycles unanswered); stopping",
-                        args.pair
+                self.consecutive_misses += 1;
+                if self.consecutive_misses >= MISSES_BEFORE_PEER_CHECK
+                    && self.s.endpoint.peer_state() != PeerState::Alive
+                {
+                    console_line!(
+                        "plant {}: controller is gone ({} cycles unanswered); stopping",
+                        self.pair,
+                        self.consecutive_misses
                     );
-                    s.endpoint.clean_up_dead_nodes();
-                    timing.push(record);
-                    return Ok(Ending::ControllerGone);
+                    self.s.endpoint.clean_up_dead_nodes();
+                    self.timing.push(*record);
+                    return Err(PlantEnding::ControllerGone);
                 }
             }
         }
-        timing.push(record);
-
-        // Integrate [t_k, t_k + h] with τ held.
-        let step = s.plant.step(&torque, t_k, h).map_err(|e| (1, format!("plant step at cycle {k}: {e}")))?;
-        telemetry.push(step);
-        stats.cycles = k + 1;
-        signals.cycles_done.store(k + 1, Ordering::Relaxed);
+        self.timing.push(*record);
+        Ok(())
     }
-    Ok(Ending::Completed)
+
+    /// Integrates [t_k, t_k + h] with the torque held, and records the telemetry.
+    fn integrate(&mut self, k: u64) -> Result<(), LoopError> {
+        let h = self.s.run.period_s;
+        let step =
+            self.s.plant.step(&self.torque, k as f64 * h, h).map_err(|source| LoopError::Step { cycle: k, source })?;
+        self.telemetry.push(step);
+        Ok(())
+    }
 }
 
 fn write_outputs(
-    dir: &std::path::Path,
+    dir: &Path,
     s: &Setup,
     telemetry: &[TelemetryRecord<6>],
     timing: &[CycleTiming],
     stats: &RunStats,
-    ending: Ending,
+    ending: PlantEnding,
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let mut out = std::io::BufWriter::new(std::fs::File::create(dir.join("telemetry.csv"))?);
@@ -336,21 +451,21 @@ fn write_outputs(
     let mut out = std::io::BufWriter::new(std::fs::File::create(dir.join("timing.csv"))?);
     timing_log::write_csv(timing, &mut out)?;
     out.flush()?;
-    let json = serde_json::json!({
-        "ending": format!("{ending:?}"),
-        "mode": if s.lockstep { "lockstep" } else { "realtime" },
-        "cycles": stats.cycles,
-        "cycles_planned": s.run.cycles(),
-        "period_s": s.run.period_s,
-        "deadline_us": s.run.deadline_us,
-        "deadline_misses": stats.deadline_misses,
-        "plant_overruns": stats.plant_overruns,
-        "late_answers": stats.late_answers,
-        "rejected_commands": stats.rejected_commands,
-        "funnel_clamp_cycles": stats.funnel_clamp_cycles,
-        "safe_output_cycles": stats.safe_output_cycles,
-        "wait": s.strategy.name(),
-        "realtime": s.rt_description,
-    });
-    std::fs::write(dir.join("plant_stats.json"), serde_json::to_string_pretty(&json)? + "\n")
+    let plant_stats = PlantStats {
+        ending,
+        mode: if s.lockstep { Mode::Lockstep } else { Mode::Realtime },
+        cycles: stats.cycles,
+        cycles_planned: s.run.cycles(),
+        period_s: s.run.period_s,
+        deadline_us: s.run.deadline_us,
+        deadline_misses: stats.deadline_misses,
+        plant_overruns: stats.plant_overruns,
+        late_answers: stats.late_answers,
+        rejected_commands: stats.rejected_commands,
+        funnel_clamp_cycles: stats.funnel_clamp_cycles,
+        safe_output_cycles: stats.safe_output_cycles,
+        wait: s.options.strategy.name().to_owned(),
+        realtime: s.rt_description.clone(),
+    };
+    write_json(&dir.join("plant_stats.json"), &plant_stats)
 }

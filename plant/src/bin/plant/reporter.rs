@@ -39,7 +39,7 @@ pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopS
         .name("plant-reporter".into())
         .spawn(move || {
             // Started by the loop thread, it would inherit its SCHED_FIFO priority.
-            ipc_types::realtime::run_at_normal_priority();
+            pair_runtime::realtime::run_at_normal_priority();
             let mut reported_misses = 0;
             let mut ticks = 0u64;
             loop {
@@ -53,7 +53,7 @@ pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopS
                 if ticks.is_multiple_of(10) || finished {
                     let misses = signals.misses.load(Ordering::Relaxed);
                     if misses > reported_misses {
-                        ipc_types::console_line!(
+                        pair_runtime::console_line!(
                             "plant {pair}: controller missed its deadline at cycle {} ({} misses since the last report, {misses} in all)",
                             signals.last_miss_cycle.load(Ordering::Relaxed),
                             misses - reported_misses

@@ -5,7 +5,9 @@
 //! cycle's absolute wake-up time; 0 in lockstep), `wake_ns`, `publish_ns` (sensor sample sent),
 //! `controller_receive_ns`, `controller_send_ns` (from the torque command), `torque_receive_ns`
 //! (plant took the command), `status` (the command's status bits, plus `DEADLINE_MISSED` when
-//! none came in time), `missed` (1 if the previous torque was held).
+//! none came in time), `missed` (1 if no command came by the deadline and the previous torque was
+//! held), `rejected` (1 if a command came in time but could not be applied; the previous torque
+//! was held).
 
 use std::io::{self, Write};
 
@@ -28,13 +30,15 @@ pub struct CycleTiming {
     pub torque_receive_ns: u64,
     /// Status bits of the applied command.
     pub status: u32,
-    /// Whether the previous torque was held.
+    /// Whether no command came by the deadline (the previous torque was held).
     pub missed: bool,
+    /// Whether a command came in time but could not be applied (another contract version or a
+    /// non-finite torque; the previous torque was held).
+    pub rejected: bool,
 }
 
 /// Header of `timing.csv`.
-pub const CSV_HEADER: &str =
-    "cycle,scheduled_ns,wake_ns,publish_ns,controller_receive_ns,controller_send_ns,torque_receive_ns,status,missed";
+pub const CSV_HEADER: &str = "cycle,scheduled_ns,wake_ns,publish_ns,controller_receive_ns,controller_send_ns,torque_receive_ns,status,missed,rejected";
 
 /// Writes the whole log.
 pub fn write_csv(records: &[CycleTiming], out: &mut impl Write) -> io::Result<()> {
@@ -42,7 +46,7 @@ pub fn write_csv(records: &[CycleTiming], out: &mut impl Write) -> io::Result<()
     for r in records {
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{}",
             r.cycle,
             r.scheduled_ns,
             r.wake_ns,
@@ -51,7 +55,8 @@ pub fn write_csv(records: &[CycleTiming], out: &mut impl Write) -> io::Result<()
             r.controller_send_ns,
             r.torque_receive_ns,
             r.status,
-            u8::from(r.missed)
+            u8::from(r.missed),
+            u8::from(r.rejected)
         )?;
     }
     Ok(())

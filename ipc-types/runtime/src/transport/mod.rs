@@ -5,9 +5,14 @@
 //! Both sides build the services with the same settings ([`open_pubsub`], [`open_event`]), so
 //! either may start first. The node's signal handling is off: [`crate::shutdown`] owns SIGINT.
 
-use crate::domain::{Domain, DomainError};
-use crate::service::ServiceNames;
-use crate::{SensorSample, TorqueCommand, clock, shutdown};
+mod error;
+
+pub use error::{OpenError, ReceiveError, SendError};
+
+use crate::domain::Domain;
+use crate::wait::{WaitAction, WaitStrategy, next_action};
+use crate::wire::Wire;
+use crate::{clock, shutdown};
 use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -16,7 +21,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::PortFactory as _;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
-use std::fmt;
+use ipc_types::{SensorSample, ServiceNames, TorqueCommand, WirePayload};
 
 /// The iceoryx2 service flavour used: inter-process, single-threaded ports.
 pub type Svc = ipc::Service;
@@ -25,63 +30,6 @@ pub type Svc = ipc::Service;
 /// queued means the reader fell behind; safe overflow drops the oldest rather than blocking the
 /// writer, and the reader notices the gap in cycle numbers.
 pub const QUEUE_DEPTH: usize = 4;
-
-/// How a process waits for its next sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum WaitStrategy {
-    /// Spin on the subscriber until data or the deadline: lowest latency, one core at 100 %.
-    BusyPoll,
-    /// Sleep in the kernel on the event service until notified: no CPU, but each wake-up of a
-    /// halted vCPU costs tens of µs.
-    Event,
-    /// Sleep on the event until `spin_ns` before the sample is expected, spin until `spin_ns`
-    /// after, then sleep on the event again: near busy-poll latency at a fraction of its CPU.
-    SpinThenSleep {
-        /// Half-width of the spin window around the expected arrival, ns.
-        spin_ns: u64,
-    },
-}
-
-impl WaitStrategy {
-    /// Parses `busy-poll`, `event` or `spin-then-sleep` (with `spin_us` for the latter).
-    pub fn parse(name: &str, spin_us: u64) -> Result<Self, String> {
-        match name {
-            "busy-poll" => Ok(Self::BusyPoll),
-            "event" => Ok(Self::Event),
-            "spin-then-sleep" => Ok(Self::SpinThenSleep { spin_ns: spin_us * 1000 }),
-            other => Err(format!("unknown wait strategy {other:?}; allowed: busy-poll, event, spin-then-sleep")),
-        }
-    }
-
-    /// How long before a scheduled wake-up the clock owner should stop sleeping and spin the rest
-    /// of the way: a timer wake-up of a halted vCPU costs tens of µs, which a spinning strategy
-    /// would otherwise add to every publish. Zero for `Event`, which never spins.
-    pub fn wake_lead_ns(&self) -> u64 {
-        match self {
-            Self::Event => 0,
-            Self::BusyPoll => 100_000,
-            Self::SpinThenSleep { spin_ns } => *spin_ns,
-        }
-    }
-
-    /// The name [`parse`](Self::parse) accepts.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Self::BusyPoll => "busy-poll",
-            Self::Event => "event",
-            Self::SpinThenSleep { .. } => "spin-then-sleep",
-        }
-    }
-}
-
-impl fmt::Display for WaitStrategy {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::SpinThenSleep { spin_ns } => write!(f, "spin-then-sleep ({} µs window)", spin_ns / 1000),
-            other => f.write_str(other.name()),
-        }
-    }
-}
 
 /// Which end of the pair a process is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -110,42 +58,6 @@ impl Role {
     }
 }
 
-/// Why the transport failed. Context is in the message; the variant says which step.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum TransportError {
-    /// Creating the node, a service or a port failed.
-    Setup {
-        /// What was being created, e.g. `service space_arm/pair0/sensor`.
-        what: String,
-        /// iceoryx2's reason.
-        detail: String,
-    },
-    /// Loaning, sending or notifying failed.
-    Send(String),
-    /// Receiving or waiting failed.
-    Receive(String),
-    /// The iceoryx2 domain's directories cannot be used by this user.
-    Domain(DomainError),
-}
-
-impl fmt::Display for TransportError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Setup { what, detail } => write!(f, "cannot create {what}: {detail}"),
-            Self::Send(d) => write!(f, "cannot send: {d}"),
-            Self::Receive(d) => write!(f, "cannot receive: {d}"),
-            Self::Domain(e) => e.fmt(f),
-        }
-    }
-}
-
-impl std::error::Error for TransportError {}
-
-fn setup_err(what: impl Into<String>) -> impl FnOnce(String) -> TransportError {
-    let what = what.into();
-    move |detail| TransportError::Setup { what, detail }
-}
-
 /// Whether the process at the other end is there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PeerState {
@@ -159,14 +71,10 @@ pub enum PeerState {
 
 /// Opens (or creates) the publish-subscribe service `name` for payload `T` with the pair's
 /// settings.
-pub fn open_pubsub<T: ZeroCopySend + fmt::Debug + Copy + 'static>(
-    node: &Node<Svc>,
-    name: &str,
-) -> Result<PortFactory<Svc, T, ()>, TransportError> {
-    let service_name: ServiceName =
-        name.try_into().map_err(|e| setup_err(format!("service name {name}"))(format!("{e:?}")))?;
+pub fn open_pubsub<T: WirePayload>(node: &Node<Svc>, name: &str) -> Result<PortFactory<Svc, Wire<T>, ()>, OpenError> {
+    let service_name = service_name(name)?;
     node.service_builder(&service_name)
-        .publish_subscribe::<T>()
+        .publish_subscribe::<Wire<T>>()
         .enable_safe_overflow(true)
         .subscriber_max_buffer_size(QUEUE_DEPTH)
         .history_size(0)
@@ -174,35 +82,38 @@ pub fn open_pubsub<T: ZeroCopySend + fmt::Debug + Copy + 'static>(
         .max_subscribers(4)
         .max_nodes(8)
         .open_or_create()
-        .map_err(|e| setup_err(format!("service {name}"))(format!("{e:?}")))
+        .map_err(|source| OpenError::PubSubService { service: name.to_owned(), source })
+}
+
+fn service_name(name: &str) -> Result<ServiceName, OpenError> {
+    name.try_into().map_err(|_| OpenError::InvalidName { what: "service name", name: name.to_owned() })
 }
 
 /// Opens (or creates) the event service `name` with the pair's settings.
 pub fn open_event(
     node: &Node<Svc>,
     name: &str,
-) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, TransportError> {
-    let service_name: ServiceName =
-        name.try_into().map_err(|e| setup_err(format!("service name {name}"))(format!("{e:?}")))?;
+) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, OpenError> {
+    let service_name = service_name(name)?;
     node.service_builder(&service_name)
         .event()
         .max_notifiers(4)
         .max_listeners(4)
         .max_nodes(8)
         .open_or_create()
-        .map_err(|e| setup_err(format!("event service {name}"))(format!("{e:?}")))
+        .map_err(|source| OpenError::EventService { service: name.to_owned(), source })
 }
 
 /// One process's end of a pair: receives `In`, sends `Out`.
-pub struct Endpoint<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::Debug + Copy + 'static> {
+pub struct Endpoint<In: WirePayload, Out: WirePayload> {
     role: Role,
     peer_node_name: String,
     node: Node<Svc>,
-    inbox_service: PortFactory<Svc, In, ()>,
-    outbox_service: PortFactory<Svc, Out, ()>,
-    subscriber: Subscriber<Svc, In, ()>,
+    inbox_service: PortFactory<Svc, Wire<In>, ()>,
+    outbox_service: PortFactory<Svc, Wire<Out>, ()>,
+    subscriber: Subscriber<Svc, Wire<In>, ()>,
     listener: Listener<Svc>,
-    publisher: Publisher<Svc, Out, ()>,
+    publisher: Publisher<Svc, Wire<Out>, ()>,
     notifier: Notifier<Svc>,
     /// How late sleeps on the event wake up when no event comes (spin-then-sleep starts its
     /// spin that much earlier).
@@ -214,20 +125,18 @@ pub type PlantEndpoint = Endpoint<TorqueCommand, SensorSample>;
 /// The controller's end: receives sensor samples, sends torques.
 pub type ControllerEndpoint = Endpoint<SensorSample, TorqueCommand>;
 
-impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::Debug + Copy + 'static>
-    Endpoint<In, Out>
-{
-    fn open_role(role: Role, pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, TransportError> {
-        domain.check_access().map_err(TransportError::Domain)?;
+impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
+    fn open_role(role: Role, pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, OpenError> {
+        domain.check_access()?;
         let node_name_text = role.node_name(pair);
         let node_name = NodeName::new(&node_name_text)
-            .map_err(|e| setup_err(format!("node name {node_name_text}"))(format!("{e:?}")))?;
+            .map_err(|_| OpenError::InvalidName { what: "node name", name: node_name_text.clone() })?;
         let node = NodeBuilder::new()
             .config(&domain.config())
             .name(&node_name)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Svc>()
-            .map_err(|e| setup_err(format!("node {node_name_text}"))(format!("{e:?}")))?;
+            .map_err(|source| OpenError::Node { node: node_name_text.clone(), source })?;
         let (inbox, inbox_event, outbox, outbox_event) = match role {
             Role::Plant => (&names.torque, &names.torque_event, &names.sensor, &names.sensor_event),
             Role::Controller => (&names.sensor, &names.sensor_event, &names.torque, &names.torque_event),
@@ -238,19 +147,19 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
             .subscriber_builder()
             .buffer_size(QUEUE_DEPTH)
             .create()
-            .map_err(|e| setup_err(format!("subscriber of {inbox}"))(format!("{e:?}")))?;
+            .map_err(|source| OpenError::Subscriber { service: inbox.clone(), source })?;
         let publisher = outbox_service
             .publisher_builder()
             .create()
-            .map_err(|e| setup_err(format!("publisher of {outbox}"))(format!("{e:?}")))?;
+            .map_err(|source| OpenError::Publisher { service: outbox.clone(), source })?;
         let listener = open_event(&node, inbox_event)?
             .listener_builder()
             .create()
-            .map_err(|e| setup_err(format!("listener of {inbox_event}"))(format!("{e:?}")))?;
+            .map_err(|source| OpenError::Listener { service: inbox_event.clone(), source })?;
         let notifier = open_event(&node, outbox_event)?
             .notifier_builder()
             .create()
-            .map_err(|e| setup_err(format!("notifier of {outbox_event}"))(format!("{e:?}")))?;
+            .map_err(|source| OpenError::Notifier { service: outbox_event.clone(), source })?;
         Ok(Self {
             role,
             peer_node_name: role.peer().node_name(pair),
@@ -273,20 +182,20 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
     /// Publishes `value` and notifies the peer's listener. Real-time safe: shared-memory loan
     /// and send (no allocation), one event notification.
     #[inline]
-    pub fn send(&self, value: Out) -> Result<(), TransportError> {
-        let sample = self.publisher.loan_uninit().map_err(|e| TransportError::Send(format!("loan: {e:?}")))?;
-        sample.write_payload(value).send().map_err(|e| TransportError::Send(format!("{e:?}")))?;
-        self.notifier.notify().map_err(|e| TransportError::Send(format!("notify: {e:?}")))?;
+    pub fn send(&self, value: Out) -> Result<(), SendError> {
+        let sample = self.publisher.loan_uninit().map_err(SendError::Loan)?;
+        sample.write_payload(Wire(value)).send().map_err(SendError::Deliver)?;
+        self.notifier.notify().map_err(SendError::Notify)?;
         Ok(())
     }
 
     /// Takes the oldest queued sample, if any, copying it out of shared memory.
     #[inline]
-    pub fn try_receive(&self) -> Result<Option<In>, TransportError> {
+    pub fn try_receive(&self) -> Result<Option<In>, ReceiveError> {
         match self.subscriber.receive() {
-            Ok(Some(sample)) => Ok(Some(*sample)),
+            Ok(Some(sample)) => Ok(Some(sample.0)),
             Ok(None) => Ok(None),
-            Err(e) => Err(TransportError::Receive(format!("{e:?}"))),
+            Err(e) => Err(ReceiveError::Take(e)),
         }
     }
 
@@ -303,7 +212,7 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
     /// jiffies (4 ms at HZ = 250), so a 0.9 ms wait can last 4 ms. `ppoll` on the listener's file
     /// descriptor takes a high-resolution timeout and wakes on the same notification.
     #[inline]
-    fn sleep_on_event(&self, until_ns: u64) -> Result<(), TransportError> {
+    fn sleep_on_event(&self, until_ns: u64) -> Result<(), ReceiveError> {
         let now = clock::monotonic_ns();
         if until_ns > now {
             let wait = until_ns - now;
@@ -316,8 +225,11 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
             let mut pollfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
             // SAFETY: one valid pollfd, a valid timespec, no signal mask.
             let rc = unsafe { libc::ppoll(&mut pollfd, 1, &timeout, std::ptr::null()) };
-            if rc < 0 && std::io::Error::last_os_error().raw_os_error() != Some(libc::EINTR) {
-                return Err(TransportError::Receive(format!("ppoll: {}", std::io::Error::last_os_error())));
+            if rc < 0 {
+                let error = std::io::Error::last_os_error();
+                if error.raw_os_error() != Some(libc::EINTR) {
+                    return Err(ReceiveError::Poll(error));
+                }
             }
         }
         self.drain_events();
@@ -334,34 +246,25 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
         strategy: WaitStrategy,
         expected_ns: u64,
         deadline_ns: u64,
-    ) -> Result<Option<In>, TransportError> {
+    ) -> Result<Option<In>, ReceiveError> {
         loop {
             if let Some(v) = self.try_receive()? {
                 self.drain_events();
                 return Ok(Some(v));
             }
-            let now = clock::monotonic_ns();
-            if now >= deadline_ns || shutdown::requested() {
+            if shutdown::requested() {
                 return Ok(None);
             }
-            match strategy {
-                WaitStrategy::BusyPoll => std::hint::spin_loop(),
-                // Sleep in slices of at most 50 ms so Ctrl-C is noticed.
-                WaitStrategy::Event => self.sleep_on_event(deadline_ns.min(now + 50_000_000))?,
-                WaitStrategy::SpinThenSleep { spin_ns } => {
-                    let mut wake = self.wake_latency.get();
-                    let spin_from = expected_ns.saturating_sub(spin_ns + wake.estimate_ns());
-                    let spin_until = expected_ns.saturating_add(spin_ns);
-                    if now < spin_from {
-                        let target = spin_from.min(deadline_ns).min(now + 50_000_000);
-                        self.sleep_on_event(target)?;
+            let mut wake = self.wake_latency.get();
+            match next_action(strategy, clock::monotonic_ns(), expected_ns, deadline_ns, wake.estimate_ns()) {
+                WaitAction::GiveUp => return Ok(None),
+                WaitAction::Spin => std::hint::spin_loop(),
+                WaitAction::SleepUntil { until_ns, before_spin_window } => {
+                    self.sleep_on_event(until_ns)?;
+                    if before_spin_window {
                         // Woken early by an event counts as no oversleep.
-                        wake.observe(target, clock::monotonic_ns());
+                        wake.observe(until_ns, clock::monotonic_ns());
                         self.wake_latency.set(wake);
-                    } else if now < spin_until {
-                        std::hint::spin_loop();
-                    } else {
-                        self.sleep_on_event(deadline_ns.min(now + 50_000_000))?;
                     }
                 }
             }
@@ -403,14 +306,14 @@ impl<In: ZeroCopySend + fmt::Debug + Copy + 'static, Out: ZeroCopySend + fmt::De
 
 impl PlantEndpoint {
     /// Opens the plant's end of pair `pair` in `domain`.
-    pub fn open_plant(pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, TransportError> {
+    pub fn open_plant(pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, OpenError> {
         Self::open_role(Role::Plant, pair, names, domain)
     }
 }
 
 impl ControllerEndpoint {
     /// Opens the controller's end of pair `pair` in `domain`.
-    pub fn open_controller(pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, TransportError> {
+    pub fn open_controller(pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, OpenError> {
         Self::open_role(Role::Controller, pair, names, domain)
     }
 }

@@ -1,0 +1,7 @@
+//! What the plant and controller processes share around their loops: command-line options
+//! ([`options`]), named exit codes ([`exit`]) and the stats files each writes for the launcher
+//! ([`stats`]).
+
+pub mod exit;
+pub mod options;
+pub mod stats;

@@ -1,0 +1,169 @@
+//! Command-line options shared by the plant, the controller and the launcher, flattened into
+//! each program's own options with `#[command(flatten)]`.
+
+use crate::domain::{Domain, DomainError};
+use crate::wait::{WaitKind, WaitStrategy};
+use clap::Args;
+use ipc_types::{ServiceNameError, ServiceNames};
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// Where the pair's services live: prefix and iceoryx2 domain.
+#[derive(Args, Debug, Clone, PartialEq, Eq)]
+pub struct ServiceArgs {
+    /// Service-name prefix: services are PREFIX/PAIR/...
+    #[arg(long, default_value = ipc_types::service::DEFAULT_PREFIX)]
+    pub prefix: String,
+    /// iceoryx2 domain: empty for iceoryx2's default (/tmp/iceoryx2/), or a name of your own
+    /// (root /tmp/iceoryx2-NAME/, file prefix iox2_NAME_), e.g. when another user owns the
+    /// default directory. Both processes of a pair must use the same domain.
+    #[arg(long, env = "SPACE_ARM_DOMAIN", default_value = "")]
+    pub domain: String,
+}
+
+impl ServiceArgs {
+    /// The validated domain.
+    pub fn domain(&self) -> Result<Domain, DomainError> {
+        Domain::from_option(Some(&self.domain))
+    }
+}
+
+/// How both processes wait for their next sample.
+#[derive(Args, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WaitArgs {
+    /// How to wait for the peer's samples.
+    #[arg(long, value_enum, default_value_t = WaitKind::SpinThenSleep)]
+    pub wait: WaitKind,
+    /// Spin window of spin-then-sleep around the expected arrival, µs (0-100000).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(0..=100_000))]
+    pub spin_us: u64,
+}
+
+impl WaitArgs {
+    /// The strategy these options name.
+    pub fn strategy(&self) -> WaitStrategy {
+        WaitStrategy::new(self.wait, self.spin_us)
+    }
+}
+
+/// Options every pair process takes.
+#[derive(Args, Debug, Clone)]
+pub struct ProcessArgs {
+    /// Scenario file (TOML).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// Pair name: services are PREFIX/PAIR/...
+    #[arg(long, default_value = ipc_types::service::DEFAULT_PAIR)]
+    pub pair: String,
+    /// Service prefix and domain.
+    #[command(flatten)]
+    pub service: ServiceArgs,
+    /// Wait strategy.
+    #[command(flatten)]
+    pub wait: WaitArgs,
+    /// CPU to pin the loop to (default: 0 for the plant, 1 for the controller).
+    #[arg(long)]
+    pub cpu: Option<usize>,
+    /// SCHED_FIFO priority of the loop (1-99).
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub priority: u8,
+    /// Do not apply real-time settings (memory locking, pinning, SCHED_FIFO).
+    #[arg(long)]
+    pub no_rt: bool,
+    /// Folder for the process's records (nothing is written without it).
+    #[arg(long)]
+    pub run_dir: Option<PathBuf>,
+    /// Silence after which the peer's node is checked, ms (1-60000).
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=60_000))]
+    pub peer_timeout_ms: u64,
+    /// How long to wait for the peer to connect, s (0-3600).
+    #[arg(long, default_value_t = 30.0)]
+    pub connect_timeout_s: f64,
+}
+
+/// Why the shared options were refused.
+#[derive(Debug, Error, PartialEq)]
+pub enum OptionsError {
+    /// A service name part is not allowed.
+    #[error(transparent)]
+    ServiceName(#[from] ServiceNameError),
+    /// The domain name is not allowed, or its directory belongs to another user.
+    #[error(transparent)]
+    Domain(#[from] DomainError),
+    /// `--connect-timeout-s` is not a finite number in range.
+    #[error("--connect-timeout-s {0} is out of range: allowed 0 to 3600 s")]
+    ConnectTimeout(f64),
+}
+
+/// The shared options, validated.
+#[derive(Debug, Clone)]
+pub struct ValidatedProcessArgs {
+    /// The four service names of the pair.
+    pub names: ServiceNames,
+    /// The iceoryx2 domain, checked to be usable by this user.
+    pub domain: Domain,
+    /// The wait strategy.
+    pub strategy: WaitStrategy,
+    /// Connect timeout, ns.
+    pub connect_timeout_ns: u64,
+    /// Peer timeout, ns.
+    pub peer_timeout_ns: u64,
+}
+
+impl ProcessArgs {
+    /// Validates the names, the domain (and that this user may use its directories) and the
+    /// timeouts.
+    pub fn validate(&self) -> Result<ValidatedProcessArgs, OptionsError> {
+        let names = ServiceNames::new(&self.service.prefix, &self.pair)?;
+        let domain = self.service.domain()?;
+        domain.check_access()?;
+        if !(0.0..=3600.0).contains(&self.connect_timeout_s) {
+            return Err(OptionsError::ConnectTimeout(self.connect_timeout_s));
+        }
+        Ok(ValidatedProcessArgs {
+            names,
+            domain,
+            strategy: self.wait.strategy(),
+            connect_timeout_ns: (self.connect_timeout_s * 1e9) as u64,
+            peer_timeout_ns: self.peer_timeout_ms * 1_000_000,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        process: ProcessArgs,
+    }
+
+    #[test]
+    fn defaults_parse_and_validate() {
+        let cli = Cli::try_parse_from(["x", "--scenario", "s.toml"]).unwrap();
+        let v = cli.process.validate().unwrap();
+        assert_eq!(v.names.sensor, "space_arm/pair0/sensor");
+        assert_eq!(v.strategy, WaitStrategy::SpinThenSleep { spin_ns: 100_000 });
+        assert_eq!(v.peer_timeout_ns, 200_000_000);
+    }
+
+    #[test]
+    fn an_unknown_wait_strategy_is_refused_with_the_allowed_ones() {
+        let err = Cli::try_parse_from(["x", "--scenario", "s", "--wait", "nap"]).err().unwrap().to_string();
+        assert!(err.contains("busy-poll") && err.contains("event") && err.contains("spin-then-sleep"), "{err}");
+    }
+
+    #[test]
+    fn out_of_range_numbers_are_refused_before_anything_starts() {
+        assert!(Cli::try_parse_from(["x", "--scenario", "s", "--priority", "0"]).is_err());
+        assert!(Cli::try_parse_from(["x", "--scenario", "s", "--peer-timeout-ms", "0"]).is_err());
+        for bad in ["-1", "NaN", "1e9"] {
+            let cli = Cli::try_parse_from(["x", "--scenario", "s", &format!("--connect-timeout-s={bad}")]).unwrap();
+            let err = cli.process.validate().unwrap_err();
+            assert!(err.to_string().contains("allowed 0 to 3600 s"), "{err}");
+        }
+    }
+}

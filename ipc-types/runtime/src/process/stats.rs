@@ -1,0 +1,185 @@
+//! The stats files each process writes into its run folder and the launcher reads back:
+//! `plant_stats.json` and `controller_stats.json`. One typed struct each, serde both ways, so
+//! writer and reader cannot drift apart.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Whether the plant ran against the wall clock or waited for every torque.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Against the wall clock, with a deadline per cycle.
+    Realtime,
+    /// Waiting for every torque, as fast as the pair can go.
+    Lockstep,
+}
+
+/// Why the plant's loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlantEnding {
+    /// All cycles ran.
+    Completed,
+    /// SIGINT or SIGTERM.
+    Interrupted,
+    /// The controller's node died or left.
+    ControllerGone,
+    /// The controller refused to start (initial condition outside its funnels).
+    ControllerRefusedStart,
+}
+
+/// Why the controller's loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ControllerEnding {
+    /// The plant flagged its last sample and it was answered.
+    LastSample,
+    /// SIGINT or SIGTERM.
+    Interrupted,
+    /// The plant's node died or left without a last sample.
+    PlantGone,
+    /// No first sample within the connect timeout.
+    NeverConnected,
+    /// The first sample violated the law's initial conditions.
+    StartRefused,
+}
+
+impl std::fmt::Display for Mode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Realtime => "realtime",
+            Self::Lockstep => "lockstep",
+        })
+    }
+}
+
+impl std::fmt::Display for PlantEnding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(self, f)
+    }
+}
+
+impl std::fmt::Display for ControllerEnding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(self, f)
+    }
+}
+
+/// `plant_stats.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlantStats {
+    /// How the loop ended.
+    pub ending: PlantEnding,
+    /// Real time or lockstep.
+    pub mode: Mode,
+    /// Cycles run.
+    pub cycles: u64,
+    /// Cycles planned.
+    pub cycles_planned: u64,
+    /// Control period h, s.
+    pub period_s: f64,
+    /// Deadline after each wake-up, µs.
+    pub deadline_us: u64,
+    /// Cycles with no answer by the deadline (the previous torque was held).
+    pub deadline_misses: u64,
+    /// Cycles on which the plant itself woke later than the deadline.
+    pub plant_overruns: u64,
+    /// Answers that arrived after their cycle's deadline (dropped).
+    pub late_answers: u64,
+    /// Answers that arrived in time but could not be applied (wrong contract version or a
+    /// non-finite torque; the previous torque was held).
+    pub rejected_commands: u64,
+    /// Cycles whose command reported a funnel clamp.
+    pub funnel_clamp_cycles: u64,
+    /// Cycles whose command was the controller's safe output.
+    pub safe_output_cycles: u64,
+    /// Wait strategy name.
+    pub wait: String,
+    /// Real-time settings obtained.
+    pub realtime: String,
+}
+
+/// `controller_stats.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerStats {
+    /// Control law name.
+    pub law: String,
+    /// How the loop ended.
+    pub ending: ControllerEnding,
+    /// Samples answered.
+    pub answered: u64,
+    /// Steps logged to `controller.csv`.
+    pub logged: u64,
+    /// Steps answered but not logged (the log was full).
+    pub log_dropped: u64,
+    /// Samples skipped because a newer one was already queued.
+    pub skipped_samples: u64,
+    /// Samples of another contract version, dropped unanswered.
+    pub version_mismatches: u64,
+    /// Accepted steps of the law.
+    pub steps: u64,
+    /// Per joint, steps on which θ_q was clamped into Ω.
+    pub q_clamps: Vec<u64>,
+    /// Per joint, steps on which θ_x was clamped into Ω.
+    pub x_clamps: Vec<u64>,
+    /// Samples rejected as non-finite.
+    pub rejected_non_finite: u64,
+    /// Samples rejected as out of order.
+    pub rejected_out_of_order: u64,
+    /// Steps with a torque at its limit.
+    pub saturated_steps: u64,
+    /// The funnels' δ.
+    pub delta: f64,
+    /// Per joint, whether the q funnel's wide side is positive.
+    pub q_branch_non_negative: Vec<bool>,
+    /// Per joint, whether the x funnel's wide side is positive.
+    pub x_branch_non_negative: Vec<bool>,
+    /// Real-time settings obtained.
+    pub realtime: String,
+    /// Wait strategy name.
+    pub wait: String,
+}
+
+/// Writes `value` as pretty JSON to `path`.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
+    std::fs::write(path, text + "\n")
+}
+
+/// Reads a stats file written by [`write_json`], naming the file in the error.
+pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn endings_and_modes_are_written_as_the_words_the_summary_shows() {
+        assert_eq!(serde_json::to_string(&PlantEnding::ControllerGone).unwrap(), "\"ControllerGone\"");
+        assert_eq!(serde_json::to_string(&Mode::Lockstep).unwrap(), "\"lockstep\"");
+    }
+
+    #[test]
+    fn plant_stats_round_trip() {
+        let stats = PlantStats {
+            ending: PlantEnding::Completed,
+            mode: Mode::Realtime,
+            cycles: 10,
+            cycles_planned: 10,
+            period_s: 1e-3,
+            deadline_us: 500,
+            deadline_misses: 1,
+            plant_overruns: 0,
+            late_answers: 0,
+            rejected_commands: 0,
+            funnel_clamp_cycles: 0,
+            safe_output_cycles: 0,
+            wait: "event".into(),
+            realtime: "off".into(),
+        };
+        let text = serde_json::to_string(&stats).unwrap();
+        assert_eq!(serde_json::from_str::<PlantStats>(&text).unwrap(), stats);
+    }
+}
