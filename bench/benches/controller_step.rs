@@ -6,41 +6,12 @@
 //! set-point (q = q_r (1 − e^(−t/3))), which stays inside both funnels, replayed in 40 s runs.
 
 use bench::histogram::{LatencyHistogram, Percentiles, format_ns};
-use controller::{ControlLaw, ControllerScenario};
+use bench::step_timing::{s1_like_trajectory, time_steps};
+use controller::ControllerScenario;
 use std::hint::black_box;
 use std::time::Instant;
 
 const CALLS: usize = 1_000_000;
-const STEPS_PER_RUN: usize = 40_000;
-const H: f64 = 1e-3;
-
-fn trajectory() -> Vec<[f64; 6]> {
-    let target = [30.0f64, 30.0, 30.0, 10.0, 30.0, 15.0].map(f64::to_radians);
-    (0..STEPS_PER_RUN).map(|k| target.map(|qr| qr * (1.0 - (-(k as f64 * H) / 3.0).exp()))).collect()
-}
-
-fn measure(mut law: Box<dyn ControlLaw>, q: &[[f64; 6]]) -> (Percentiles, u64) {
-    let mut hist = LatencyHistogram::new();
-    let mut clamps = 0;
-    let mut done = 0;
-    while done < CALLS {
-        law.reset();
-        law.start(0.0, &q[0]).expect("trajectory starts inside the funnels");
-        for (k, qk) in q.iter().enumerate().skip(1) {
-            let t = k as f64 * H;
-            let start = Instant::now();
-            let out = black_box(law.step(black_box(t), black_box(qk)));
-            let ns = start.elapsed().as_nanos() as u64;
-            hist.record(ns);
-            clamps += u64::from(out.status.0 & 0x3f3f != 0);
-            done += 1;
-            if done == CALLS {
-                break;
-            }
-        }
-    }
-    (hist.percentiles(), clamps)
-}
 
 fn clock_overhead() -> Percentiles {
     let mut hist = LatencyHistogram::new();
@@ -65,16 +36,16 @@ fn row(name: &str, p: &Percentiles) {
 fn main() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/s1.toml");
     let text = std::fs::read_to_string(root).expect("read scenarios/s1.toml");
-    let ptppc = ControllerScenario::from_toml_str(&text).expect("valid S1").build().expect("build");
+    let mut ptppc = ControllerScenario::from_toml_str(&text).expect("valid S1").build().expect("build");
     let ppc_text = text
         .replace("law = \"ptppc\"", "law = \"traditional_ppc\"")
         .replace("[controller.td]", "[controller.traditional_ppc]\ndecay_rate_per_s = 0.25\n\n[controller.td]");
-    let ppc = ControllerScenario::from_toml_str(&ppc_text).expect("valid PPC").build().expect("build");
-    let q = trajectory();
+    let mut ppc = ControllerScenario::from_toml_str(&ppc_text).expect("valid PPC").build().expect("build");
+    let q = s1_like_trajectory();
 
     let clock = clock_overhead();
-    let (p_ptppc, c1) = measure(ptppc, &q);
-    let (p_ppc, c2) = measure(ppc, &q);
+    let (p_ptppc, c1) = time_steps(ptppc.as_mut(), &q, CALLS);
+    let (p_ppc, c2) = time_steps(ppc.as_mut(), &q, CALLS);
     assert_eq!(c1 + c2, 0, "the benchmark trajectory must stay inside the funnels");
 
     println!("controller step compute time ({CALLS} calls each, timer overhead included)");
@@ -83,9 +54,9 @@ fn main() {
     row("traditional PPC + TD", &p_ppc);
     row("timer overhead alone", &clock);
     println!(
-        "goal: PTPPC+TD p99 <= 1 µs -> {} (p99 = {} ns = {:.2} x goal)",
-        if p_ptppc.p99 <= 1000 { "met" } else { "NOT met" },
+        "goal: PTPPC+TD p99 <= 400 ns -> {} (p99 = {} ns = {:.2} x goal)",
+        if p_ptppc.p99 <= 400 { "met" } else { "NOT met" },
         p_ptppc.p99,
-        p_ptppc.p99 as f64 / 1000.0
+        p_ptppc.p99 as f64 / 400.0
     );
 }

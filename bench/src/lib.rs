@@ -6,4 +6,5 @@ pub mod histogram;
 pub mod lockstep;
 pub mod plots;
 pub mod run_folder;
+pub mod step_timing;
 pub mod summary;

@@ -81,6 +81,8 @@ pub struct Summary {
     pub cycles: u64,
     /// Cycles planned.
     pub cycles_planned: u64,
+    /// Control period h, s.
+    pub period_s: f64,
     /// Cycles whose torque did not arrive by the deadline (previous torque held).
     pub deadline_misses: u64,
     /// Cycles on which the plant itself woke later than the deadline (its own overrun; the
@@ -104,6 +106,12 @@ pub struct Summary {
     pub controller_realtime: String,
     /// Wait strategy.
     pub wait: String,
+    /// Wall time of the plant's cycle loop, s.
+    pub loop_wall_s: f64,
+    /// CPU time of the plant process over its loop, as a fraction of the loop's wall time.
+    pub plant_cpu_fraction: f64,
+    /// CPU time of the controller process over its loop, as a fraction of the loop's wall time.
+    pub controller_cpu_fraction: f64,
 }
 
 /// The latency samples of a run, ns, by name, from its `timing.csv`: wake lateness for every
@@ -222,6 +230,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         controller_ending: ctrl.ending,
         cycles: plant.cycles,
         cycles_planned: plant.cycles_planned,
+        period_s: plant.period_s,
         deadline_misses: plant.deadline_misses,
         plant_overruns: plant.plant_overruns,
         late_answers: plant.late_answers,
@@ -233,6 +242,9 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         plant_realtime: plant.realtime,
         controller_realtime: ctrl.realtime,
         wait: plant.wait,
+        loop_wall_s: plant.loop_wall_s,
+        plant_cpu_fraction: plant.loop_cpu_s / plant.loop_wall_s.max(1e-9),
+        controller_cpu_fraction: ctrl.loop_cpu_s / ctrl.loop_wall_s.max(1e-9),
     })
 }
 
@@ -270,6 +282,13 @@ pub fn format_table(s: &Summary) -> String {
     out.push_str(&format!(
         "  plant: {} | controller: {} | wait: {}\n",
         s.plant_realtime, s.controller_realtime, s.wait
+    ));
+    out.push_str(&format!(
+        "  loop {:.3} s wall ({:.0}× real time) · CPU plant {:.0} %, controller {:.0} % of the loop's wall time\n",
+        s.loop_wall_s,
+        s.cycles as f64 * s.period_s / s.loop_wall_s.max(1e-9),
+        100.0 * s.plant_cpu_fraction,
+        100.0 * s.controller_cpu_fraction
     ));
     out.push_str(&format!(
         "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n",

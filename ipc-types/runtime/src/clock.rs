@@ -12,6 +12,34 @@ pub fn monotonic_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
+/// CPU time this process has used so far (all its threads), ns: `CLOCK_PROCESS_CPUTIME_ID`,
+/// the same figure `/proc/PID/stat` reports as utime + stime, at nanosecond resolution.
+pub fn process_cpu_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `ts` is a valid, writable timespec; the process CPU clock always exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Wall and CPU time of a stretch of work, started with [`LoopClock::start`].
+#[derive(Debug, Clone, Copy)]
+pub struct LoopClock {
+    wall_ns: u64,
+    cpu_ns: u64,
+}
+
+impl LoopClock {
+    /// Starts measuring.
+    pub fn start() -> Self {
+        Self { wall_ns: monotonic_ns(), cpu_ns: process_cpu_ns() }
+    }
+
+    /// (wall, process CPU) since the start, s.
+    pub fn elapsed_s(&self) -> (f64, f64) {
+        ((monotonic_ns() - self.wall_ns) as f64 / 1e9, (process_cpu_ns() - self.cpu_ns) as f64 / 1e9)
+    }
+}
+
 /// Sleeps until `CLOCK_MONOTONIC` reaches `deadline_ns` (absolute, so periods do not drift),
 /// resuming after signal interruptions. Returns at once if the deadline has passed.
 pub fn sleep_until_ns(deadline_ns: u64) {
@@ -70,11 +98,18 @@ impl WakeLatency {
     /// [`sleep_then_spin_until_ns`] with the sleep ending `lead_ns` plus the learnt oversleep
     /// before the deadline.
     pub fn sleep_then_spin_until_ns(&mut self, deadline_ns: u64, lead_ns: u64) {
+        self.sleep_then_spin_until_ns_then(deadline_ns, lead_ns, || {});
+    }
+
+    /// [`sleep_then_spin_until_ns`](Self::sleep_then_spin_until_ns), calling `on_spin` once
+    /// between the sleep and the spin: the place to prepare what is due at the deadline.
+    pub fn sleep_then_spin_until_ns_then(&mut self, deadline_ns: u64, lead_ns: u64, on_spin: impl FnOnce()) {
         let target = deadline_ns.saturating_sub(lead_ns + self.mean_ns);
         if target > monotonic_ns() {
             sleep_until_ns(target);
             self.observe(target, monotonic_ns());
         }
+        on_spin();
         while monotonic_ns() < deadline_ns {
             std::hint::spin_loop();
         }

@@ -43,6 +43,9 @@ struct Cli {
     /// Do not apply real-time settings in either process.
     #[arg(long)]
     no_rt: bool,
+    /// Real time without SCHED_FIFO (memory locking and pinning still apply).
+    #[arg(long)]
+    no_fifo: bool,
     /// Service prefix and iceoryx2 domain of every pair.
     #[command(flatten)]
     service: ServiceArgs,
@@ -111,6 +114,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             lockstep: cli.lockstep,
             wait: cli.wait,
             no_rt: cli.no_rt,
+            no_fifo: cli.no_fifo,
             plant_cpu: (2 * i) % cpus,
             controller_cpu: (2 * i + 1) % cpus,
             duration_s: cli.duration_s,

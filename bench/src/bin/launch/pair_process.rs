@@ -68,6 +68,8 @@ pub struct PairOptions {
     pub wait: WaitArgs,
     /// Real-time settings off.
     pub no_rt: bool,
+    /// SCHED_FIFO off.
+    pub no_fifo: bool,
     /// CPU of the plant's loop.
     pub plant_cpu: usize,
     /// CPU of the controller's loop.
@@ -123,6 +125,9 @@ impl RunningPair {
         plant.arg("--progress").stdout(Stdio::piped());
         if options.lockstep {
             plant.arg("--lockstep");
+        }
+        if options.lockstep || options.no_fifo {
+            plant.arg("--no-fifo");
             controller.arg("--no-fifo");
         }
         if options.no_rt {

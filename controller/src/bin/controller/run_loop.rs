@@ -7,8 +7,9 @@
 //! `String`, not even on its error path (its errors are `Copy` enums).
 
 use crate::{DEFAULT_CPU, RunArgs};
+use controller::config::LawParams;
 use controller::diagnostics_log::{self, LogRecord};
-use controller::{ControlLaw, ControllerScenario, StepOutput};
+use controller::{ControlLaw, ControllerScenario, Ptppc, StepOutput, TraditionalPpc};
 use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
@@ -70,6 +71,8 @@ struct RunStats {
     skipped_samples: u64,
     version_mismatches: u64,
     log_dropped: u64,
+    loop_wall_s: f64,
+    loop_cpu_s: f64,
 }
 
 /// `controller run`: the process exit code (see [`ProcessExit`]).
@@ -86,12 +89,25 @@ pub fn run(args: &RunArgs) -> ProcessExit {
 }
 
 fn run_inner(args: &RunArgs) -> Result<ControllerEnding, RunError> {
-    let pair = &args.process.pair;
     // 1. Validate everything before anything starts.
     let options = args.process.validate().map_err(|e| RunError::Invalid(e.to_string()))?;
     let scenario =
         ControllerScenario::from_file(&args.process.scenario).map_err(|e| RunError::Invalid(e.to_string()))?;
-    let mut law = scenario.build().map_err(|e| RunError::Invalid(e.to_string()))?;
+    let invalid = |e: controller::ConfigError| RunError::Invalid(e.to_string());
+    let reference = scenario.reference.to_reference().map_err(invalid)?;
+    // The loop is generic over the law's concrete type, so that it can keep a copy to warm up.
+    match scenario.controller.law_params().map_err(invalid)? {
+        LawParams::Ptppc(p) => run_law(args, &options, Ptppc::new(p, reference).map_err(invalid)?),
+        LawParams::TraditionalPpc(p) => run_law(args, &options, TraditionalPpc::new(p, reference).map_err(invalid)?),
+    }
+}
+
+fn run_law<L: ControlLaw + Clone>(
+    args: &RunArgs,
+    options: &ValidatedProcessArgs,
+    mut law: L,
+) -> Result<ControllerEnding, RunError> {
+    let pair = &args.process.pair;
     shutdown::install_handler();
 
     // 2. Preallocate the log, touching every page so the loop never page-faults on it.
@@ -120,7 +136,9 @@ fn run_inner(args: &RunArgs) -> Result<ControllerEnding, RunError> {
 
     // 5. The loop.
     let mut stats = RunStats::default();
-    let ending = control_loop(pair, &options, &endpoint, law.as_mut(), &mut log, &mut stats)?;
+    let loop_clock = clock::LoopClock::start();
+    let ending = control_loop(pair, options, &endpoint, &mut law, &mut log, &mut stats)?;
+    (stats.loop_wall_s, stats.loop_cpu_s) = loop_clock.elapsed_s();
 
     // 6. Report and write what was recorded.
     let counters = law.counters();
@@ -141,7 +159,7 @@ fn run_inner(args: &RunArgs) -> Result<ControllerEnding, RunError> {
         );
     }
     if let Some(dir) = &args.process.run_dir {
-        let summary = controller_stats(law.as_ref(), &log, &stats, ending, rt.to_string(), options.strategy.name());
+        let summary = controller_stats(&law, &log, &stats, ending, rt.to_string(), options.strategy.name());
         write_outputs(dir, &log, &summary).map_err(|source| RunError::Write { dir: dir.clone(), source })?;
     }
     Ok(ending)
@@ -149,11 +167,11 @@ fn run_inner(args: &RunArgs) -> Result<ControllerEnding, RunError> {
 
 /// Waits for, answers and logs samples until the plant's last sample, Ctrl-C, or the plant's
 /// disappearance.
-fn control_loop(
+fn control_loop<L: ControlLaw + Clone>(
     pair: &str,
     options: &ValidatedProcessArgs,
     endpoint: &ControllerEndpoint,
-    law: &mut dyn ControlLaw,
+    law: &mut L,
     log: &mut Vec<LogRecord>,
     stats: &mut RunStats,
 ) -> Result<ControllerEnding, LoopError> {
@@ -162,10 +180,23 @@ fn control_loop(
     let mut last_arrival_ns = clock::monotonic_ns();
     let mut expected_ns = last_arrival_ns;
     let mut last_sim_time_s = f64::NAN;
+    let mut last_q = [0.0; 6];
+    let mut period_s = 0.0;
+    // A copy of the law, stepped once while the wait spins just before a sample is due: it runs
+    // the step's code on the law's data, so the real step finds both in the caches (after a sleep
+    // they are cold, and the step takes several times as long).
+    let mut rehearsal = law.clone();
     loop {
         // Wait for a sample (or a slice of silence long enough to check on the plant).
         let now = clock::monotonic_ns();
-        let received = endpoint.wait_receive(options.strategy, expected_ns.max(now), now + options.peer_timeout_ns)?;
+        let deadline = now + options.peer_timeout_ns;
+        let received = endpoint.wait_receive_then(options.strategy, expected_ns.max(now), deadline, || {
+            let _ = endpoint.prepare_send();
+            if started {
+                rehearsal.clone_from(law);
+                std::hint::black_box(rehearsal.step(last_sim_time_s + period_s, &last_q));
+            }
+        })?;
         let Some(mut sample) = received else {
             if shutdown::requested() {
                 return Ok(ControllerEnding::Interrupted);
@@ -193,12 +224,14 @@ fn control_loop(
                 }
             }
         };
-        let receive_ns = clock::monotonic_ns();
-        // Fell behind: answer only the newest sample; the TD handles the longer interval.
+        // Fell behind: answer only the newest sample; the TD handles the longer interval. The
+        // sample counts as taken once it is known to be the newest, so the receive stamp
+        // follows this check and `compute` (send stamp − receive stamp) is the law's work alone.
         while let Some(newer) = endpoint.try_receive()? {
             stats.skipped_samples += 1;
             sample = newer;
         }
+        let receive_ns = clock::monotonic_ns();
         // A sample of another contract version cannot be read safely: drop it, count it, and
         // answer nothing (the plant sees a miss).
         if sample.contract_version != CONTRACT_VERSION {
@@ -238,9 +271,11 @@ fn control_loop(
         // is read off the samples' simulated times). Predicting from the publish stamp, not from
         // our own receive time, keeps a late wake-up from shifting every later spin window. In
         // lockstep the next sample comes as soon as the plant has integrated.
-        let period_ns = ((sample.sim_time_s - last_sim_time_s) * 1e9).clamp(0.0, 1e9) as u64;
+        period_s = (sample.sim_time_s - last_sim_time_s).clamp(1e-9, 1.0);
+        let period_ns = (period_s * 1e9) as u64;
         last_arrival_ns = receive_ns;
         last_sim_time_s = sample.sim_time_s;
+        last_q = sample.q_rad;
         expected_ns =
             if sample.flags & SENSOR_FLAG_LOCKSTEP != 0 { receive_ns } else { sample.publish_time_ns + period_ns };
     }
@@ -260,8 +295,8 @@ fn command(sample: &SensorSample, receive_ns: u64, output: StepOutput) -> Torque
     }
 }
 
-fn controller_stats(
-    law: &dyn ControlLaw,
+fn controller_stats<L: ControlLaw>(
+    law: &L,
     log: &[LogRecord],
     stats: &RunStats,
     ending: ControllerEnding,
@@ -289,6 +324,8 @@ fn controller_stats(
         x_branch_non_negative: d.x_branch_non_negative.to_vec(),
         realtime,
         wait: wait.to_owned(),
+        loop_wall_s: stats.loop_wall_s,
+        loop_cpu_s: stats.loop_cpu_s,
     }
 }
 

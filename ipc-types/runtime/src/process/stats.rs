@@ -96,6 +96,10 @@ pub struct PlantStats {
     pub wait: String,
     /// Real-time settings obtained.
     pub realtime: String,
+    /// Wall time of the cycle loop, s.
+    pub loop_wall_s: f64,
+    /// CPU time the process used during the cycle loop (all threads), s.
+    pub loop_cpu_s: f64,
 }
 
 /// `controller_stats.json`.
@@ -137,6 +141,10 @@ pub struct ControllerStats {
     pub realtime: String,
     /// Wait strategy name.
     pub wait: String,
+    /// Wall time of the control loop, s (from the first wait to the last answer).
+    pub loop_wall_s: f64,
+    /// CPU time the process used during the control loop (all threads), s.
+    pub loop_cpu_s: f64,
 }
 
 /// Writes `value` as pretty JSON to `path`.
@@ -178,6 +186,8 @@ mod tests {
             safe_output_cycles: 0,
             wait: "event".into(),
             realtime: "off".into(),
+            loop_wall_s: 0.01,
+            loop_cpu_s: 0.001,
         };
         let text = serde_json::to_string(&stats).unwrap();
         assert_eq!(serde_json::from_str::<PlantStats>(&text).unwrap(), stats);

@@ -118,7 +118,12 @@ pub struct Endpoint<In: WirePayload, Out: WirePayload> {
     /// How late sleeps on the event wake up when no event comes (spin-then-sleep starts its
     /// spin that much earlier).
     wake_latency: std::cell::Cell<clock::WakeLatency>,
+    /// A shared-memory slot loaned ahead of the next send ([`Endpoint::prepare_send`]).
+    prepared: std::cell::Cell<Option<OutboxSlot<Out>>>,
 }
+
+/// A loaned, not yet written shared-memory slot for a sample of type `T`.
+type OutboxSlot<T> = iceoryx2::sample_mut_uninit::SampleMutUninit<Svc, std::mem::MaybeUninit<Wire<T>>, ()>;
 
 /// The plant's end: receives torques, sends sensor samples.
 pub type PlantEndpoint = Endpoint<TorqueCommand, SensorSample>;
@@ -171,6 +176,7 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
             publisher,
             notifier,
             wake_latency: std::cell::Cell::new(clock::WakeLatency::default()),
+            prepared: std::cell::Cell::new(None),
         })
     }
 
@@ -179,13 +185,47 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
         self.role
     }
 
-    /// Publishes `value` and notifies the peer's listener. Real-time safe: shared-memory loan
-    /// and send (no allocation), one event notification.
+    /// Publishes `value`, then notifies the peer's listener (the contract: every send is followed
+    /// by a notification, for peers that sleep on the event). The data is visible to a polling
+    /// peer before the notification is made, so a spinning peer never waits for it.
+    /// Real-time safe: a shared-memory write (no allocation) and one event notification.
     #[inline]
     pub fn send(&self, value: Out) -> Result<(), SendError> {
-        let sample = self.publisher.loan_uninit().map_err(SendError::Loan)?;
-        sample.write_payload(Wire(value)).send().map_err(SendError::Deliver)?;
+        self.publish(value)?;
         self.notifier.notify().map_err(SendError::Notify)?;
+        Ok(())
+    }
+
+    /// Makes `value` visible to the peer's subscriber, in the slot [`prepare_send`] loaned if
+    /// there is one. Without the notification that [`send`] adds: for callers that notify later.
+    ///
+    /// [`prepare_send`]: Self::prepare_send
+    /// [`send`]: Self::send
+    #[inline]
+    pub fn publish(&self, value: Out) -> Result<(), SendError> {
+        let slot = match self.prepared.take() {
+            Some(slot) => slot,
+            None => self.publisher.loan_uninit().map_err(SendError::Loan)?,
+        };
+        slot.write_payload(Wire(value)).send().map_err(SendError::Deliver)?;
+        Ok(())
+    }
+
+    /// Notifies the peer's listener of a sample [`publish`](Self::publish) made visible.
+    #[inline]
+    pub fn notify(&self) -> Result<(), SendError> {
+        self.notifier.notify().map(|_| ()).map_err(SendError::Notify)
+    }
+
+    /// Loans the shared-memory slot of the next send now, while there is time to spare (before a
+    /// sample is due), so that the send itself only writes and publishes. Idempotent.
+    #[inline]
+    pub fn prepare_send(&self) -> Result<(), SendError> {
+        let slot = match self.prepared.take() {
+            Some(slot) => slot,
+            None => self.publisher.loan_uninit().map_err(SendError::Loan)?,
+        };
+        self.prepared.set(Some(slot));
         Ok(())
     }
 
@@ -213,6 +253,13 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
     /// descriptor takes a high-resolution timeout and wakes on the same notification.
     #[inline]
     fn sleep_on_event(&self, until_ns: u64) -> Result<(), ReceiveError> {
+        // Notifications are drained here, before sleeping, not after each receive: the drain is a
+        // syscall and has no place between a sample's arrival and its use. A sample whose
+        // notification the drain just took is caught by the check that follows.
+        self.drain_events();
+        if self.subscriber.has_samples().unwrap_or(true) {
+            return Ok(());
+        }
         let now = clock::monotonic_ns();
         if until_ns > now {
             let wait = until_ns - now;
@@ -232,7 +279,6 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
                 }
             }
         }
-        self.drain_events();
         Ok(())
     }
 
@@ -247,9 +293,22 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
         expected_ns: u64,
         deadline_ns: u64,
     ) -> Result<Option<In>, ReceiveError> {
+        self.wait_receive_then(strategy, expected_ns, deadline_ns, || {})
+    }
+
+    /// [`wait_receive`](Self::wait_receive), calling `on_spin` once when the wait starts to spin
+    /// (the sample is due soon): the place to warm the caches the answer will need and to
+    /// [`prepare_send`](Self::prepare_send), off the path from the sample's arrival to its use.
+    pub fn wait_receive_then(
+        &self,
+        strategy: WaitStrategy,
+        expected_ns: u64,
+        deadline_ns: u64,
+        mut on_spin: impl FnMut(),
+    ) -> Result<Option<In>, ReceiveError> {
+        let mut spinning = false;
         loop {
             if let Some(v) = self.try_receive()? {
-                self.drain_events();
                 return Ok(Some(v));
             }
             if shutdown::requested() {
@@ -258,7 +317,13 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
             let mut wake = self.wake_latency.get();
             match next_action(strategy, clock::monotonic_ns(), expected_ns, deadline_ns, wake.estimate_ns()) {
                 WaitAction::GiveUp => return Ok(None),
-                WaitAction::Spin => std::hint::spin_loop(),
+                WaitAction::Spin => {
+                    if !spinning {
+                        spinning = true;
+                        on_spin();
+                    }
+                    std::hint::spin_loop();
+                }
                 WaitAction::SleepUntil { until_ns, before_spin_window } => {
                     self.sleep_on_event(until_ns)?;
                     if before_spin_window {

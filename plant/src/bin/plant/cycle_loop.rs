@@ -18,6 +18,7 @@ use pair_runtime::process::options::ValidatedProcessArgs;
 use pair_runtime::process::stats::{Mode, PlantEnding, PlantStats, write_json};
 use pair_runtime::realtime::{self, RtRequest};
 use pair_runtime::transport::{OpenError, PeerState, PlantEndpoint, ReceiveError, SendError};
+use pair_runtime::wait::WaitStrategy;
 use pair_runtime::{clock, console_line, shutdown};
 use plant::Plant;
 use plant::config::PlantConfig;
@@ -29,6 +30,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use thiserror::Error;
+
+/// How long after publishing the plant polls for an answer before it notifies the sample's
+/// event (see [`CycleLoop::await_answer`]), ns.
+const NOTIFY_AFTER_NS: u64 = 10_000;
 
 /// Consecutive real-time misses after which the controller's node is looked up.
 const MISSES_BEFORE_PEER_CHECK: u32 = 5;
@@ -102,6 +107,8 @@ struct RunStats {
     rejected_commands: u64,
     funnel_clamp_cycles: u64,
     safe_output_cycles: u64,
+    loop_wall_s: f64,
+    loop_cpu_s: f64,
 }
 
 /// Everything the loop needs, set up and validated before it starts.
@@ -156,7 +163,7 @@ fn setup(args: &Args) -> Result<Setup, RunError> {
 /// priority. One warning line if anything is refused.
 fn apply_realtime(args: &Args, s: &mut Setup) {
     let cpu = args.process.cpu.unwrap_or(DEFAULT_CPU);
-    let request = RtRequest::for_loop(!args.process.no_rt, !args.lockstep, cpu, args.process.priority);
+    let request = RtRequest::for_loop(!args.process.no_rt, !args.lockstep && !args.no_fifo, cpu, args.process.priority);
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
         console_line!("plant {}: {warning}", args.process.pair);
@@ -206,7 +213,9 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
     let signals = Arc::new(LoopSignals::default());
     let reporter = reporter::spawn(pair.clone(), cycles, args.progress, signals.clone());
     let mut stats = RunStats::default();
+    let loop_clock = pair_runtime::clock::LoopClock::start();
     let ending = CycleLoop::new(pair, &mut s, &signals, &mut telemetry, &mut timing, &mut stats).run(cycles)?;
+    (stats.loop_wall_s, stats.loop_cpu_s) = loop_clock.elapsed_s();
     signals.finished.store(true, Ordering::Relaxed);
     let _ = reporter.join();
 
@@ -241,8 +250,8 @@ fn acceptable(cmd: &TorqueCommand) -> bool {
 
 /// What [`CycleLoop::await_answer`] got.
 enum Answer {
-    /// The command answering this cycle.
-    Command(TorqueCommand),
+    /// The command answering this cycle, and when the plant took it (`CLOCK_MONOTONIC` ns).
+    Command(TorqueCommand, u64),
     /// None by the deadline (real time).
     Missed,
 }
@@ -290,7 +299,7 @@ impl<'a> CycleLoop<'a> {
         for k in 0..cycles {
             // Wake up at the cycle's absolute time (real time) or at once (lockstep).
             let scheduled_ns = if self.s.lockstep { 0 } else { start_ns + k * period_ns };
-            self.wake_up(scheduled_ns);
+            self.wake_up(scheduled_ns)?;
             if shutdown::requested() {
                 return Ok(PlantEnding::Interrupted);
             }
@@ -313,17 +322,26 @@ impl<'a> CycleLoop<'a> {
 
     /// Sleeps to `scheduled_ns` (real time). A timer wake-up of a halted vCPU costs tens of µs;
     /// with a spinning strategy the loop wakes that much early and spins the rest of the way.
-    fn wake_up(&mut self, scheduled_ns: u64) {
-        if !self.s.lockstep {
-            self.wake.sleep_then_spin_until_ns(scheduled_ns, self.s.options.strategy.wake_lead_ns());
+    /// The sensor sample's shared-memory slot is loaned between the sleep and the spin, so the
+    /// publish itself only writes it.
+    fn wake_up(&mut self, scheduled_ns: u64) -> Result<(), LoopError> {
+        let endpoint = &self.s.endpoint;
+        let mut prepared = Ok(());
+        if self.s.lockstep {
+            prepared = endpoint.prepare_send();
+        } else {
+            let lead = self.s.options.strategy.wake_lead_ns();
+            self.wake.sleep_then_spin_until_ns_then(scheduled_ns, lead, || prepared = endpoint.prepare_send());
         }
+        Ok(prepared?)
     }
 
     /// Publishes q_k; returns the publish time stamp.
+    /// The notification follows in [`await_answer`](Self::await_answer).
     fn publish(&mut self, k: u64, last: bool) -> Result<u64, LoopError> {
         let mode = if self.s.lockstep { SENSOR_FLAG_LOCKSTEP } else { 0 };
         let publish_ns = clock::monotonic_ns();
-        self.s.endpoint.send(SensorSample {
+        self.s.endpoint.publish(SensorSample {
             contract_version: CONTRACT_VERSION,
             flags: mode | if last { SENSOR_FLAG_LAST_SAMPLE } else { 0 },
             cycle: k,
@@ -351,10 +369,23 @@ impl<'a> CycleLoop<'a> {
             self.stats.plant_overruns += 1;
         }
         let deadline_at = scheduled_ns.max(wake_ns) + deadline_ns;
+        // The sample's notification, for a controller that sleeps on the event, is made after a
+        // short poll for the answer of one that spins: a notification costs ~1 µs with a spinning
+        // listener and ~10 µs with a sleeping one on this VM (a wake-up), too long to sit between
+        // the publish and a fast answer. A sleeping controller is woken at most
+        // NOTIFY_AFTER_NS late.
+        let early = self.s.endpoint.wait_receive(WaitStrategy::BusyPoll, publish_ns, publish_ns + NOTIFY_AFTER_NS)?;
+        let early_ns = clock::monotonic_ns();
+        self.s.endpoint.notify()?;
+        match early {
+            Some(cmd) if cmd.cycle == k => return Ok(Ok(Answer::Command(cmd, early_ns))),
+            Some(_) => self.stats.late_answers += 1,
+            None => {}
+        }
         loop {
             let until = if lockstep { clock::monotonic_ns() + self.s.options.peer_timeout_ns } else { deadline_at };
             match self.s.endpoint.wait_receive(self.s.options.strategy, publish_ns, until)? {
-                Some(cmd) if cmd.cycle == k => return Ok(Ok(Answer::Command(cmd))),
+                Some(cmd) if cmd.cycle == k => return Ok(Ok(Answer::Command(cmd, clock::monotonic_ns()))),
                 Some(_) => self.stats.late_answers += 1,
                 None if shutdown::requested() => return Ok(Err(PlantEnding::Interrupted)),
                 None if !lockstep => return Ok(Ok(Answer::Missed)),
@@ -372,9 +403,8 @@ impl<'a> CycleLoop<'a> {
     /// Applies τ_k, or holds τ_{k−1} on a miss or an unusable command, and records the cycle's
     /// stamps. `Err(ending)` ends the run.
     fn apply(&mut self, k: u64, answer: Answer, record: &mut CycleTiming) -> Result<(), PlantEnding> {
-        let torque_receive_ns = clock::monotonic_ns();
         match answer {
-            Answer::Command(cmd) if acceptable(&cmd) => {
+            Answer::Command(cmd, torque_receive_ns) if acceptable(&cmd) => {
                 if cmd.status & status::NOT_STARTED != 0 {
                     console_line!("plant {}: the controller refused to start; stopping", self.pair);
                     return Err(PlantEnding::ControllerRefusedStart);
@@ -392,7 +422,7 @@ impl<'a> CycleLoop<'a> {
             held => {
                 match held {
                     // It came in time but cannot be applied: a rejection, not a miss.
-                    Answer::Command(cmd) => {
+                    Answer::Command(cmd, _) => {
                         self.stats.rejected_commands += 1;
                         record.rejected = true;
                         record.status = cmd.status;
@@ -466,6 +496,8 @@ fn write_outputs(
         safe_output_cycles: stats.safe_output_cycles,
         wait: s.options.strategy.name().to_owned(),
         realtime: s.rt_description.clone(),
+        loop_wall_s: stats.loop_wall_s,
+        loop_cpu_s: stats.loop_cpu_s,
     };
     write_json(&dir.join("plant_stats.json"), &plant_stats)
 }
