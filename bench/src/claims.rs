@@ -108,7 +108,8 @@ impl RunFacts {
     }
 
     fn funnels_held(&self) -> bool {
-        self.all_joints(|j| j.q_inside_funnel_always) && self.all_joints(|j| j.x_inside_funnel_always)
+        self.all_joints(|j| j.q_inside_funnel_always == Some(true))
+            && self.all_joints(|j| j.x_inside_funnel_always == Some(true))
     }
 
     fn held_bounds(&self) -> bool {
@@ -127,13 +128,13 @@ fn bounds_claim(id: &'static str, scenarios: &'static str, run: &RunFacts) -> Cl
             "funnels held at every step: {}; funnel clamps {}; last entry into the steady-state region at {settled:.3} s (T = {t} s); inside it from T on: {}",
             run.funnels_held(),
             run.summary.funnel_clamps,
-            run.all_joints(|j| j.q_inside_steady_region_after_t)
-                && run.all_joints(|j| j.x_inside_steady_region_after_t)
+            run.all_joints(|j| j.q_inside_steady_region_after_t == Some(true))
+                && run.all_joints(|j| j.x_inside_steady_region_after_t == Some(true))
         ),
         holds: run.held_bounds()
             && settled <= t
-            && run.all_joints(|j| j.q_inside_steady_region_after_t)
-            && run.all_joints(|j| j.x_inside_steady_region_after_t),
+            && run.all_joints(|j| j.q_inside_steady_region_after_t == Some(true))
+            && run.all_joints(|j| j.x_inside_steady_region_after_t == Some(true)),
     }
 }
 
@@ -187,8 +188,12 @@ pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<V
         });
     }
     if let Some(s5) = get("s5") {
-        let crossed: Vec<String> =
-            s5.joints().iter().filter(|j| !j.q_inside_funnel_always).map(|j| format!("q̃{}", j.joint)).collect();
+        let crossed: Vec<String> = s5
+            .joints()
+            .iter()
+            .filter(|j| j.q_inside_funnel_always == Some(false))
+            .map(|j| format!("q̃{}", j.joint))
+            .collect();
         claims.push(Claim {
             id: "traditional_ppc_lets_a_state_cross_its_practical_bound",
             statement: "the traditional PPC bounds only x, so some joint error crosses the practical (PTPPC) bound",
@@ -196,7 +201,7 @@ pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<V
             measured: if crossed.is_empty() {
                 format!(
                     "no joint error left the PTPPC's q funnel; x held its exponential funnel: {}; peak |τ| {:.3} N m",
-                    s5.all_joints(|j| j.x_inside_funnel_always),
+                    s5.all_joints(|j| j.x_inside_funnel_always == Some(true)),
                     s5.peak_torque()
                 )
             } else {
@@ -214,14 +219,14 @@ pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<V
                 "funnel clamps {} (θ left Ω between samples); x held its funnel on every joint: {}; peak |τ| {:.1} N m (limit 100). \
                  By lockstep search (`feasibility`) the loop holds (no clamp, no torque at its limit) down to α^T_x ≈ 0.095 rad/s; the c·h/I rule predicts 0.074",
                 s4.summary.funnel_clamps,
-                s4.all_joints(|j| j.x_inside_funnel_always),
+                s4.all_joints(|j| j.x_inside_funnel_always == Some(true)),
                 s4.peak_torque()
             ),
             holds: s4.held_bounds(),
         });
     }
     if let Some(s4h) = get("s4_holdable") {
-        let worst_q = s4h.joints().iter().map(|j| j.worst_abs_q_err_after_t).fold(0.0, f64::max);
+        let worst_q = s4h.joints().iter().filter_map(|j| j.worst_abs_q_err_after_t).fold(0.0, f64::max);
         claims.push(bounds_claim("s4_holdable_bounds_and_convergence_before_t", "S4 with α^T_x = 0.1", s4h));
         claims.last_mut().expect("just pushed").measured.push_str(&format!("; worst |q̃| after T {worst_q:.2e} rad"));
     }

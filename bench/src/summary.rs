@@ -39,29 +39,31 @@ impl From<Percentiles> for LatencyPercentiles {
 pub struct JointSummary {
     /// 1-based joint index.
     pub joint: usize,
-    /// max |q̃| over t ≥ T, rad.
-    pub worst_abs_q_err_after_t: f64,
+    /// max |q̃| over t ≥ T, rad; `None` when no step was logged at or after T
+    /// ([`Summary::after_t_note`] says why).
+    pub worst_abs_q_err_after_t: Option<f64>,
     /// α^T_q: the steady-state half-width of the q funnel (wide side), rad.
     pub bound_q: f64,
-    /// max |x| over t ≥ T, rad/s.
-    pub worst_abs_x_after_t: f64,
+    /// max |x| over t ≥ T, rad/s; `None` as above.
+    pub worst_abs_x_after_t: Option<f64>,
     /// α^T_x, rad/s.
     pub bound_x: f64,
     /// Time of the last entry of q̃ into its steady-state region D_q (side-aware, δ on the narrow
-    /// side); `None` if it ends outside.
+    /// side); `None` if it ends outside or no step was logged.
     pub settled_at_s: Option<f64>,
     /// Same for x and D_x.
     pub x_settled_at_s: Option<f64>,
     /// max |τ| commanded, N m.
     pub max_abs_tau: f64,
-    /// q̃ strictly inside its funnel (−δα, α) or (−α, δα) at every logged step.
-    pub q_inside_funnel_always: bool,
-    /// x strictly inside its funnel at every logged step.
-    pub x_inside_funnel_always: bool,
-    /// q̃ inside D_q at every step from T on.
-    pub q_inside_steady_region_after_t: bool,
-    /// x inside D_x at every step from T on.
-    pub x_inside_steady_region_after_t: bool,
+    /// q̃ strictly inside its funnel (−δα, α) or (−α, δα) at every logged step; `None` when the
+    /// controller logged no step (it never started).
+    pub q_inside_funnel_always: Option<bool>,
+    /// x strictly inside its funnel at every logged step; `None` as above.
+    pub x_inside_funnel_always: Option<bool>,
+    /// q̃ inside D_q at every step from T on; `None` when no step was logged at or after T.
+    pub q_inside_steady_region_after_t: Option<bool>,
+    /// x inside D_x at every step from T on; `None` as above.
+    pub x_inside_steady_region_after_t: Option<bool>,
 }
 
 /// The summary of one pair's run.
@@ -92,6 +94,17 @@ pub struct Summary {
     pub late_answers: u64,
     /// Answers that arrived in time but could not be applied (the previous torque was held).
     pub rejected_commands: u64,
+    /// Sensor samples the controller skipped because a newer one was queued.
+    pub skipped_samples: u64,
+    /// Sensor samples that never reached the controller (its queue overflowed).
+    pub lost_samples: u64,
+    /// Sensor samples of another contract version, dropped unanswered.
+    pub version_mismatches: u64,
+    /// Whether the controller started (accepted a first sample); without it there are no funnel
+    /// results.
+    pub controller_started: bool,
+    /// Why the "after T" fields are `None`, when they are.
+    pub after_t_note: Option<String>,
     /// Funnel clamp events (joints × steps), q and x together.
     pub funnel_clamps: u64,
     /// Prescribed settling time T, s.
@@ -172,6 +185,15 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
     let profile = DecayProfile::PrescribedTime { settling_time_s: t_settle, gamma: c.gamma };
     let branch = |side: &[bool], i: usize| side.get(i).copied().unwrap_or(true);
     let t = log.column("t_s")?;
+    let has_step_after_t = t.iter().any(|tk| *tk >= t_settle);
+    let after_t_note = match (log.is_empty(), has_step_after_t) {
+        (true, _) => Some("the controller logged no step, so nothing is known of the funnels".to_owned()),
+        (false, false) => Some(format!(
+            "the run ended at t = {:.3} s, before T = {t_settle} s: nothing is known of the steady-state regions",
+            t.last().copied().unwrap_or(0.0)
+        )),
+        (false, true) => None,
+    };
     let mut joints = Vec::new();
     for i in 0..6 {
         let j = i + 1;
@@ -186,24 +208,36 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
             PerformanceFunction { profile, initial: c.funnel_q.initial.0[i], steady: c.funnel_q.steady.0[i] };
         let (bound_q, bound_x) = (c.funnel_q.steady.0[i], c.funnel_x.steady.0[i]);
         let (qb, xb) = (branch(&ctrl.q_branch_non_negative, i), branch(&ctrl.x_branch_non_negative, i));
+        let logged = !log.is_empty();
+        let after = logged && has_step_after_t;
         let mut js = JointSummary {
             joint: j,
-            worst_abs_q_err_after_t: 0.0,
+            worst_abs_q_err_after_t: after.then_some(0.0),
             bound_q,
-            worst_abs_x_after_t: 0.0,
+            worst_abs_x_after_t: after.then_some(0.0),
             bound_x,
-            settled_at_s: Some(0.0),
-            x_settled_at_s: Some(0.0),
+            settled_at_s: logged.then_some(0.0),
+            x_settled_at_s: logged.then_some(0.0),
             max_abs_tau: tau.iter().fold(0.0, |m, v| m.max(v.abs())),
-            q_inside_funnel_always: true,
-            x_inside_funnel_always: true,
-            q_inside_steady_region_after_t: true,
-            x_inside_steady_region_after_t: true,
+            q_inside_funnel_always: logged.then_some(true),
+            x_inside_funnel_always: logged.then_some(true),
+            q_inside_steady_region_after_t: after.then_some(true),
+            x_inside_steady_region_after_t: after.then_some(true),
+        };
+        let and = |flag: &mut Option<bool>, v: bool| {
+            if let Some(f) = flag {
+                *f &= v;
+            }
+        };
+        let max = |worst: &mut Option<f64>, v: f64| {
+            if let Some(w) = worst {
+                *w = w.max(v);
+            }
         };
         for k in 0..log.len() {
             let alpha_q = if alpha_q_logged[k].is_finite() { alpha_q_logged[k] } else { q_funnel.value(t[k]) };
-            js.q_inside_funnel_always &= inside(q_err[k], alpha_q, delta, qb);
-            js.x_inside_funnel_always &= inside(x[k], alpha_x[k], delta, xb);
+            and(&mut js.q_inside_funnel_always, inside(q_err[k], alpha_q, delta, qb));
+            and(&mut js.x_inside_funnel_always, inside(x[k], alpha_x[k], delta, xb));
             let q_steady = inside(q_err[k], bound_q, delta, qb);
             let x_steady = inside(x[k], bound_x, delta, xb);
             let next_t = t.get(k + 1).copied();
@@ -214,10 +248,10 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
                 js.x_settled_at_s = next_t;
             }
             if t[k] >= t_settle {
-                js.worst_abs_q_err_after_t = js.worst_abs_q_err_after_t.max(q_err[k].abs());
-                js.worst_abs_x_after_t = js.worst_abs_x_after_t.max(x[k].abs());
-                js.q_inside_steady_region_after_t &= q_steady;
-                js.x_inside_steady_region_after_t &= x_steady;
+                max(&mut js.worst_abs_q_err_after_t, q_err[k].abs());
+                max(&mut js.worst_abs_x_after_t, x[k].abs());
+                and(&mut js.q_inside_steady_region_after_t, q_steady);
+                and(&mut js.x_inside_steady_region_after_t, x_steady);
             }
         }
         joints.push(js);
@@ -235,6 +269,11 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         plant_overruns: plant.plant_overruns,
         late_answers: plant.late_answers,
         rejected_commands: plant.rejected_commands,
+        skipped_samples: ctrl.skipped_samples,
+        lost_samples: ctrl.lost_samples,
+        version_mismatches: ctrl.version_mismatches,
+        controller_started: ctrl.steps > 0,
+        after_t_note,
         funnel_clamps: ctrl.q_clamps.iter().chain(&ctrl.x_clamps).sum(),
         settling_time_s: t_settle,
         latency_ns: hist.iter().map(|(k, h)| ((*k).to_owned(), h.percentiles().into())).collect(),
@@ -314,22 +353,37 @@ pub fn format_table(s: &Summary) -> String {
         "  {:<6}{:>14}{:>10}{:>14}{:>10}{:>12}{:>12}  {}\n",
         "joint", "|q~| after T", "bound_q", "|x| after T", "bound_x", "settled at", "max|tau|", "funnels held"
     ));
+    if !s.controller_started {
+        out.push_str("  the controller never started: no funnel results\n");
+        return out;
+    }
     for j in &s.joints {
         let held = match (j.q_inside_funnel_always, j.x_inside_funnel_always) {
-            (true, true) => "q, x".to_owned(),
-            (true, false) => "q only".to_owned(),
-            (false, true) => "x only".to_owned(),
-            (false, false) => "neither".to_owned(),
+            (Some(true), Some(true)) => "q, x".to_owned(),
+            (Some(true), Some(false)) => "q only".to_owned(),
+            (Some(false), Some(true)) => "x only".to_owned(),
+            (Some(false), Some(false)) => "neither".to_owned(),
+            _ => "unknown".to_owned(),
         };
+        let after = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |v| format!("{v:.2e}"));
         out.push_str(&format!(
-            "  {:<6}{:>14.2e}{:>10}{:>14.2e}{:>10}{:>12}{:>12.3}  {held}\n",
+            "  {:<6}{:>14}{:>10}{:>14}{:>10}{:>12}{:>12.3}  {held}\n",
             j.joint,
-            j.worst_abs_q_err_after_t,
+            after(j.worst_abs_q_err_after_t),
             j.bound_q,
-            j.worst_abs_x_after_t,
+            after(j.worst_abs_x_after_t),
             j.bound_x,
             j.settled_at_s.map_or("never".to_owned(), |t| format!("{t:.3} s")),
             j.max_abs_tau
+        ));
+    }
+    if let Some(note) = &s.after_t_note {
+        out.push_str(&format!("  after T: {note}\n"));
+    }
+    if s.skipped_samples + s.lost_samples + s.version_mismatches + s.late_answers + s.rejected_commands > 0 {
+        out.push_str(&format!(
+            "  dropped: {} sensor samples skipped, {} lost, {} of another contract version; {} torque answers late, {} rejected\n",
+            s.skipped_samples, s.lost_samples, s.version_mismatches, s.late_answers, s.rejected_commands
         ));
     }
     out

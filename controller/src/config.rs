@@ -2,8 +2,11 @@
 //! before anything starts (feature `scenario`).
 //!
 //! A scenario file is TOML; the plant and the launcher read their own tables (`[plant]`,
-//! `[run]`) from the same file and this module ignores them. Inside the tables read here unknown
-//! keys are errors, so a misspelt gain cannot silently fall back to a default. Per-joint values
+//! `[run]`) from the same file and this module does not look inside them. A top-level table
+//! outside those four (`[controller]`, `[reference]`, `[plant]`, `[run]`) is an error naming it and
+//! the nearest allowed one, and inside the tables read here unknown keys are errors, so neither a
+//! misspelt table nor a misspelt gain can silently fall back to a default. Files are read only if
+//! they are regular files of at most 1 MiB ([`crate::scenario_file`]). Per-joint values
 //! take a number (all joints) or an array of six: scenario files are for the wire contract's
 //! [`JOINT_COUNT`] joints. See `scenarios/s1.toml` for a complete example.
 //!
@@ -39,6 +42,7 @@ use crate::performance::DecayProfile;
 use crate::ppc::TraditionalPpc;
 use crate::ptppc::Ptppc;
 use crate::reference::Reference;
+use crate::scenario_file::{check_top_level_tables, read_scenario_file};
 use crate::td::TdGains;
 use crate::validation::finite_each;
 use ipc_types::JOINT_COUNT;
@@ -318,18 +322,21 @@ impl ReferenceConfig {
 impl ControllerScenario {
     /// Parses the `[controller]` and `[reference]` tables of a scenario's TOML text and validates
     /// them.
+    ///
+    /// A top-level table other than `[controller]`, `[reference]`, `[plant]` and `[run]` is
+    /// refused first ([`ConfigError::UnknownTable`]).
     pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
+        check_top_level_tables(text)?;
         let scenario: Self = toml::from_str(text).map_err(|e| ConfigError::Parse { message: e.to_string() })?;
         scenario.controller.validate()?;
         scenario.reference.to_reference()?;
         Ok(scenario)
     }
 
-    /// Reads and validates a scenario file.
+    /// Reads and validates a scenario file: a regular file of at most 1 MiB, refused before
+    /// reading otherwise ([`read_scenario_file`]).
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })?;
-        Self::from_toml_str(&text)
+        Self::from_toml_str(&read_scenario_file(path)?)
     }
 
     /// Builds the configured law with its reference.

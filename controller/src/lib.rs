@@ -53,6 +53,8 @@ pub mod ptppc;
 pub mod reference;
 #[cfg(feature = "scenario")]
 pub mod replay;
+#[cfg(feature = "scenario")]
+pub mod scenario_file;
 pub mod td;
 pub mod tracking;
 pub mod transform;

@@ -6,9 +6,18 @@
 //! checked there); every later row is one [`ControlLaw::step`], so a row with a non-finite value
 //! or a time not after the previous one yields the safe output and its status bit, exactly as
 //! the live controller would answer it.
+//!
+//! [`replay`] works on any reader and writer. [`replay_file`] is what `controller replay` runs: it
+//! never destroys an input. An output that is the input (or any other file named by
+//! [`refuse_output_among_inputs`]) is refused before anything is opened for writing, whatever path,
+//! symlink or hard link names it. The output is written to a temporary file beside it, and renamed
+//! over it only when the whole replay succeeded. On any error no output is left behind, and a
+//! file that was already there is left byte-identical.
 
 use crate::law::{ControlLaw, InitialConditionError};
-use std::io::{Read, Write};
+use std::fs::{File, OpenOptions};
+use std::io::{BufReader, BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// The input header the replay expects.
@@ -43,6 +52,34 @@ pub enum ReplayError {
     /// Writing the output failed.
     #[error("cannot write output: {0}")]
     Write(String),
+    /// The output names the same file as an input: replaying would destroy the input.
+    #[error(
+        "--output {output} is the same file as {role} {input}; refusing to overwrite an input (give another output path)"
+    )]
+    OutputIsAnInput {
+        /// The output path as given.
+        output: String,
+        /// Which input it is, e.g. `--input`.
+        role: String,
+        /// The input path as given.
+        input: String,
+    },
+    /// The input file could not be opened.
+    #[error("cannot open input {path}: {message}")]
+    OpenInput {
+        /// The input path as given.
+        path: String,
+        /// The operating system's reason.
+        message: String,
+    },
+    /// The output file could not be created, written or put in place; nothing was left behind.
+    #[error("cannot write output {path}: {message}")]
+    Output {
+        /// The output path as given.
+        path: String,
+        /// What failed.
+        message: String,
+    },
 }
 
 /// What a replay did.
@@ -60,7 +97,8 @@ fn write_err(e: impl std::fmt::Display) -> ReplayError {
     ReplayError::Write(e.to_string())
 }
 
-/// Replays `input` through `law`, writing one output row per input row.
+/// Replays `input` through `law`, writing one output row per input row. On an error `output` may
+/// hold the rows written so far; [`replay_file`] keeps such a partial output from being left behind.
 pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) -> Result<ReplaySummary, ReplayError> {
     let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(input);
     let header = reader.headers().map_err(|e| ReplayError::Row { line: 1, message: e.to_string() })?;
@@ -126,4 +164,170 @@ pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) ->
         return Err(ReplayError::Empty);
     }
     Ok(summary)
+}
+
+/// Refuses an `output` that is the same file as one of `inputs` (`(role, path)` pairs, e.g.
+/// `("--input", path)`), so that writing it cannot destroy an input.
+///
+/// Two paths name the same file when their canonical forms are equal (symlinks and `..` resolved;
+/// for an output that does not exist yet, its folder's canonical form and its name), or, when both
+/// exist, when they have the same device and inode (hard links). An input that cannot be found is
+/// not compared: opening it will fail with its own message.
+pub fn refuse_output_among_inputs(output: &Path, inputs: &[(&str, &Path)]) -> Result<(), ReplayError> {
+    let output_canonical = canonical_path(output);
+    let output_meta = std::fs::metadata(output).ok();
+    for &(role, input) in inputs {
+        let same_path = matches!(
+            (&output_canonical, std::fs::canonicalize(input)),
+            (Some(out), Ok(inp)) if *out == inp
+        );
+        let same_inode = match (&output_meta, std::fs::metadata(input)) {
+            (Some(out), Ok(inp)) => same_device_and_inode(out, &inp),
+            _ => false,
+        };
+        if same_path || same_inode {
+            return Err(ReplayError::OutputIsAnInput {
+                output: output.display().to_string(),
+                role: role.to_owned(),
+                input: input.display().to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The canonical form of `path`; for a path that does not exist, its folder's canonical form
+/// joined with its name.
+fn canonical_path(path: &Path) -> Option<PathBuf> {
+    if let Ok(canonical) = std::fs::canonicalize(path) {
+        return Some(canonical);
+    }
+    let name = path.file_name()?;
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    Some(std::fs::canonicalize(parent).ok()?.join(name))
+}
+
+#[cfg(unix)]
+fn same_device_and_inode(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    a.dev() == b.dev() && a.ino() == b.ino()
+}
+
+#[cfg(not(unix))]
+fn same_device_and_inode(_: &std::fs::Metadata, _: &std::fs::Metadata) -> bool {
+    false
+}
+
+/// A temporary output file, removed when dropped unless `committed` (renamed into place).
+struct TempOutput {
+    path: PathBuf,
+    committed: bool,
+}
+
+impl Drop for TempOutput {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+/// Where the output goes, and how.
+enum OutputTarget {
+    /// A regular file (existing or new): written through a temporary file renamed over `final_path`.
+    Replace {
+        /// The path renamed over: the output, or the file an existing symlink points to.
+        final_path: PathBuf,
+        /// Permissions of the file being replaced, given to its replacement.
+        permissions: Option<std::fs::Permissions>,
+    },
+    /// An existing file that is neither regular nor a folder (`/dev/null`, a FIFO): written
+    /// directly, as there is no file to leave behind or to keep.
+    Stream,
+}
+
+fn output_target(output: &Path) -> Result<OutputTarget, String> {
+    match std::fs::metadata(output) {
+        Ok(meta) if meta.is_dir() => Err("it is a folder; allowed: a regular file or a new path".into()),
+        Ok(meta) if meta.is_file() => Ok(OutputTarget::Replace {
+            // An existing symlink keeps pointing at the file it names, which is replaced.
+            final_path: std::fs::canonicalize(output).map_err(|e| e.to_string())?,
+            permissions: Some(meta.permissions()),
+        }),
+        Ok(_) => Ok(OutputTarget::Stream),
+        Err(_) => {
+            if output.file_name().is_none() {
+                return Err("it does not name a file".into());
+            }
+            Ok(OutputTarget::Replace { final_path: output.to_path_buf(), permissions: None })
+        }
+    }
+}
+
+/// Creates a new temporary file beside `final_path`, named after it.
+fn create_temp_beside(final_path: &Path) -> std::io::Result<(File, TempOutput)> {
+    let name = final_path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = match final_path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut attempt = 0u32;
+    loop {
+        let path = dir.join(format!(".{name}.replay-{}-{attempt}.tmp", std::process::id()));
+        match OpenOptions::new().write(true).create_new(true).open(&path) {
+            Ok(file) => return Ok((file, TempOutput { path, committed: false })),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => attempt += 1,
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// Replays the CSV file `input` through `law` into the CSV file `output`, never destroying an
+/// input: see the [module documentation](self).
+///
+/// `output` must not be `input` ([`ReplayError::OutputIsAnInput`]); call
+/// [`refuse_output_among_inputs`] first for other files the output must not be (e.g. the scenario
+/// file). An existing symlink as `output` keeps pointing at the file it names, which is replaced;
+/// an existing output that is neither a regular file nor a folder (`/dev/null`, a FIFO) is written
+/// directly.
+pub fn replay_file(law: &mut dyn ControlLaw, input: &Path, output: &Path) -> Result<ReplaySummary, ReplayError> {
+    refuse_output_among_inputs(output, &[("--input", input)])?;
+    let output_error = |message: String| ReplayError::Output { path: output.display().to_string(), message };
+    let target = output_target(output).map_err(output_error)?;
+    let reader = File::open(input)
+        .map_err(|e| ReplayError::OpenInput { path: input.display().to_string(), message: e.to_string() })?;
+    let reader = BufReader::new(reader);
+    let (final_path, permissions) = match target {
+        OutputTarget::Stream => {
+            let file = OpenOptions::new().write(true).open(output).map_err(|e| output_error(e.to_string()))?;
+            let mut writer = BufWriter::new(file);
+            let summary = replay(law, reader, &mut writer).map_err(|e| name_output(e, output))?;
+            writer.flush().map_err(|e| output_error(e.to_string()))?;
+            return Ok(summary);
+        }
+        OutputTarget::Replace { final_path, permissions } => (final_path, permissions),
+    };
+    let (file, mut temp) = create_temp_beside(&final_path).map_err(|e| output_error(e.to_string()))?;
+    if let Some(permissions) = permissions {
+        file.set_permissions(permissions).map_err(|e| output_error(e.to_string()))?;
+    }
+    let mut writer = BufWriter::new(file);
+    let summary = replay(law, reader, &mut writer).map_err(|e| name_output(e, output))?;
+    let file = writer.into_inner().map_err(|e| output_error(e.error().to_string()))?;
+    file.sync_all().map_err(|e| output_error(e.to_string()))?;
+    drop(file);
+    std::fs::rename(&temp.path, &final_path).map_err(|e| output_error(e.to_string()))?;
+    temp.committed = true;
+    Ok(summary)
+}
+
+/// Names the output's path in a write error.
+fn name_output(e: ReplayError, output: &Path) -> ReplayError {
+    match e {
+        ReplayError::Write(message) => ReplayError::Output { path: output.display().to_string(), message },
+        other => other,
+    }
 }

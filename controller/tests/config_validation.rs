@@ -156,3 +156,100 @@ fn a_first_auxiliary_state_outside_the_x_funnel_is_refused_naming_the_joint_and_
     }
     assert!(err.to_string().contains("controller.funnel_x.initial must exceed it"));
 }
+
+/// The message both crates give for `[rn]` (`plant/tests/config.rs` checks the same text).
+const RN_MESSAGE: &str = "scenario file has an unknown top-level table `[rn]`; allowed: `[controller]`, `[reference]`, \
+                          `[plant]`, `[run]`; did you mean `[run]`?";
+
+#[test]
+fn an_unknown_top_level_table_is_refused_naming_it_the_allowed_ones_and_the_nearest() {
+    let (err, msg) = refused(&S1.replace("[run]", "[rn]"));
+    assert!(
+        matches!(err, ConfigError::UnknownTable { ref table, ref suggestion } if table == "rn" && suggestion.as_deref() == Some("run")),
+        "{err:?}"
+    );
+    assert_eq!(msg, RN_MESSAGE);
+    // A misspelt table the controller itself needs is named as such, not as a missing table.
+    let (_, msg) = refused(&S1.replace("[controller]", "[controler]"));
+    assert!(msg.contains("`[controler]`") && msg.ends_with("did you mean `[controller]`?"), "{msg}");
+    let (_, msg) = refused(&S1.replace("[reference]", "[Reference]"));
+    assert!(msg.ends_with("did you mean `[reference]`?"), "{msg}");
+    // Farther than two edits from every allowed name: no suggestion, but the list.
+    let (_, msg) = refused(&format!("{S1}\n[telemetry]\nrate = 1\n"));
+    assert_eq!(
+        msg,
+        "scenario file has an unknown top-level table `[telemetry]`; allowed: `[controller]`, `[reference]`, `[plant]`, `[run]`"
+    );
+    // A key outside every table.
+    let (_, msg) = refused(&format!("duration_s = 40.0\n{S1}"));
+    assert!(msg.contains("`duration_s`") && msg.contains("`[controller]`, `[reference]`, `[plant]`, `[run]`"), "{msg}");
+}
+
+/// A scratch folder of this test binary.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("config_validation").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// S1 padded with comment lines to exactly `bytes` bytes.
+fn s1_of_size(bytes: usize) -> String {
+    let mut text = format!("{S1}\n");
+    while text.len() + 80 < bytes {
+        text.push_str(&format!("#{}\n", "x".repeat(78)));
+    }
+    text.push_str(&format!("#{}\n", "x".repeat(bytes - text.len() - 2)));
+    assert_eq!(text.len(), bytes);
+    text
+}
+
+#[test]
+fn a_scenario_file_larger_than_one_mib_is_refused_naming_the_path_the_size_and_the_limit() {
+    let dir = scratch("too_large");
+    let at_limit = dir.join("at_limit.toml");
+    std::fs::write(&at_limit, s1_of_size(1 << 20)).unwrap();
+    ControllerScenario::from_file(&at_limit).expect("exactly 1 MiB is allowed");
+    let over = dir.join("over.toml");
+    std::fs::write(&over, s1_of_size((1 << 20) + 1)).unwrap();
+    let err = ControllerScenario::from_file(&over).expect_err("1 MiB + 1 byte");
+    assert!(matches!(err, ConfigError::TooLarge { size: 1_048_577, limit: 1_048_576, .. }), "{err:?}");
+    assert_eq!(
+        err.to_string(),
+        format!("scenario file {} is 1048577 bytes; allowed: at most 1048576 bytes (1 MiB)", over.display())
+    );
+}
+
+/// Runs `from_file` on another thread, so a reader that blocks fails the test instead of hanging it.
+fn from_file_within_10_s(path: &std::path::Path) -> Result<ControllerScenario, ConfigError> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let path = path.to_path_buf();
+    std::thread::spawn(move || {
+        let _ = tx.send(ControllerScenario::from_file(&path));
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(10))
+        .expect("from_file blocked: it opened the file before checking it")
+}
+
+#[test]
+fn a_scenario_path_that_is_not_a_regular_file_is_refused_before_reading() {
+    let dir = scratch("not_regular");
+    let fifo = dir.join("fifo.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().expect("mkfifo");
+    assert!(made.success());
+    for (path, kind) in [
+        (std::path::PathBuf::from("/dev/zero"), "a character device"),
+        (fifo, "a FIFO (named pipe)"),
+        (dir.clone(), "a directory"),
+    ] {
+        let err = from_file_within_10_s(&path).expect_err("not a regular file");
+        assert!(matches!(err, ConfigError::NotARegularFile { .. }), "{}: {err:?}", path.display());
+        assert_eq!(
+            err.to_string(),
+            format!(
+                "scenario file {} is {kind}, not a regular file; allowed: a regular file of at most 1048576 bytes (1 MiB)",
+                path.display()
+            )
+        );
+    }
+}

@@ -4,13 +4,18 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+#[cfg(doc)]
+use crate::error::ScenarioFileError;
 use crate::error::{ModelLoadError, PlantConfigError};
 use crate::model::ArmModel;
+use crate::scenario_file::{ScenarioReadError, check_top_level_tables, read_scenario_file};
 
 /// Settings of the simulated plant, read from the `[plant]` table of a TOML file.
 ///
-/// Every field has a default (the S1 plant); unknown fields inside `[plant]` are an error, other
-/// top-level tables (`[controller]`, `[reference]`, `[run]`, …) are ignored. Example:
+/// Every field has a default (the S1 plant); unknown fields inside `[plant]` are an error. The
+/// other tables of a scenario file (`[controller]`, `[reference]`, `[run]`) are not looked into,
+/// but a top-level table outside those four and `[plant]` is an error naming it and the nearest
+/// allowed one ([`ScenarioFileError::UnknownTable`]). Example:
 ///
 /// ```
 /// let cfg = plant::config::PlantConfig::from_toml_str(r#"
@@ -94,18 +99,25 @@ impl PlantConfig {
         Self { base_attitude_pd: false, disturbance: false, ..Self::default() }
     }
 
-    /// Reads the `[plant]` table of a TOML document (defaults if absent) and validates it.
+    /// Reads the `[plant]` table of a TOML document (defaults if absent) and validates it. A
+    /// top-level table other than `[controller]`, `[reference]`, `[plant]` and `[run]` is refused
+    /// first.
     pub fn from_toml_str(text: &str) -> Result<Self, PlantConfigError> {
+        check_top_level_tables(text)?;
         let file: ScenarioFile = toml::from_str(text).map_err(|e| PlantConfigError::Parse { reason: e.to_string() })?;
         file.plant.validate()?;
         Ok(file.plant)
     }
 
-    /// Reads a TOML file and its `[plant]` table; see [`PlantConfig::from_toml_str`].
+    /// Reads a TOML file and its `[plant]` table; see [`PlantConfig::from_toml_str`]. The file
+    /// must be a regular file of at most 1 MiB, and is refused before reading otherwise
+    /// ([`PlantConfigError::Scenario`]).
     pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Self, PlantConfigError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| PlantConfigError::FileRead { path: path.display().to_string(), reason: e.to_string() })?;
+        let text = read_scenario_file(path).map_err(|e| match e {
+            ScenarioReadError::Refused(refused) => PlantConfigError::Scenario(refused),
+            ScenarioReadError::Io(reason) => PlantConfigError::FileRead { path: path.display().to_string(), reason },
+        })?;
         Self::from_toml_str(&text)
     }
 

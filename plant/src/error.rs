@@ -94,14 +94,76 @@ pub enum ModelLoadError {
         /// The moving joints found, in chain order.
         joints: String,
     },
+    /// A physical quantity outside its plausible range (see [`crate::model::limits`]): a mass, an
+    /// inertia entry, a position, an angle or an axis component.
+    #[error("{element} {field} = {} is out of range; allowed: {allowed}", crate::model::limits::show(*.value))]
+    OutOfRange {
+        /// The element, e.g. `link 'link_2'`, `joint 'joint_3'` or `body of link 'link_6'`.
+        element: String,
+        /// The quantity, e.g. `mass`, `inertia ixx`, `origin z`, `origin pitch`, `axis x`.
+        field: String,
+        /// The value found.
+        value: f64,
+        /// The allowed range with its unit.
+        allowed: String,
+    },
     /// A joint's armature (the `armature` attribute of `<dynamics>`, or a value given in code) is not a
-    /// finite number ≥ 0.
-    #[error("joint '{joint}' has armature '{value}'; allowed: a finite number >= 0 (kg m^2)")]
+    /// finite number from 0 to 1e6 kg m².
+    #[error("joint '{joint}' has armature '{value}'; allowed: a finite number from 0 to 1e6 kg m^2")]
     InvalidArmature {
         /// The joint's name.
         joint: String,
         /// The value as written.
         value: String,
+    },
+}
+
+/// Why a scenario file was refused as a whole, before its tables were read. The plant's and the
+/// run's readers ([`PlantConfigError::Scenario`], [`RunConfigError::Scenario`](crate::run_config::RunConfigError::Scenario))
+/// give these with the same messages as the controller's reader.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioFileError {
+    /// The path is not a regular file (a directory, a FIFO, a device, …); it was not opened.
+    #[error(
+        "scenario file {path} is {kind}, not a regular file; allowed: a regular file of at most 1048576 bytes (1 MiB)"
+    )]
+    NotARegularFile {
+        /// The path given.
+        path: String,
+        /// What it is instead, e.g. `a directory`, `a FIFO (named pipe)`, `a character device`.
+        kind: &'static str,
+    },
+    /// The file is larger than [`MAX_SCENARIO_FILE_BYTES`](crate::scenario_file::MAX_SCENARIO_FILE_BYTES).
+    #[error("scenario file {path} is {size} bytes; allowed: at most {limit} bytes (1 MiB)")]
+    TooLarge {
+        /// The path given.
+        path: String,
+        /// The size found, bytes (for a file that grew while being read: the bytes read, one more
+        /// than the limit).
+        size: u64,
+        /// The limit, bytes.
+        limit: u64,
+    },
+    /// A top-level table other than `[controller]`, `[reference]`, `[plant]` and `[run]`.
+    #[error(
+        "scenario file has an unknown top-level table `[{table}]`; allowed: `[controller]`, `[reference]`, `[plant]`, \
+         `[run]`{}",
+        crate::scenario_file::did_you_mean(suggestion.as_deref())
+    )]
+    UnknownTable {
+        /// The table's name as written.
+        table: String,
+        /// The allowed table nearest to it (edit distance ≤ 2), if any.
+        suggestion: Option<String>,
+    },
+    /// A key at the top level, outside every table.
+    #[error(
+        "scenario file has the key `{key}` outside every table; allowed at the top level: the tables `[controller]`, \
+         `[reference]`, `[plant]`, `[run]`"
+    )]
+    TopLevelKey {
+        /// The key as written.
+        key: String,
     },
 }
 
@@ -116,6 +178,9 @@ pub enum PlantConfigError {
         /// The operating system's reason.
         reason: String,
     },
+    /// The file is not a regular file of at most 1 MiB, or has a top-level table other than the four.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioFileError),
     /// The TOML is malformed, or `[plant]` has an unknown field or a field of the wrong type.
     #[error("cannot parse [plant] configuration: {reason}")]
     Parse {

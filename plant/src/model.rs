@@ -12,6 +12,40 @@ use crate::error::ModelLoadError;
 use crate::math::kernel::{M3, Rigid, Sym6, V3};
 use crate::math::{Axis, Matrix3, Matrix6, Rotation, Transform, Vector3, skew};
 
+/// Plausible ranges of the model's physical parameters, checked by the URDF loader and by
+/// [`ArmModel::with_armature`] (documented in `plant/README.md`).
+pub mod limits {
+    /// Smallest mass of a link or body that carries mass, kg (0 is allowed only for massless frames).
+    pub const MIN_MASS_KG: f64 = 1e-6;
+    /// Largest mass of a link or of a body (links fixed together, the base included), kg.
+    pub const MAX_MASS_KG: f64 = 1e6;
+    /// Largest diagonal entry (moment) of a rotational inertia tensor, and largest magnitude of a
+    /// product of inertia, kg m².
+    pub const MAX_INERTIA_KG_M2: f64 = 1e6;
+    /// Largest magnitude of a position component (joint origins, centres of mass), m.
+    pub const MAX_ABS_POSITION_M: f64 = 1e3;
+    /// Largest magnitude of a roll, pitch or yaw angle, rad.
+    pub const MAX_ABS_ANGLE_RAD: f64 = 100.0;
+    /// Largest magnitude of a component of a joint axis as written (it is normalised).
+    pub const MAX_ABS_AXIS_COMPONENT: f64 = 1e3;
+    /// Largest armature, kg m².
+    pub const MAX_ARMATURE_KG_M2: f64 = 1e6;
+    /// Largest URDF file read, bytes (16 MiB); the paper's arm is a few kilobytes. Larger files, and
+    /// paths that are not regular files, are refused before reading.
+    pub const MAX_URDF_FILE_BYTES: u64 = 16 << 20;
+
+    /// A value as messages print it: plain for ordinary magnitudes, exponent form otherwise
+    /// (`1e300`, not 301 digits).
+    pub(crate) fn show(value: f64) -> String {
+        let magnitude = value.abs();
+        if value == 0.0 || !value.is_finite() || (1e-4..1e7).contains(&magnitude) {
+            value.to_string()
+        } else {
+            format!("{value:e}")
+        }
+    }
+}
+
 /// Loads URDF models (builder: set options, then `load_file` or `load_str`).
 ///
 /// The options live here; the loading methods [`load_file`](ModelLoader::load_file) and
@@ -242,10 +276,11 @@ impl<const N: usize> ArmModel<N> {
         std::array::from_fn(|i| self.joints[i].armature)
     }
 
-    /// Replaces every joint's armature (kg m²). Each value must be finite and ≥ 0.
+    /// Replaces every joint's armature (kg m²). Each value must be finite, from 0 to
+    /// [`limits::MAX_ARMATURE_KG_M2`].
     pub fn with_armature(mut self, armature: [f64; N]) -> Result<Self, ModelLoadError> {
         for (i, &a) in armature.iter().enumerate() {
-            if !(a.is_finite() && a >= 0.0) {
+            if !(a.is_finite() && (0.0..=limits::MAX_ARMATURE_KG_M2).contains(&a)) {
                 return Err(ModelLoadError::InvalidArmature {
                     joint: self.joint_names[i].clone(),
                     value: a.to_string(),

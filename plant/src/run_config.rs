@@ -7,6 +7,7 @@
 //! deadline_us = 500   # real time: how long after a cycle's wake-up the torque may arrive
 //! ```
 
+use crate::scenario_file::{ScenarioReadError, check_top_level_tables, read_scenario_file};
 use serde::Deserialize;
 use std::path::Path;
 use thiserror::Error;
@@ -41,6 +42,9 @@ pub enum RunConfigError {
         /// The operating system's reason.
         reason: String,
     },
+    /// The file is not a regular file of at most 1 MiB, or has a top-level table other than the four.
+    #[error(transparent)]
+    Scenario(#[from] crate::error::ScenarioFileError),
     /// Not valid TOML, or a wrong key or type in `[run]`.
     #[error("scenario file is not valid: {reason}")]
     Parse {
@@ -66,18 +70,24 @@ struct ScenarioFile {
 }
 
 impl RunConfig {
-    /// Reads the `[run]` table (defaults if absent) and validates it.
+    /// Reads the `[run]` table (defaults if absent) and validates it. A top-level table other
+    /// than `[controller]`, `[reference]`, `[plant]` and `[run]` is refused first
+    /// ([`RunConfigError::Scenario`]).
     pub fn from_toml_str(text: &str) -> Result<Self, RunConfigError> {
+        check_top_level_tables(text)?;
         let file: ScenarioFile = toml::from_str(text).map_err(|e| RunConfigError::Parse { reason: e.to_string() })?;
         file.run.validate()?;
         Ok(file.run)
     }
 
-    /// Reads a scenario file's `[run]` table.
+    /// Reads a scenario file's `[run]` table. The file must be a regular file of at most 1 MiB,
+    /// and is refused before reading otherwise ([`RunConfigError::Scenario`]).
     pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Self, RunConfigError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| RunConfigError::FileRead { path: path.display().to_string(), reason: e.to_string() })?;
+        let text = read_scenario_file(path).map_err(|e| match e {
+            ScenarioReadError::Refused(refused) => RunConfigError::Scenario(refused),
+            ScenarioReadError::Io(reason) => RunConfigError::FileRead { path: path.display().to_string(), reason },
+        })?;
         Self::from_toml_str(&text)
     }
 

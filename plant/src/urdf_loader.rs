@@ -11,7 +11,21 @@ use urdf_rs::JointType;
 
 use crate::error::ModelLoadError;
 use crate::math::{Matrix3, Matrix6, Vector3, rigid_body_inertia, rpy_matrix};
+use crate::model::limits::{
+    MAX_ABS_ANGLE_RAD, MAX_ABS_AXIS_COMPONENT, MAX_ABS_POSITION_M, MAX_ARMATURE_KG_M2, MAX_INERTIA_KG_M2, MAX_MASS_KG,
+    MAX_URDF_FILE_BYTES, MIN_MASS_KG,
+};
 use crate::model::{ArmModel, BaseKind, JointBody, ModelLoader};
+use crate::scenario_file::{BoundedReadError, read_bounded_file};
+
+/// The allowed range of a link's mass, in messages.
+const MASS_ALLOWED: &str = "1e-6 to 1e6 kg (0 only for a massless frame fixed to another link)";
+/// The allowed range of a body's mass (the links fixed together), in messages.
+const BODY_MASS_ALLOWED: &str = "1e-6 to 1e6 kg for the links fixed together into one body";
+/// The allowed range of a position component, in messages.
+const POSITION_ALLOWED: &str = "|x| <= 1e3 m";
+/// The allowed range of a roll, pitch or yaw angle, in messages.
+const ANGLE_ALLOWED: &str = "|angle| <= 100 rad";
 
 /// Mass properties of one link in its own frame, after validation.
 struct LinkMass {
@@ -33,8 +47,19 @@ impl ModelLoader {
     /// Reads and loads a URDF file; see [`load_str`](Self::load_str) for the rules.
     pub fn load_file<const N: usize>(&self, path: impl AsRef<Path>) -> Result<ArmModel<N>, ModelLoadError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ModelLoadError::FileRead { path: path.display().to_string(), reason: e.to_string() })?;
+        let text = read_bounded_file(path, MAX_URDF_FILE_BYTES).map_err(|e| ModelLoadError::FileRead {
+            path: path.display().to_string(),
+            reason: match e {
+                BoundedReadError::Io(reason) => reason,
+                BoundedReadError::NotARegularFile(kind) => format!(
+                    "it is {kind}, not a regular file; allowed: a regular file of at most {MAX_URDF_FILE_BYTES} bytes \
+                     (16 MiB)"
+                ),
+                BoundedReadError::TooLarge(size) => {
+                    format!("it is {size} bytes; allowed: at most {MAX_URDF_FILE_BYTES} bytes (16 MiB)")
+                }
+            },
+        })?;
         self.load_str(&text)
     }
 
@@ -51,6 +76,15 @@ impl ModelLoader {
     /// - every link's mass is ≥ 0; a link with mass > 0 has a positive-definite inertia tensor; a link
     ///   with mass 0 must have zero inertia (a massless frame) and is allowed only where another link of
     ///   the same body carries mass (or as the root of a fixed-base model);
+    /// - physical values within plausible ranges ([`crate::model::limits`], each refused as
+    ///   [`ModelLoadError::OutOfRange`] naming the element, the quantity, the value and the range):
+    ///   masses of links and of bodies (links fixed together, the base included) from 1e-6 to 1e6 kg
+    ///   (or 0 for a massless frame), inertia moments (`ixx`, `iyy`, `izz`) from 0 to 1e6 kg m² and
+    ///   products (`ixy`, `ixz`, `iyz`) within ±1e6 kg m², positions (joint origins, centres of mass)
+    ///   within ±1e3 m per component, roll/pitch/yaw within ±100 rad, axis components within ±1e3
+    ///   (before normalisation), armature from 0 to 1e6 kg m²;
+    /// - a file (for [`load_file`](Self::load_file)) that is a regular file of at most 16 MiB, refused
+    ///   before reading otherwise;
     /// - every `<dynamics>` element has a `damping` or a `friction` attribute (or both), as urdfdom, the
     ///   parser of ROS, RViz, MoveIt and Pinocchio, demands: a file those tools refuse is refused here
     ///   too ([`ModelLoadError::UrdfParse`] naming the joint);
@@ -110,6 +144,38 @@ fn finite3(v: &[f64; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
+/// Checks `lo ≤ value ≤ hi`, naming `element`'s `field` and the `allowed` range otherwise.
+fn in_range(element: &str, field: &str, value: f64, lo: f64, hi: f64, allowed: &str) -> Result<(), ModelLoadError> {
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(ModelLoadError::OutOfRange {
+            element: element.to_owned(),
+            field: field.to_owned(),
+            value,
+            allowed: allowed.to_owned(),
+        })
+    }
+}
+
+/// Checks each component of a position (`prefix x`, `prefix y`, `prefix z`) against ±1e3 m.
+fn position_in_range(element: &str, prefix: &str, xyz: &[f64; 3]) -> Result<(), ModelLoadError> {
+    for (name, &v) in ["x", "y", "z"].iter().zip(xyz) {
+        let field = format!("{prefix} {name}");
+        in_range(element, &field, v, -MAX_ABS_POSITION_M, MAX_ABS_POSITION_M, POSITION_ALLOWED)?;
+    }
+    Ok(())
+}
+
+/// Checks each angle of an `rpy` (`prefix roll`, `prefix pitch`, `prefix yaw`) against ±100 rad.
+fn angles_in_range(element: &str, prefix: &str, rpy: &[f64; 3]) -> Result<(), ModelLoadError> {
+    for (name, &v) in ["roll", "pitch", "yaw"].iter().zip(rpy) {
+        let field = format!("{prefix} {name}");
+        in_range(element, &field, v, -MAX_ABS_ANGLE_RAD, MAX_ABS_ANGLE_RAD, ANGLE_ALLOWED)?;
+    }
+    Ok(())
+}
+
 /// Checks one link's mass properties: finite, mass ≥ 0, a PD tensor when massive, none when massless.
 fn validate_mass_properties(name: &str, mass: f64, com: &Vector3, inertia_com: &Matrix3) -> Result<(), ModelLoadError> {
     let element = || format!("link '{name}'");
@@ -124,6 +190,18 @@ fn validate_mass_properties(name: &str, mass: f64, com: &Vector3, inertia_com: &
     }
     if mass < 0.0 || (mass == 0.0 && inertia_com.norm() != 0.0) {
         return Err(ModelLoadError::NonPositiveMass { link: name.to_owned(), mass });
+    }
+    let element = element();
+    if mass > 0.0 {
+        in_range(&element, "mass", mass, MIN_MASS_KG, MAX_MASS_KG, MASS_ALLOWED)?;
+    }
+    position_in_range(&element, "inertial origin", &[com.x, com.y, com.z])?;
+    for (field, (r, c)) in [("inertia ixx", (0, 0)), ("inertia iyy", (1, 1)), ("inertia izz", (2, 2))] {
+        in_range(&element, field, inertia_com[(r, c)], 0.0, MAX_INERTIA_KG_M2, "0 to 1e6 kg m^2")?;
+    }
+    for (field, (r, c)) in [("inertia ixy", (0, 1)), ("inertia ixz", (0, 2)), ("inertia iyz", (1, 2))] {
+        let value = inertia_com[(r, c)];
+        in_range(&element, field, value, -MAX_INERTIA_KG_M2, MAX_INERTIA_KG_M2, "-1e6 to 1e6 kg m^2")?;
     }
     if mass > 0.0 {
         let sym = (inertia_com + inertia_com.transpose()) * 0.5;
@@ -142,6 +220,7 @@ fn link_mass(link: &urdf_rs::Link) -> Result<LinkMass, ModelLoadError> {
     if !finite3(&inertial.origin.xyz) || !finite3(&inertial.origin.rpy) {
         return Err(ModelLoadError::NonFinite { element: element(), field: "inertial origin" });
     }
+    angles_in_range(&element(), "inertial origin", &inertial.origin.rpy.0)?;
     let i = &inertial.inertia;
     let tensor = Matrix3::new(
         i.ixx, i.ixy, i.ixz, //
@@ -197,6 +276,9 @@ fn build_model<const N: usize>(
         if !finite3(&joint.origin.xyz) || !finite3(&joint.origin.rpy) {
             return Err(ModelLoadError::NonFinite { element: format!("joint '{}'", joint.name), field: "origin" });
         }
+        let element = format!("joint '{}'", joint.name);
+        position_in_range(&element, "origin", &joint.origin.xyz.0)?;
+        angles_in_range(&element, "origin", &joint.origin.rpy.0)?;
         let lookup = |name: &str| {
             link_index
                 .get(name)
@@ -264,6 +346,11 @@ fn build_model<const N: usize>(
                         field: "axis",
                     });
                 }
+                let element = format!("joint '{}'", joint.name);
+                for (name, &v) in ["axis x", "axis y", "axis z"].iter().zip(axis.iter()) {
+                    let (lo, hi) = (-MAX_ABS_AXIS_COMPONENT, MAX_ABS_AXIS_COMPONENT);
+                    in_range(&element, name, v, lo, hi, "|x| <= 1e3 (a direction; it is normalised)")?;
+                }
                 let norm = axis.norm();
                 if norm <= 1e-9 {
                     return Err(ModelLoadError::ZeroLengthAxis { joint: joint.name.clone() });
@@ -323,6 +410,10 @@ fn build_model<const N: usize>(
                 mass: inertia[(3, 3)],
             });
         }
+        if inertia[(3, 3)] > MAX_MASS_KG {
+            let element = format!("body of link '{}'", robot.links[*first_link].name);
+            in_range(&element, "mass", inertia[(3, 3)], MIN_MASS_KG, MAX_MASS_KG, BODY_MASS_ALLOWED)?;
+        }
     }
 
     let mut joints = [JointBody::new(Matrix3::identity(), Vector3::zeros(), Vector3::z(), Matrix6::zeros(), 0.0); N];
@@ -330,7 +421,7 @@ fn build_model<const N: usize>(
         let armature = match armature.get(&joint.name) {
             None => 0.0,
             Some(text) => match text.trim().parse::<f64>() {
-                Ok(a) if a.is_finite() && a >= 0.0 => a,
+                Ok(a) if a.is_finite() && (0.0..=MAX_ARMATURE_KG_M2).contains(&a) => a,
                 _ => {
                     return Err(ModelLoadError::InvalidArmature { joint: joint.name.clone(), value: text.clone() });
                 }

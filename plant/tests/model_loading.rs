@@ -260,3 +260,126 @@ fn a_massless_world_root_is_allowed_only_for_a_fixed_base() {
     let err = ModelLoader::new().load_file::<1>(&path).expect_err("a floating base needs mass");
     assert_eq!(err, ModelLoadError::NonPositiveMass { link: "world".into(), mass: 0.0 });
 }
+
+/// An inertial block with `mass` and a diagonal inertia `ixx iyy izz`, at `xyz`.
+fn inertial(mass: &str, diagonal: [&str; 3], xyz: &str) -> String {
+    format!(
+        r#"<inertial><origin xyz="{xyz}"/><mass value="{mass}"/><inertia ixx="{}" ixy="0" ixz="0" iyy="{}" iyz="0" izz="{}"/></inertial>"#,
+        diagonal[0], diagonal[1], diagonal[2]
+    )
+}
+
+/// Asserts `err` is an `OutOfRange` for `element`'s `field` with `value`, and that its message
+/// names all three and the allowed range.
+fn assert_out_of_range(err: &ModelLoadError, element: &str, field: &str, value: f64, allowed: &str) {
+    match err {
+        ModelLoadError::OutOfRange { element: e, field: f, value: v, allowed: a } => {
+            assert_eq!((e.as_str(), f.as_str(), *v), (element, field, value), "{err}");
+            assert!(a.contains(allowed), "{err}");
+        }
+        other => panic!("expected OutOfRange for {element} {field}, got {other:?}"),
+    }
+    let message = err.to_string();
+    assert!(message.contains(element) && message.contains(field) && message.contains(allowed), "{message}");
+}
+
+#[test]
+fn a_urdf_mass_of_1e300_is_refused_by_the_loader() {
+    let urdf = one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, &inertial("1e300", ["0.01"; 3], "0.1 0 0"));
+    let err = load1(&urdf).expect_err("1e300 kg");
+    assert_out_of_range(&err, "link 'b'", "mass", 1e300, "1e-6 to 1e6 kg");
+    assert_eq!(
+        err.to_string(),
+        "link 'b' mass = 1e300 is out of range; allowed: 1e-6 to 1e6 kg (0 only for a massless frame fixed to another link)"
+    );
+}
+
+#[test]
+fn masses_outside_1e_6_to_1e6_kg_are_refused_and_the_bounds_themselves_load() {
+    let with_mass = |m: &str| one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, &inertial(m, ["0.01"; 3], "0 0 0"));
+    for (text, value) in [("1e-9", 1e-9), ("2e6", 2e6)] {
+        let err = load1(&with_mass(text)).expect_err(text);
+        assert_out_of_range(&err, "link 'b'", "mass", value, "1e-6 to 1e6 kg");
+    }
+    for bound in ["1e-6", "1e6"] {
+        load1(&with_mass(bound)).expect(bound);
+    }
+    // The base: the root link's mass.
+    let urdf = one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, GOOD_INERTIAL)
+        .replace(r#"<mass value="5"/>"#, r#"<mass value="1e7"/>"#);
+    assert_out_of_range(&load1(&urdf).expect_err("1e7 kg base"), "link 'a'", "mass", 1e7, "1e-6 to 1e6 kg");
+    // A body made of links fixed together is one mass, held to the same bound.
+    let heavy = |name: &str| {
+        format!(
+            r#"<link name="{name}"><inertial><mass value="6e5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#
+        )
+    };
+    let urdf = format!(
+        r#"<robot name="t">{}{}{}<joint name="weld" type="fixed"><parent link="b"/><child link="c"/></joint>{}</robot>"#,
+        link("a"),
+        heavy("b"),
+        heavy("c"),
+        joint("j", "continuous", "a", "b")
+    );
+    let err = load1(&urdf).expect_err("1.2e6 kg body");
+    assert_out_of_range(&err, "body of link 'b'", "mass", 1.2e6, "1e-6 to 1e6 kg");
+}
+
+#[test]
+fn inertia_entries_outside_their_range_are_refused_naming_the_entry() {
+    let err = load1(&one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, &inertial("1", ["1e7", "1e7", "1e7"], "0 0 0")))
+        .expect_err("1e7 kg m^2");
+    assert_out_of_range(&err, "link 'b'", "inertia ixx", 1e7, "0 to 1e6 kg m^2");
+    let huge =
+        r#"<inertial><mass value="1"/><inertia ixx="1" ixy="1e300" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#;
+    let err = load1(&one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, huge)).expect_err("ixy 1e300");
+    assert_out_of_range(&err, "link 'b'", "inertia ixy", 1e300, "-1e6 to 1e6 kg m^2");
+    let negative = inertial("1", ["-0.01", "0.01", "0.01"], "0 0 0");
+    let err = load1(&one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, &negative)).expect_err("negative ixx");
+    assert_out_of_range(&err, "link 'b'", "inertia ixx", -0.01, "0 to 1e6 kg m^2");
+    load1(&one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, &inertial("1", ["1e6"; 3], "0 0 0"))).expect("1e6 loads");
+}
+
+#[test]
+fn lengths_and_positions_beyond_1e3_m_are_refused_naming_the_element_and_component() {
+    let far_com = inertial("1", ["0.01"; 3], "0 2e3 0");
+    let err = load1(&one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, &far_com)).expect_err("inertial origin");
+    assert_out_of_range(&err, "link 'b'", "inertial origin y", 2e3, "|x| <= 1e3 m");
+    let err = load1(&one_joint("continuous", r#"<origin xyz="0 0 -1e300"/><axis xyz="0 0 1"/>"#, GOOD_INERTIAL))
+        .expect_err("joint origin");
+    assert_out_of_range(&err, "joint 'j'", "origin z", -1e300, "|x| <= 1e3 m");
+    let err = load1(&one_joint("continuous", r#"<origin rpy="0 1e5 0"/><axis xyz="0 0 1"/>"#, GOOD_INERTIAL))
+        .expect_err("joint rpy");
+    assert_out_of_range(&err, "joint 'j'", "origin pitch", 1e5, "|angle| <= 100 rad");
+    let err = load1(&one_joint("continuous", r#"<axis xyz="1e300 1e300 0"/>"#, GOOD_INERTIAL)).expect_err("axis");
+    assert_out_of_range(&err, "joint 'j'", "axis x", 1e300, "|x| <= 1e3");
+    load1(&one_joint("continuous", r#"<origin xyz="1e3 -1e3 0"/><axis xyz="0 0 1"/>"#, GOOD_INERTIAL))
+        .expect("1e3 m loads");
+}
+
+#[test]
+fn an_armature_above_1e6_kg_m2_is_refused_in_the_urdf_and_in_code() {
+    let body = r#"<axis xyz="0 0 1"/><dynamics damping="0" friction="0" armature="1e7"/>"#;
+    let err = load1(&one_joint("continuous", body, GOOD_INERTIAL)).expect_err("1e7 kg m^2");
+    assert_eq!(err, ModelLoadError::InvalidArmature { joint: "j".into(), value: "1e7".into() });
+    assert!(err.to_string().contains("0 to 1e6 kg m^2"), "{err}");
+    let model = load1(&one_joint("continuous", r#"<axis xyz="0 0 1"/>"#, GOOD_INERTIAL)).unwrap();
+    let err = model.clone().with_armature([2e6]).expect_err("2e6 kg m^2");
+    assert!(matches!(err, ModelLoadError::InvalidArmature { .. }) && err.to_string().contains("0 to 1e6"), "{err}");
+    assert_eq!(model.with_armature([1e6]).unwrap().armature(), [1e6]);
+}
+
+#[test]
+fn a_urdf_path_that_is_not_a_regular_file_or_is_too_large_is_refused_before_reading() {
+    for (path, kind) in [("/dev/zero", "a character device"), ("/", "a directory")] {
+        let err = ArmModel::<6>::from_urdf_file(path).expect_err(path);
+        assert!(matches!(err, ModelLoadError::FileRead { .. }), "{err:?}");
+        assert!(err.to_string().contains(path) && err.to_string().contains(kind), "{err}");
+    }
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("model_loading");
+    std::fs::create_dir_all(&dir).unwrap();
+    let big = dir.join("big.urdf");
+    std::fs::write(&big, vec![b' '; (16 << 20) + 1]).unwrap();
+    let err = ArmModel::<6>::from_urdf_file(&big).expect_err("16 MiB + 1");
+    assert!(err.to_string().contains("16777217 bytes") && err.to_string().contains("16777216"), "{err}");
+}

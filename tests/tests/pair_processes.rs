@@ -227,3 +227,63 @@ fn killing_the_plant_stops_the_controller_with_a_message() {
     assert_eq!(out.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("plant is dead") || stderr.contains("plant is gone"), "{stderr}");
 }
+
+#[test]
+fn a_run_shorter_than_t_reports_no_after_t_results() {
+    let _guard = serial();
+    let out = scratch_dir("shorter_than_t");
+    let output = launch(&[s1().to_str().unwrap(), "--lockstep", "--duration-s", "2"], &out);
+    let s = summary(&out.join("pair0"));
+    assert_eq!(s["controller_started"], true);
+    for j in s["joints"].as_array().unwrap() {
+        for key in ["worst_abs_q_err_after_t", "worst_abs_x_after_t", "q_inside_steady_region_after_t"] {
+            assert!(j[key].is_null(), "{key} must be null without a step after T: {j:#}");
+        }
+        assert_eq!(j["q_inside_funnel_always"], true, "the funnels are still judged: {j:#}");
+    }
+    let note = s["after_t_note"].as_str().expect("a note saying why");
+    assert!(note.contains("before T = 20 s"), "{note}");
+    assert!(String::from_utf8_lossy(&output.stdout).contains("after T: the run ended"));
+}
+
+#[test]
+fn a_refused_start_is_reported_as_such_not_as_funnels_held() {
+    let _guard = serial();
+    let out = scratch_dir("refused_start");
+    // S4 as printed, started from q(0) = 0 instead of on its reference: α⁰_q = 0.1 < |q_r(0)|.
+    let text = std::fs::read_to_string(workspace_root().join("scenarios/s4.toml")).unwrap();
+    let model = workspace_root().join("models/space_arm.urdf");
+    let text: String =
+        text.lines()
+            .filter(|l| !l.starts_with("initial_q_rad"))
+            .map(|l| {
+                if l.starts_with("model =") {
+                    format!("model = {:?}", model.display().to_string())
+                } else {
+                    l.to_owned()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+    let scenario = out.join("s4_from_zero.toml");
+    std::fs::write(&scenario, text).unwrap();
+    binary("plant", "plant");
+    binary("controller", "controller");
+    let output = Command::new(binary("bench", "launch"))
+        .env_remove("CARGO")
+        .current_dir(workspace_root())
+        .arg(&scenario)
+        .args(["--lockstep", "--no-progress", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!output.status.success(), "a refused start is a failed run");
+    let s = summary(&out.join("pair0"));
+    assert_eq!(s["controller_started"], false, "{s:#}");
+    assert_eq!(s["plant_ending"], "ControllerRefusedStart");
+    for j in s["joints"].as_array().unwrap() {
+        assert!(j["q_inside_funnel_always"].is_null() && j["x_inside_funnel_always"].is_null(), "{j:#}");
+    }
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("the controller never started") && !stdout.contains("q, x"), "{stdout}");
+}

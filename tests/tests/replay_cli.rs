@@ -125,3 +125,172 @@ fn a_missing_config_is_refused_with_its_path() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read scenario file /nonexistent/s9.toml"));
 }
+
+/// `controller replay` with explicit paths, run from `dir`.
+fn replay_paths(dir: &Path, input: &Path, output: &Path) -> std::process::Output {
+    replay_command(input, output).current_dir(dir).output().expect("spawn controller")
+}
+
+fn replay_command(input: &Path, output: &Path) -> Command {
+    let mut cmd = Command::new(binary("controller", "controller"));
+    cmd.arg("replay").arg("--config").arg(s1_path()).arg("--input").arg(input).arg("--output").arg(output);
+    cmd
+}
+
+/// The names in `dir`, sorted: what a failed replay must not add to.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
+/// A valid log of `rows` samples whose line `bad_line` (1-based, the header is line 1) has a cell
+/// that is not a number.
+fn log_with_bad_cell_at(rows: usize, bad_line: usize) -> String {
+    let mut text = String::from("t,q1,q2,q3,q4,q5,q6\n");
+    for k in 0..rows {
+        let t = k as f64 * 1e-3;
+        if k + 2 == bad_line {
+            text.push_str(&format!("{t},0,0,oops,0,0,0\n"));
+        } else {
+            text.push_str(&format!("{t},0,0,0,0,0,0\n"));
+        }
+    }
+    text
+}
+
+#[test]
+fn replay_refuses_an_output_path_that_is_the_input() {
+    let dir = scratch_dir("replay_same_file");
+    let input = dir.join("q.csv");
+    write_log(&input, 50);
+    std::fs::create_dir(dir.join("sub")).unwrap();
+    std::os::unix::fs::symlink(&input, dir.join("link.csv")).unwrap();
+    std::fs::hard_link(&input, dir.join("hard.csv")).unwrap();
+    let original = std::fs::read(&input).unwrap();
+    let before = listing(&dir);
+    // The same path, the same path spelt differently, a symlink to it, a hard link to it, and the
+    // input given through the symlink with the real path as the output.
+    let cases: [(&str, &str); 5] = [
+        ("q.csv", "q.csv"),
+        ("q.csv", "sub/../q.csv"),
+        ("q.csv", "link.csv"),
+        ("q.csv", "hard.csv"),
+        ("link.csv", "q.csv"),
+    ];
+    for (input_arg, output_arg) in cases {
+        let out = replay_paths(&dir, Path::new(input_arg), Path::new(output_arg));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{input_arg} -> {output_arg}: {err}");
+        assert!(err.contains("is the same file as --input"), "{input_arg} -> {output_arg}: {err}");
+        assert!(err.contains(output_arg) && err.contains(input_arg), "{err}");
+        assert!(std::fs::read(&input).unwrap() == original, "{input_arg} -> {output_arg}: input changed");
+        assert_eq!(listing(&dir), before, "{input_arg} -> {output_arg}: files appeared");
+    }
+}
+
+#[test]
+fn replay_refuses_an_output_path_that_is_the_scenario_file() {
+    let dir = scratch_dir("replay_output_is_config");
+    let config = dir.join("s1.toml");
+    std::fs::copy(s1_path(), &config).unwrap();
+    write_log(&dir.join("q.csv"), 50);
+    let original = std::fs::read(&config).unwrap();
+    let out = Command::new(binary("controller", "controller"))
+        .args(["replay", "--config", "s1.toml", "--input", "q.csv", "--output", "./s1.toml"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("is the same file as --config"), "{err}");
+    assert!(std::fs::read(&config).unwrap() == original, "the scenario file changed");
+}
+
+#[test]
+fn replay_leaves_no_output_behind_when_a_cell_at_line_502_is_bad() {
+    let dir = scratch_dir("replay_no_partial_output");
+    let input = dir.join("q.csv");
+    std::fs::write(&input, log_with_bad_cell_at(1000, 502)).unwrap();
+    let before = listing(&dir);
+    let out = replay_paths(&dir, &input, &dir.join("tau.csv"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("input line 502: q3 = \"oops\" is not a number"), "{err}");
+    assert_eq!(listing(&dir), before, "no output and no temporary file may be left behind");
+}
+
+#[test]
+fn replay_leaves_an_existing_output_byte_identical_when_it_fails() {
+    let dir = scratch_dir("replay_keeps_old_output");
+    let output = dir.join("tau.csv");
+    let old = b"t,tau1,tau2,tau3,tau4,tau5,tau6,status\n0,1,2,3,4,5,6,0\n".to_vec();
+    std::fs::write(&output, &old).unwrap();
+    let bad_cell = dir.join("bad_cell.csv");
+    std::fs::write(&bad_cell, log_with_bad_cell_at(1000, 502)).unwrap();
+    let bad_header = dir.join("bad_header.csv");
+    std::fs::write(&bad_header, "time,a,b\n0,0,0\n").unwrap();
+    let not_a_file = dir.join("a_folder");
+    std::fs::create_dir(&not_a_file).unwrap();
+    let before = listing(&dir);
+    for (input, expected) in [
+        (&bad_cell, "input line 502"),
+        (&bad_header, "expected exactly t,q1,q2,q3,q4,q5,q6"),
+        (&not_a_file, "input line 1"), // reading a folder is an I/O error
+    ] {
+        let out = replay_paths(&dir, input, &output);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(expected), "{err}");
+        assert!(std::fs::read(&output).unwrap() == old, "{}: the old output changed", input.display());
+        assert_eq!(listing(&dir), before, "{}: files appeared", input.display());
+    }
+}
+
+#[test]
+fn replay_leaves_no_partial_output_when_writing_fails() {
+    use std::os::unix::process::CommandExt;
+    let dir = scratch_dir("replay_write_error");
+    let input = dir.join("q.csv");
+    write_log(&input, 3000);
+    let output = dir.join("tau.csv");
+    let old = b"previous result\n".to_vec();
+    std::fs::write(&output, &old).unwrap();
+    let before = listing(&dir);
+    let mut cmd = replay_command(&input, &output);
+    // A 4 KiB file-size limit (RLIMIT_FSIZE) with SIGXFSZ ignored: writing past it fails with
+    // EFBIG, an I/O error in the middle of the output.
+    // SAFETY: setrlimit and signal are async-signal-safe; nothing is allocated between fork and exec.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            let limit = libc::rlimit { rlim_cur: 4096, rlim_max: 4096 };
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot write output"), "{err}");
+    assert!(std::fs::read(&output).unwrap() == old, "the old output changed");
+    assert_eq!(listing(&dir), before, "files appeared");
+}
+
+#[test]
+fn replay_replaces_an_existing_output_only_on_success() {
+    let dir = scratch_dir("replay_replaces_output");
+    let input = dir.join("q.csv");
+    let samples = write_log(&input, 100);
+    let output = dir.join("tau.csv");
+    std::fs::write(&output, "stale\n").unwrap();
+    let out = replay_paths(&dir, &input, &output);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (header, rows) = parse_output(&output);
+    assert_eq!(header, "t,tau1,tau2,tau3,tau4,tau5,tau6,status");
+    assert_eq!(rows.len(), samples.len());
+    assert_eq!(listing(&dir), ["q.csv", "tau.csv"], "no temporary file is left behind");
+}

@@ -43,6 +43,24 @@ fn monotonic_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
+/// A publish-subscribe service with the pair's settings, as the contract's README lists them for
+/// peers.
+fn pubsub<T: ZeroCopySend + std::fmt::Debug + Copy + 'static>(
+    node: &Node<ipc::Service>,
+    name: &ServiceName,
+) -> iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()> {
+    node.service_builder(name)
+        .publish_subscribe::<T>()
+        .enable_safe_overflow(true)
+        .subscriber_max_buffer_size(4)
+        .history_size(0)
+        .max_publishers(2)
+        .max_subscribers(4)
+        .max_nodes(8)
+        .open_or_create()
+        .expect("a service the pair can share")
+}
+
 /// What the foreign plant saw.
 pub struct ForeignRun {
     /// Cycles published.
@@ -62,29 +80,8 @@ pub fn run(
     set_log_level(LogLevel::Error);
     let node = NodeBuilder::new().create::<ipc::Service>().expect("node");
     let name = |s: &str| ServiceName::new(&format!("{prefix}/{pair}/{s}")).expect("service name");
-    // The pair's service settings, as the contract's README lists them for peers.
-    let sensor = node
-        .service_builder(&name("sensor"))
-        .publish_subscribe::<Sensor>()
-        .enable_safe_overflow(true)
-        .subscriber_max_buffer_size(4)
-        .history_size(0)
-        .max_publishers(2)
-        .max_subscribers(4)
-        .max_nodes(8)
-        .open_or_create()
-        .expect("sensor service");
-    let torque = node
-        .service_builder(&name("torque"))
-        .publish_subscribe::<Torque>()
-        .enable_safe_overflow(true)
-        .subscriber_max_buffer_size(4)
-        .history_size(0)
-        .max_publishers(2)
-        .max_subscribers(4)
-        .max_nodes(8)
-        .open_or_create()
-        .expect("torque service");
+    let sensor = pubsub::<Sensor>(&node, &name("sensor"));
+    let torque = pubsub::<Torque>(&node, &name("torque"));
     let event =
         |s| node.service_builder(&name(s)).event().max_notifiers(4).max_listeners(4).max_nodes(8).open_or_create();
     let sensor_event = event("sensor/event").expect("sensor event");

@@ -86,10 +86,14 @@ fn holds(launcher: &Path, work: &Path, name: &str, text: &str) -> Result<bool, S
     Ok(s.funnel_clamps == 0
         && controller.saturated_steps == 0
         && s.joints.iter().all(|j| {
-            j.q_inside_funnel_always
-                && j.x_inside_funnel_always
-                && j.q_inside_steady_region_after_t
-                && j.x_inside_steady_region_after_t
+            [
+                j.q_inside_funnel_always,
+                j.x_inside_funnel_always,
+                j.q_inside_steady_region_after_t,
+                j.x_inside_steady_region_after_t,
+            ]
+            .iter()
+            .all(|held| *held == Some(true))
         }))
 }
 

@@ -5,6 +5,7 @@ mod run_loop;
 
 use clap::{Args, Parser, Subcommand};
 use controller::ControllerScenario;
+use controller::replay;
 use pair_runtime::console_line;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ProcessArgs;
@@ -58,12 +59,11 @@ pub const DEFAULT_CPU: usize = 1;
 fn run_replay(config: &Path, input: &Path, output: &Path) -> Result<(), String> {
     let scenario = ControllerScenario::from_file(config).map_err(|e| e.to_string())?;
     let mut law = scenario.build().map_err(|e| e.to_string())?;
-    let reader = std::fs::File::open(input).map_err(|e| format!("cannot open input {}: {e}", input.display()))?;
-    let writer =
-        std::fs::File::create(output).map_err(|e| format!("cannot create output {}: {e}", output.display()))?;
-    let summary =
-        controller::replay::replay(law.as_mut(), std::io::BufReader::new(reader), std::io::BufWriter::new(writer))
-            .map_err(|e| e.to_string())?;
+    // Nothing is opened for writing before the output is known to be neither input; the output
+    // then appears only if the whole replay succeeds (see `controller::replay::replay_file`).
+    replay::refuse_output_among_inputs(output, &[("--config", config), ("--input", input)])
+        .map_err(|e| e.to_string())?;
+    let summary = replay::replay_file(law.as_mut(), input, output).map_err(|e| e.to_string())?;
     console_line!(
         "replayed {} samples through {} ({} rejected, {} with a funnel clamp) into {}",
         summary.samples,

@@ -11,6 +11,7 @@ use controller::config::LawParams;
 use controller::diagnostics_log::{self, LogRecord};
 use controller::{ControlLaw, ControllerScenario, Ptppc, StepOutput, TraditionalPpc};
 use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
+use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
 use pair_runtime::process::stats::{ControllerEnding, ControllerStats, write_json};
@@ -18,38 +19,32 @@ use pair_runtime::realtime::{self, RtRequest};
 use pair_runtime::transport::{ControllerEndpoint, OpenError, PeerState, ReceiveError, SendError};
 use pair_runtime::{clock, console_line, shutdown};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use thiserror::Error;
 
 /// Why `controller run` failed.
 #[derive(Debug, Error)]
 enum RunError {
-    /// The command line or the scenario was refused before anything started.
-    #[error("{0}")]
-    Invalid(String),
-    /// The pair's endpoint could not be opened.
+    /// Outside the loop: refused input, the endpoint, the records.
     #[error(transparent)]
-    Open(#[from] OpenError),
+    Process(#[from] ProcessError),
     /// The loop's transport failed.
     #[error(transparent)]
     Loop(#[from] LoopError),
-    /// The records could not be written.
-    #[error("cannot write to {}: {source}", dir.display())]
-    Write {
-        /// The run folder.
-        dir: PathBuf,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
-    },
 }
 
 impl RunError {
     fn exit(&self) -> ProcessExit {
         match self {
-            Self::Invalid(_) | Self::Open(OpenError::Domain(_)) => ProcessExit::InvalidInput,
-            Self::Open(_) | Self::Loop(_) | Self::Write { .. } => ProcessExit::RuntimeFailure,
+            Self::Process(e) => e.exit(),
+            Self::Loop(_) => ProcessExit::RuntimeFailure,
         }
+    }
+}
+
+impl From<OpenError> for RunError {
+    fn from(e: OpenError) -> Self {
+        Self::Process(e.into())
     }
 }
 
@@ -69,6 +64,7 @@ enum LoopError {
 struct RunStats {
     answered: u64,
     skipped_samples: u64,
+    lost_samples: u64,
     version_mismatches: u64,
     log_dropped: u64,
     loop_wall_s: f64,
@@ -90,10 +86,9 @@ pub fn run(args: &RunArgs) -> ProcessExit {
 
 fn run_inner(args: &RunArgs) -> Result<ControllerEnding, RunError> {
     // 1. Validate everything before anything starts.
-    let options = args.process.validate().map_err(|e| RunError::Invalid(e.to_string()))?;
-    let scenario =
-        ControllerScenario::from_file(&args.process.scenario).map_err(|e| RunError::Invalid(e.to_string()))?;
-    let invalid = |e: controller::ConfigError| RunError::Invalid(e.to_string());
+    let options = args.process.validate().map_err(ProcessError::invalid)?;
+    let scenario = ControllerScenario::from_file(&args.process.scenario).map_err(ProcessError::invalid)?;
+    let invalid = |e: controller::ConfigError| RunError::from(ProcessError::invalid(e));
     let reference = scenario.reference.to_reference().map_err(invalid)?;
     // The loop is generic over the law's concrete type, so that it can keep a copy to warm up.
     match scenario.controller.law_params().map_err(invalid)? {
@@ -143,12 +138,13 @@ fn run_law<L: ControlLaw + Clone>(
     // 6. Report and write what was recorded.
     let counters = law.counters();
     console_line!(
-        "controller {pair}: {ending:?} after {} answers ({} steps, {} funnel clamps, {} rejected samples, {} skipped, {} of another contract version)",
+        "controller {pair}: {ending:?} after {} answers ({} steps, {} funnel clamps, {} rejected samples, {} skipped, {} lost, {} of another contract version)",
         stats.answered,
         counters.steps,
         counters.funnel_clamps(),
         counters.rejected_non_finite + counters.rejected_out_of_order,
         stats.skipped_samples,
+        stats.lost_samples,
         stats.version_mismatches
     );
     if stats.log_dropped > 0 {
@@ -160,7 +156,7 @@ fn run_law<L: ControlLaw + Clone>(
     }
     if let Some(dir) = &args.process.run_dir {
         let summary = controller_stats(&law, &log, &stats, ending, rt.to_string(), options.strategy.name());
-        write_outputs(dir, &log, &summary).map_err(|source| RunError::Write { dir: dir.clone(), source })?;
+        write_outputs(dir, &log, &summary).map_err(|source| ProcessError::Write { dir: dir.clone(), source })?;
     }
     Ok(ending)
 }
@@ -181,6 +177,7 @@ fn control_loop<L: ControlLaw + Clone>(
     let mut expected_ns = last_arrival_ns;
     let mut last_sim_time_s = f64::NAN;
     let mut last_q = [0.0; 6];
+    let mut last_cycle: Option<u64> = None;
     let mut period_s = 0.0;
     // A copy of the law, stepped once while the wait spins just before a sample is due: it runs
     // the step's code on the law's data, so the real step finds both in the caches (after a sleep
@@ -227,9 +224,16 @@ fn control_loop<L: ControlLaw + Clone>(
         // Fell behind: answer only the newest sample; the TD handles the longer interval. The
         // sample counts as taken once it is known to be the newest, so the receive stamp
         // follows this check and `compute` (send stamp − receive stamp) is the law's work alone.
+        let mut skipped_now = 0;
         while let Some(newer) = endpoint.try_receive()? {
-            stats.skipped_samples += 1;
+            skipped_now += 1;
             sample = newer;
+        }
+        stats.skipped_samples += skipped_now;
+        // Cycles between the last answered sample and this one that were neither answered nor
+        // skipped here never arrived: the queue overflowed (safe overflow drops the oldest).
+        if let Some(last) = last_cycle {
+            stats.lost_samples += sample.cycle.saturating_sub(last + 1).saturating_sub(skipped_now);
         }
         let receive_ns = clock::monotonic_ns();
         // A sample of another contract version cannot be read safely: drop it, count it, and
@@ -276,6 +280,7 @@ fn control_loop<L: ControlLaw + Clone>(
         last_arrival_ns = receive_ns;
         last_sim_time_s = sample.sim_time_s;
         last_q = sample.q_rad;
+        last_cycle = Some(sample.cycle);
         expected_ns =
             if sample.flags & SENSOR_FLAG_LOCKSTEP != 0 { receive_ns } else { sample.publish_time_ns + period_ns };
     }
@@ -312,6 +317,7 @@ fn controller_stats<L: ControlLaw>(
         logged: log.len() as u64,
         log_dropped: stats.log_dropped,
         skipped_samples: stats.skipped_samples,
+        lost_samples: stats.lost_samples,
         version_mismatches: stats.version_mismatches,
         steps: counters.steps,
         q_clamps: counters.q_clamps.to_vec(),

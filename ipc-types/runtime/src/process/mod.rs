@@ -1,7 +1,8 @@
 //! What the plant and controller processes share around their loops: command-line options
-//! ([`options`]), named exit codes ([`exit`]) and the stats files each writes for the launcher
-//! ([`stats`]).
+//! ([`options`]), named exit codes ([`exit`]), the errors outside the loop ([`error`]) and the
+//! stats files each writes for the launcher ([`stats`]).
 
+pub mod error;
 pub mod exit;
 pub mod options;
 pub mod stats;

@@ -117,6 +117,9 @@ pub struct ControllerStats {
     pub log_dropped: u64,
     /// Samples skipped because a newer one was already queued.
     pub skipped_samples: u64,
+    /// Samples that never reached the controller: gaps in the cycle numbers not explained by
+    /// skipping (the subscriber's queue overflowed and dropped the oldest).
+    pub lost_samples: u64,
     /// Samples of another contract version, dropped unanswered.
     pub version_mismatches: u64,
     /// Accepted steps of the law.

@@ -13,6 +13,7 @@ use crate::reporter::{self, LoopSignals};
 use crate::timing_log::{self, CycleTiming};
 use crate::{Args, DEFAULT_CPU};
 use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
+use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
 use pair_runtime::process::stats::{Mode, PlantEnding, PlantStats, write_json};
@@ -26,7 +27,7 @@ use plant::error::PlantStepError;
 use plant::run_config::RunConfig;
 use plant::telemetry::TelemetryRecord;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use thiserror::Error;
@@ -41,12 +42,9 @@ const MISSES_BEFORE_PEER_CHECK: u32 = 5;
 /// Why the plant failed.
 #[derive(Debug, Error)]
 enum RunError {
-    /// The command line or the scenario was refused before anything started.
-    #[error("{0}")]
-    Invalid(String),
-    /// The pair's endpoint could not be opened.
+    /// Outside the loop: refused input, the endpoint, the records.
     #[error(transparent)]
-    Open(#[from] OpenError),
+    Process(#[from] ProcessError),
     /// No controller connected in time.
     #[error("no controller connected within {seconds} s")]
     NeverConnected {
@@ -56,24 +54,21 @@ enum RunError {
     /// The loop failed.
     #[error(transparent)]
     Loop(#[from] LoopError),
-    /// The records could not be written.
-    #[error("cannot write to {}: {source}", dir.display())]
-    Write {
-        /// The run folder.
-        dir: PathBuf,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
-    },
 }
 
 impl RunError {
     fn exit(&self) -> ProcessExit {
         match self {
-            Self::Invalid(_) | Self::Open(OpenError::Domain(_)) => ProcessExit::InvalidInput,
+            Self::Process(e) => e.exit(),
             Self::NeverConnected { .. } => ProcessExit::PeerGone,
-            Self::Open(_) | Self::Loop(_) | Self::Write { .. } => ProcessExit::RuntimeFailure,
+            Self::Loop(_) => ProcessExit::RuntimeFailure,
         }
+    }
+}
+
+impl From<OpenError> for RunError {
+    fn from(e: OpenError) -> Self {
+        Self::Process(e.into())
     }
 }
 
@@ -134,7 +129,7 @@ pub fn run(args: &Args) -> ProcessExit {
 }
 
 fn setup(args: &Args) -> Result<Setup, RunError> {
-    let invalid = |e: &dyn std::fmt::Display| RunError::Invalid(e.to_string());
+    let invalid = |e: &dyn std::fmt::Display| RunError::from(ProcessError::invalid(e));
     // 1. Validate everything before anything starts.
     let options = args.process.validate().map_err(|e| invalid(&e))?;
     let scenario = &args.process.scenario;
@@ -145,7 +140,7 @@ fn setup(args: &Args) -> Result<Setup, RunError> {
     if let Some(d) = args.deadline_us {
         run.deadline_us = d;
     }
-    run.validate().map_err(|e| RunError::Invalid(format!("{e} (from the command line)")))?;
+    run.validate().map_err(|e| ProcessError::invalid(format!("{e} (from the command line)")))?;
     let config = PlantConfig::from_toml_file(scenario).map_err(|e| invalid(&e))?;
     let scenario_dir = scenario.parent().map(Path::to_path_buf).unwrap_or_default();
     let model = config.load_model::<6>(&scenario_dir).map_err(|e| invalid(&e))?;
@@ -230,7 +225,7 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
     );
     if let Some(dir) = &args.process.run_dir {
         write_outputs(dir, &s, &telemetry, &timing, &stats, ending)
-            .map_err(|source| RunError::Write { dir: dir.clone(), source })?;
+            .map_err(|source| ProcessError::Write { dir: dir.clone(), source })?;
     }
     Ok(ending)
 }

@@ -1,0 +1,179 @@
+//! Reading scenario files: bounded, regular files only, and only the four known tables (feature
+//! `scenario`).
+//!
+//! Every reader of a scenario file in this crate goes through [`read_scenario_file`] and
+//! [`check_top_level_tables`]. The plant crate has the same two checks with the same messages
+//! (`plant::scenario_file`), since neither crate depends on the other.
+
+use crate::validation::ConfigError;
+use std::io::Read;
+use std::path::Path;
+
+/// Largest scenario file read, bytes (1 MiB). Scenario files are a few kilobytes.
+pub const MAX_SCENARIO_FILE_BYTES: u64 = 1 << 20;
+
+/// The top-level tables a scenario file may have: the controller's, the reference's, the plant's
+/// and the run's. Each reader reads its own and refuses any table outside these four.
+pub const SCENARIO_TABLES: [&str; 4] = ["controller", "reference", "plant", "run"];
+
+/// Largest edit distance at which an allowed table is suggested for an unknown one.
+const SUGGESTION_DISTANCE: usize = 2;
+
+/// Reads a scenario file as text.
+///
+/// Refused before it is opened unless it is a regular file (so `/dev/zero`, a FIFO or a folder
+/// never block or exhaust memory) of at most [`MAX_SCENARIO_FILE_BYTES`]. It is read through a
+/// reader bounded to one byte more than the limit, so a file that grows after the check is refused
+/// too, and memory never exceeds the limit.
+pub fn read_scenario_file(path: &Path) -> Result<String, ConfigError> {
+    let shown = || path.display().to_string();
+    let read_error = |e: std::io::Error| ConfigError::Read { path: shown(), message: e.to_string() };
+    let check = |meta: &std::fs::Metadata| -> Result<(), ConfigError> {
+        if !meta.is_file() {
+            return Err(ConfigError::NotARegularFile { path: shown(), kind: file_kind(&meta.file_type()) });
+        }
+        if meta.len() > MAX_SCENARIO_FILE_BYTES {
+            return Err(ConfigError::TooLarge { path: shown(), size: meta.len(), limit: MAX_SCENARIO_FILE_BYTES });
+        }
+        Ok(())
+    };
+    check(&std::fs::metadata(path).map_err(read_error)?)?;
+    let file = std::fs::File::open(path).map_err(read_error)?;
+    // The path may have been replaced between the check and the open: check what was opened.
+    check(&file.metadata().map_err(read_error)?)?;
+    let bytes = read_bounded(file, MAX_SCENARIO_FILE_BYTES).map_err(|e| match e {
+        Bounded::Io(e) => read_error(e),
+        Bounded::TooLarge(size) => ConfigError::TooLarge { path: shown(), size, limit: MAX_SCENARIO_FILE_BYTES },
+    })?;
+    String::from_utf8(bytes)
+        .map_err(|e| ConfigError::Read { path: shown(), message: format!("not UTF-8 text: {}", e.utf8_error()) })
+}
+
+/// Why [`read_bounded`] stopped.
+#[derive(Debug)]
+enum Bounded {
+    /// The reader failed.
+    Io(std::io::Error),
+    /// More than the limit came: this many bytes were read (the limit + 1).
+    TooLarge(u64),
+}
+
+/// Reads at most `limit` bytes; more is [`Bounded::TooLarge`] after reading `limit + 1`.
+fn read_bounded(reader: impl Read, limit: u64) -> Result<Vec<u8>, Bounded> {
+    let mut bytes = Vec::new();
+    reader.take(limit + 1).read_to_end(&mut bytes).map_err(Bounded::Io)?;
+    if bytes.len() as u64 > limit { Err(Bounded::TooLarge(bytes.len() as u64)) } else { Ok(bytes) }
+}
+
+/// What a path that is not a regular file is, for messages.
+fn file_kind(file_type: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if file_type.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if file_type.is_char_device() {
+            return "a character device";
+        }
+        if file_type.is_block_device() {
+            return "a block device";
+        }
+        if file_type.is_socket() {
+            return "a socket";
+        }
+    }
+    if file_type.is_dir() { "a directory" } else { "not a regular file" }
+}
+
+/// Refuses a top-level table or key outside [`SCENARIO_TABLES`], naming it, listing the allowed
+/// tables and suggesting the nearest one (edit distance ≤ 2).
+///
+/// Text that is not valid TOML passes: the typed parse that follows reports it with its line and
+/// column.
+pub fn check_top_level_tables(text: &str) -> Result<(), ConfigError> {
+    let Ok(document) = toml::from_str::<toml::Table>(text) else {
+        return Ok(());
+    };
+    for (name, value) in &document {
+        if SCENARIO_TABLES.contains(&name.as_str()) {
+            continue;
+        }
+        // `[name]`, or `[[name]]` (an array of tables).
+        let is_table = match value {
+            toml::Value::Table(_) => true,
+            toml::Value::Array(items) => !items.is_empty() && items.iter().all(toml::Value::is_table),
+            _ => false,
+        };
+        return Err(if is_table {
+            ConfigError::UnknownTable { table: name.clone(), suggestion: nearest_table(name).map(str::to_owned) }
+        } else {
+            ConfigError::TopLevelKey { key: name.clone() }
+        });
+    }
+    Ok(())
+}
+
+/// The allowed table nearest to `name` by edit distance, if within [`SUGGESTION_DISTANCE`]
+/// (ties: the first in [`SCENARIO_TABLES`]). Case is ignored.
+fn nearest_table(name: &str) -> Option<&'static str> {
+    let name = name.to_lowercase();
+    SCENARIO_TABLES
+        .iter()
+        .map(|table| (edit_distance(&name, table), *table))
+        .filter(|(distance, _)| *distance <= SUGGESTION_DISTANCE)
+        .min_by_key(|(distance, _)| *distance)
+        .map(|(_, table)| table)
+}
+
+/// Levenshtein distance (insertions, deletions, substitutions) between two strings, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut previous: Vec<usize> = (0..=b.len()).collect();
+    let mut current = vec![0; b.len() + 1];
+    for (i, ca) in a.chars().enumerate() {
+        current[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let substitution = previous[j] + usize::from(ca != *cb);
+            current[j + 1] = substitution.min(previous[j + 1] + 1).min(current[j] + 1);
+        }
+        std::mem::swap(&mut previous, &mut current);
+    }
+    previous[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reader_that_never_ends_is_cut_one_byte_past_the_limit() {
+        // A file that keeps growing while it is read cannot make the reader hold more than this.
+        match read_bounded(std::io::repeat(b'#'), 1000) {
+            Err(Bounded::TooLarge(read)) => assert_eq!(read, 1001),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(read_bounded(&b"[run]\n"[..], 6).unwrap(), b"[run]\n");
+    }
+
+    #[test]
+    fn arrays_of_tables_are_tables_and_other_top_level_values_are_keys() {
+        assert!(matches!(check_top_level_tables("[[rn]]\na = 1\n"), Err(ConfigError::UnknownTable { .. })));
+        assert!(matches!(check_top_level_tables("ports = [1, 2]\n"), Err(ConfigError::TopLevelKey { .. })));
+        assert!(matches!(check_top_level_tables("run = { duration_s = 1.0 }\n"), Ok(())));
+        // Not TOML: left to the typed parse, which names the line.
+        assert!(matches!(check_top_level_tables("[rn\n"), Ok(())));
+    }
+
+    #[test]
+    fn the_nearest_table_is_within_two_edits() {
+        assert_eq!(edit_distance("rn", "run"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(nearest_table("rn"), Some("run"));
+        assert_eq!(nearest_table("Plants"), Some("plant"));
+        assert_eq!(nearest_table("controler"), Some("controller"));
+        assert_eq!(nearest_table("refrence"), Some("reference"));
+        assert_eq!(nearest_table("telemetry"), None);
+        assert_eq!(nearest_table(""), None);
+    }
+}
