@@ -265,7 +265,7 @@ fn a_refused_start_is_reported_as_such_not_as_funnels_held() {
             })
             .collect::<Vec<_>>()
             .join("\n");
-    let scenario = out.join("s4_from_zero.toml");
+    let scenario = scratch_dir("refused_start_scenario").join("s4_from_zero.toml");
     std::fs::write(&scenario, text).unwrap();
     binary("plant", "plant");
     binary("controller", "controller");
@@ -286,4 +286,88 @@ fn a_refused_start_is_reported_as_such_not_as_funnels_held() {
     }
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(stdout.contains("the controller never started") && !stdout.contains("q, x"), "{stdout}");
+}
+
+#[test]
+fn a_hang_up_of_the_terminal_writes_every_record_and_the_summary() {
+    use std::os::unix::process::CommandExt;
+    let _guard = serial();
+    let out = scratch_dir("hang_up");
+    binary("plant", "plant");
+    binary("controller", "controller");
+    // The launcher and its pair in a process group of their own, as a terminal's job would be.
+    let child = Command::new(binary("bench", "launch"))
+        .env_remove("CARGO")
+        .current_dir(workspace_root())
+        .arg(s1())
+        .args(["--duration-s", "10", "--no-progress", "--out"])
+        .arg(&out)
+        .process_group(0)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(3));
+    // SAFETY: kill with a negative pid signals the child's process group; no memory is involved.
+    unsafe { libc::kill(-(child.id() as libc::pid_t), libc::SIGHUP) };
+    let output = child.wait_with_output().unwrap();
+    let s = summary(&out.join("pair0"));
+    assert_eq!(s["plant_ending"], "Interrupted", "{s:#}");
+    let rows = std::fs::read_to_string(out.join("pair0/telemetry.csv")).unwrap().lines().count() - 1;
+    assert!(rows >= 1000 && rows as u64 == s["cycles"].as_u64().unwrap(), "{rows} rows, summary {s:#}");
+    assert!(String::from_utf8_lossy(&output.stdout).contains("round trip"), "the summary was printed");
+}
+
+#[test]
+fn a_run_folder_is_never_reused_silently() {
+    let _guard = serial();
+    let out = scratch_dir("reused_run_folder");
+    std::fs::create_dir_all(out.join("pair0")).unwrap();
+    std::fs::write(out.join("pair0/plant_stats.json"), "{}").unwrap();
+    let output = Command::new(binary("bench", "launch"))
+        .env_remove("CARGO")
+        .current_dir(workspace_root())
+        .arg(s1())
+        .args(["--lockstep", "--no-progress", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("already holds files") && stderr.contains("another --out"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(out.join("pair0/plant_stats.json")).unwrap(), "{}", "untouched");
+}
+
+#[test]
+fn a_plant_with_a_run_dir_it_cannot_write_refuses_to_start() {
+    let started = Instant::now();
+    let output = Command::new(binary("plant", "plant"))
+        .arg("--scenario")
+        .arg(s1())
+        .args(["--run-dir", "/proc/space-arm-no-such-dir", "--connect-timeout-s", "30"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("/proc/space-arm-no-such-dir") && stderr.contains("writable --run-dir"), "{stderr}");
+    assert!(started.elapsed() < Duration::from_secs(20), "refused at once, not after waiting for a controller");
+}
+
+#[test]
+fn a_run_whose_buffers_cannot_fit_in_memory_is_refused_before_it_starts() {
+    let available = pair_runtime::process::preflight::available_memory_bytes().unwrap_or(u64::MAX);
+    // 86400 s (the documented maximum) needs about 30 GB for the plant's records.
+    if available > 29_000_000_000 {
+        eprintln!("skipped: this machine has {} GB available, enough for a day's records", available / 1_000_000_000);
+        return;
+    }
+    let output = Command::new(binary("plant", "plant"))
+        .arg("--scenario")
+        .arg(s1())
+        .args(["--duration-s", "86400"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("GB of preallocated buffers are needed") && stderr.contains("--duration-s"), "{stderr}");
 }

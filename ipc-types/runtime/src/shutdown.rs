@@ -1,5 +1,5 @@
-//! SIGINT/SIGTERM as a flag the 1 kHz loops poll, so Ctrl-C stops both processes cleanly and
-//! each still writes what it recorded.
+//! SIGINT, SIGTERM and SIGHUP as a flag the 1 kHz loops poll, so Ctrl-C, a `kill` or a closed
+//! terminal stops both processes cleanly and each still writes what it recorded.
 //!
 //! The handler only stores to an atomic (async-signal-safe); no thread is started. iceoryx2's own
 //! signal handling is disabled on our nodes so there is one owner of these signals.
@@ -12,9 +12,10 @@ extern "C" fn on_signal(_: libc::c_int) {
     REQUESTED.store(true, Ordering::Relaxed);
 }
 
-/// Installs the handler for SIGINT and SIGTERM. Idempotent.
+/// Installs the handler for SIGINT, SIGTERM and SIGHUP (a hang-up of the terminal must not kill
+/// the pair before it has written its records). Idempotent.
 pub fn install_handler() {
-    for signal in [libc::SIGINT, libc::SIGTERM] {
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
         // SAFETY: a zeroed sigaction with an `extern "C"` handler that only touches an atomic is
         // a valid disposition; sigaction copies it.
         unsafe {
@@ -26,7 +27,7 @@ pub fn install_handler() {
     }
 }
 
-/// Whether SIGINT or SIGTERM arrived. Real-time safe: one relaxed atomic load.
+/// Whether SIGINT, SIGTERM or SIGHUP arrived. Real-time safe: one relaxed atomic load.
 #[inline]
 pub fn requested() -> bool {
     REQUESTED.load(Ordering::Relaxed)

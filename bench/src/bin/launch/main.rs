@@ -95,6 +95,13 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     });
     let domain = cli.service.domain().map_err(|e| e.to_string())?;
     domain.check_access().map_err(|e| e.to_string())?;
+    // A run folder is never reused silently: an earlier run's files would mix with this one's.
+    if std::fs::read_dir(&out).is_ok_and(|mut entries| entries.next().is_some()) {
+        return Err(format!(
+            "run folder {} already holds files (an earlier run?); give another --out or remove it",
+            out.display()
+        ));
+    }
     let binaries = pair_process::Binaries::next_to_this_executable()?;
     shutdown::install_handler();
 
@@ -158,15 +165,22 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 Ok(summary)
             });
         match result {
-            Ok(summary) => println!("{}", format_table(&summary)),
+            Ok(summary) => print_line(&format_table(&summary)),
             Err(e) => {
                 all_ok = false;
                 console_line!("launch: pair {}: no summary: {e}", pair.options.pair);
             }
         }
-        println!("  run folder: {}", dir.display());
+        print_line(&format!("  run folder: {}", dir.display()));
     }
     Ok(if all_ok && !shutdown::requested() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// Writes a line to stdout, ignoring a closed stdout (the terminal hung up): the records and
+/// `summary.json` are already written, and `println!` would panic.
+fn print_line(text: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stdout(), "{text}");
 }
 
 /// Keeps letters, digits, '-', '_' and '.', for use in a service name.

@@ -14,6 +14,7 @@ use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP,
 use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
+use pair_runtime::process::preflight;
 use pair_runtime::process::stats::{ControllerEnding, ControllerStats, write_json};
 use pair_runtime::realtime::{self, RtRequest};
 use pair_runtime::transport::{ControllerEndpoint, OpenError, PeerState, ReceiveError, SendError};
@@ -103,6 +104,13 @@ fn run_law<L: ControlLaw + Clone>(
     mut law: L,
 ) -> Result<ControllerEnding, RunError> {
     let pair = &args.process.pair;
+    // The records must be keepable: a writable folder and a log that fits in memory.
+    if let Some(dir) = &args.process.run_dir {
+        preflight::check_run_dir_writable(dir).map_err(ProcessError::Invalid)?;
+    }
+    let log_bytes = (args.log_capacity as u64).saturating_mul(size_of::<LogRecord>() as u64);
+    preflight::check_buffers_fit(log_bytes, &format!("the controller's log of {} steps", args.log_capacity))
+        .map_err(ProcessError::Invalid)?;
     shutdown::install_handler();
 
     // 2. Preallocate the log, touching every page so the loop never page-faults on it.

@@ -16,6 +16,7 @@ use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP,
 use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
+use pair_runtime::process::preflight;
 use pair_runtime::process::stats::{Mode, PlantEnding, PlantStats, write_json};
 use pair_runtime::realtime::{self, RtRequest};
 use pair_runtime::transport::{OpenError, PeerState, PlantEndpoint, ReceiveError, SendError};
@@ -145,6 +146,16 @@ fn setup(args: &Args) -> Result<Setup, RunError> {
     let scenario_dir = scenario.parent().map(Path::to_path_buf).unwrap_or_default();
     let model = config.load_model::<6>(&scenario_dir).map_err(|e| invalid(&e))?;
     let plant = Plant::new(model, &config).map_err(|e| invalid(&e))?;
+    // The records must be keepable: a writable folder and buffers that fit in memory.
+    if let Some(dir) = &args.process.run_dir {
+        preflight::check_run_dir_writable(dir).map_err(ProcessError::Invalid)?;
+    }
+    let record_bytes = (size_of::<TelemetryRecord<6>>() + size_of::<CycleTiming>()) as u64;
+    preflight::check_buffers_fit(
+        run.cycles().saturating_mul(record_bytes),
+        &format!("the plant's records of {} cycles", run.cycles()),
+    )
+    .map_err(ProcessError::Invalid)?;
     shutdown::install_handler();
 
     // 2. Open the pair.
