@@ -100,6 +100,8 @@ pub struct Summary {
     pub lost_samples: u64,
     /// Sensor samples of another contract version, dropped unanswered.
     pub version_mismatches: u64,
+    /// Real-time cycles run with zero torque while the controller was stalled.
+    pub stalled_cycles: u64,
     /// Whether the controller started (accepted a first sample); without it there are no funnel
     /// results.
     pub controller_started: bool,
@@ -272,6 +274,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         skipped_samples: ctrl.skipped_samples,
         lost_samples: ctrl.lost_samples,
         version_mismatches: ctrl.version_mismatches,
+        stalled_cycles: plant.stalled_cycles,
         controller_started: ctrl.steps > 0,
         after_t_note,
         funnel_clamps: ctrl.q_clamps.iter().chain(&ctrl.x_clamps).sum(),
@@ -375,6 +378,12 @@ pub fn format_table(s: &Summary) -> String {
             j.bound_x,
             j.settled_at_s.map_or("never".to_owned(), |t| format!("{t:.3} s")),
             j.max_abs_tau
+        ));
+    }
+    if s.stalled_cycles > 0 {
+        out.push_str(&format!(
+            "  stalled: {} cycles ran with zero torque while the controller was alive but silent\n",
+            s.stalled_cycles
         ));
     }
     if let Some(note) = &s.after_t_note {

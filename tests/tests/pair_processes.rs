@@ -371,3 +371,88 @@ fn a_run_whose_buffers_cannot_fit_in_memory_is_refused_before_it_starts() {
     assert_eq!(output.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("GB of preallocated buffers are needed") && stderr.contains("--duration-s"), "{stderr}");
 }
+
+/// Sends `signal` to `child`.
+fn signal(child: &std::process::Child, signal: libc::c_int) {
+    // SAFETY: kill on a child's pid; no memory-safety preconditions.
+    unsafe { libc::kill(child.id() as libc::pid_t, signal) };
+}
+
+#[test]
+fn a_frozen_controller_is_reported_as_stalled_and_the_plant_applies_zero_torque() {
+    let _guard = serial();
+    let pair = format!("frozen-rt-{}", std::process::id());
+    let dir = scratch_dir("frozen_controller_realtime");
+    let (controller_bin, plant_bin) = (binary("controller", "controller"), binary("plant", "plant"));
+    let controller = Command::new(controller_bin)
+        .args(["run", "--scenario", s1().to_str().unwrap(), "--pair", &pair, "--no-rt"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let plant = Command::new(plant_bin)
+        .args(["--scenario", s1().to_str().unwrap(), "--pair", &pair, "--duration-s", "6", "--no-rt"])
+        .args(["--stall-timeout-ms", "300", "--run-dir"])
+        .arg(&dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    signal(&controller, libc::SIGSTOP);
+    std::thread::sleep(Duration::from_millis(1500));
+    signal(&controller, libc::SIGCONT);
+    let out = exits_within(plant, Duration::from_secs(30), "plant");
+    let _ = exits_within(controller, Duration::from_secs(10), "controller");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("controller stalled") && stderr.contains("answers again"), "{stderr}");
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plant_stats.json")).unwrap()).unwrap();
+    assert!(stats["stalled_cycles"].as_u64().unwrap() > 500, "{stats:#}");
+
+    // From the plant's records: within the stall timeout (+ 1 s of slack) of the freeze's first
+    // miss, it applies zero torque (`stalled`), and keeps doing so while the freeze lasts.
+    let timing = std::fs::read_to_string(dir.join("timing.csv")).unwrap();
+    let mut lines = timing.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let (missed_col, stalled_col) = (column("missed"), column("stalled"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let missed: Vec<bool> = rows.iter().map(|r| r[missed_col] == "1").collect();
+    let stalled: Vec<bool> = rows.iter().map(|r| r[stalled_col] == "1").collect();
+    // The freeze: the first run of 100 consecutive misses (a start-up miss or two may come before).
+    let freeze = (0..missed.len() - 100).find(|&k| missed[k..k + 100].iter().all(|m| *m)).expect("the freeze");
+    let first_stalled = stalled.iter().position(|s| *s).expect("zero torque was applied");
+    assert!(
+        first_stalled >= freeze && first_stalled - freeze <= 300 + 1000,
+        "stalled from {first_stalled}, freeze from {freeze}"
+    );
+    assert!((first_stalled..first_stalled + 400).all(|k| missed[k] && stalled[k]), "zero torque throughout the freeze");
+    assert!(!stalled[stalled.len() - 1], "the controller's torques are applied again after SIGCONT");
+}
+
+#[test]
+fn a_frozen_controller_ends_a_lockstep_run_with_a_clear_message() {
+    let _guard = serial();
+    let pair = format!("frozen-ls-{}", std::process::id());
+    let (controller_bin, plant_bin) = (binary("controller", "controller"), binary("plant", "plant"));
+    let controller = Command::new(controller_bin)
+        .args(["run", "--scenario", s1().to_str().unwrap(), "--pair", &pair, "--no-rt"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let plant = Command::new(plant_bin)
+        .args(["--scenario", s1().to_str().unwrap(), "--pair", &pair, "--duration-s", "600", "--lockstep", "--no-rt"])
+        .args(["--stall-timeout-ms", "500"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1000));
+    signal(&controller, libc::SIGSTOP);
+    let out = exits_within(plant, Duration::from_secs(20), "plant");
+    signal(&controller, libc::SIGCONT);
+    signal(&controller, libc::SIGKILL);
+    let _ = controller.wait_with_output();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("controller stalled: its process is alive but has not answered cycle"), "{stderr}");
+}

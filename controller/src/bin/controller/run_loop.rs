@@ -186,6 +186,7 @@ fn control_loop<L: ControlLaw + Clone>(
     let mut last_sim_time_s = f64::NAN;
     let mut last_q = [0.0; 6];
     let mut last_cycle: Option<u64> = None;
+    let mut plant_stall_reported = false;
     let mut period_s = 0.0;
     // A copy of the law, stepped once while the wait spins just before a sample is due: it runs
     // the step's code on the law's data, so the real step finds both in the caches (after a sleep
@@ -217,7 +218,17 @@ fn control_loop<L: ControlLaw + Clone>(
                 continue;
             }
             match endpoint.peer_state() {
-                PeerState::Alive => continue,
+                PeerState::Alive => {
+                    let silent_ns = clock::monotonic_ns() - last_arrival_ns;
+                    if !plant_stall_reported && silent_ns >= options.stall_timeout_ns {
+                        plant_stall_reported = true;
+                        console_line!(
+                            "controller {pair}: plant stalled: its process is alive but has sent no sample for {} ms; waiting for it",
+                            silent_ns / 1_000_000
+                        );
+                    }
+                    continue;
+                }
                 state => {
                     console_line!(
                         "controller {pair}: plant is {} ({} ms without a sample); stopping",
@@ -286,6 +297,7 @@ fn control_loop<L: ControlLaw + Clone>(
         period_s = (sample.sim_time_s - last_sim_time_s).clamp(1e-9, 1.0);
         let period_ns = (period_s * 1e9) as u64;
         last_arrival_ns = receive_ns;
+        plant_stall_reported = false;
         last_sim_time_s = sample.sim_time_s;
         last_q = sample.q_rad;
         last_cycle = Some(sample.cycle);

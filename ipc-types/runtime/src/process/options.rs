@@ -76,6 +76,10 @@ pub struct ProcessArgs {
     /// Silence after which the peer's node is checked, ms (1-60000).
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=60_000))]
     pub peer_timeout_ms: u64,
+    /// Silence after which a peer that is alive but does not answer is reported as stalled, ms
+    /// (1-600000). The plant then applies zero torque in real time, and ends a lockstep run.
+    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(1..=600_000))]
+    pub stall_timeout_ms: u64,
     /// How long to wait for the peer to connect, s (0-3600).
     #[arg(long, default_value_t = 30.0)]
     pub connect_timeout_s: f64,
@@ -108,6 +112,8 @@ pub struct ValidatedProcessArgs {
     pub connect_timeout_ns: u64,
     /// Peer timeout, ns.
     pub peer_timeout_ns: u64,
+    /// Stall timeout, ns.
+    pub stall_timeout_ns: u64,
 }
 
 impl ProcessArgs {
@@ -126,6 +132,7 @@ impl ProcessArgs {
             strategy: self.wait.strategy(),
             connect_timeout_ns: (self.connect_timeout_s * 1e9) as u64,
             peer_timeout_ns: self.peer_timeout_ms * 1_000_000,
+            stall_timeout_ns: self.stall_timeout_ms * 1_000_000,
         })
     }
 }

@@ -26,6 +26,8 @@ pub enum PlantEnding {
     ControllerGone,
     /// The controller refused to start (initial condition outside its funnels).
     ControllerRefusedStart,
+    /// Lockstep: the controller's process was alive but did not answer within the stall timeout.
+    ControllerStalled,
 }
 
 /// Why the controller's loop ended.
@@ -92,6 +94,9 @@ pub struct PlantStats {
     pub funnel_clamp_cycles: u64,
     /// Cycles whose command was the controller's safe output.
     pub safe_output_cycles: u64,
+    /// Real time: cycles run with zero torque because the controller was alive but had not
+    /// answered for longer than the stall timeout.
+    pub stalled_cycles: u64,
     /// Wait strategy name.
     pub wait: String,
     /// Real-time settings obtained.
@@ -187,6 +192,7 @@ mod tests {
             rejected_commands: 0,
             funnel_clamp_cycles: 0,
             safe_output_cycles: 0,
+            stalled_cycles: 0,
             wait: "event".into(),
             realtime: "off".into(),
             loop_wall_s: 0.01,

@@ -103,6 +103,7 @@ struct RunStats {
     rejected_commands: u64,
     funnel_clamp_cycles: u64,
     safe_output_cycles: u64,
+    stalled_cycles: u64,
     loop_wall_s: f64,
     loop_cpu_s: f64,
 }
@@ -121,7 +122,9 @@ struct Setup {
 pub fn run(args: &Args) -> ProcessExit {
     match run_inner(args) {
         Ok(PlantEnding::Completed | PlantEnding::Interrupted) => ProcessExit::Ok,
-        Ok(PlantEnding::ControllerGone | PlantEnding::ControllerRefusedStart) => ProcessExit::PeerGone,
+        Ok(PlantEnding::ControllerGone | PlantEnding::ControllerRefusedStart | PlantEnding::ControllerStalled) => {
+            ProcessExit::PeerGone
+        }
         Err(error) => {
             console_line!("plant {}: error: {error}", args.process.pair);
             error.exit()
@@ -273,6 +276,10 @@ struct CycleLoop<'a> {
     /// The torque applied over the current step (held on a miss or a rejection).
     torque: [f64; 6],
     consecutive_misses: u32,
+    /// When the current run of unanswered cycles began (`CLOCK_MONOTONIC` ns).
+    unanswered_since_ns: Option<u64>,
+    /// Whether the controller is alive but has not answered for longer than the stall timeout.
+    stalled: bool,
     wake: clock::WakeLatency,
 }
 
@@ -294,6 +301,8 @@ impl<'a> CycleLoop<'a> {
             stats,
             torque: [0.0; 6],
             consecutive_misses: 0,
+            unanswered_since_ns: None,
+            stalled: false,
             wake: clock::WakeLatency::default(),
         }
     }
@@ -401,6 +410,15 @@ impl<'a> CycleLoop<'a> {
                         self.s.endpoint.clean_up_dead_nodes();
                         return Ok(Err(PlantEnding::ControllerGone));
                     }
+                    let waited_ns = clock::monotonic_ns() - publish_ns;
+                    if waited_ns >= self.s.options.stall_timeout_ns {
+                        console_line!(
+                            "plant {}: controller stalled: its process is alive but has not answered cycle {k} for {} ms; stopping",
+                            self.pair,
+                            waited_ns / 1_000_000
+                        );
+                        return Ok(Err(PlantEnding::ControllerStalled));
+                    }
                 }
             }
         }
@@ -417,6 +435,11 @@ impl<'a> CycleLoop<'a> {
                 }
                 self.torque = cmd.tau_nm;
                 self.consecutive_misses = 0;
+                self.unanswered_since_ns = None;
+                if self.stalled {
+                    self.stalled = false;
+                    self.signals.stall_ended.store(true, Ordering::Relaxed);
+                }
                 let clamped = cmd.status & (status::CLAMP_Q_MASK | status::CLAMP_X_MASK) != 0;
                 self.stats.funnel_clamp_cycles += u64::from(clamped);
                 self.stats.safe_output_cycles += u64::from(cmd.status & status::REJECTED_MASK != 0);
@@ -441,6 +464,19 @@ impl<'a> CycleLoop<'a> {
                     }
                 }
                 self.consecutive_misses += 1;
+                let since = *self.unanswered_since_ns.get_or_insert(record.wake_ns);
+                // Alive but silent for longer than the stall timeout (frozen, e.g. SIGSTOP): a
+                // held torque would keep accelerating the arm, so apply zero torque (no energy
+                // injected, the contract's safe output) until the controller answers again.
+                if !self.stalled && record.wake_ns.saturating_sub(since) >= self.s.options.stall_timeout_ns {
+                    self.stalled = true;
+                    self.signals.stall_began.store(true, Ordering::Relaxed);
+                }
+                if self.stalled {
+                    self.torque = [0.0; 6];
+                    self.stats.stalled_cycles += 1;
+                    record.stalled = true;
+                }
                 if self.consecutive_misses >= MISSES_BEFORE_PEER_CHECK
                     && self.s.endpoint.peer_state() != PeerState::Alive
                 {
@@ -500,6 +536,7 @@ fn write_outputs(
         rejected_commands: stats.rejected_commands,
         funnel_clamp_cycles: stats.funnel_clamp_cycles,
         safe_output_cycles: stats.safe_output_cycles,
+        stalled_cycles: stats.stalled_cycles,
         wait: s.options.strategy.name().to_owned(),
         realtime: s.rt_description.clone(),
         loop_wall_s: stats.loop_wall_s,

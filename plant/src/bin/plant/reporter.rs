@@ -22,6 +22,10 @@ pub struct LoopSignals {
     pub last_miss_cycle: AtomicU64,
     /// Set when the loop has ended.
     pub finished: AtomicBool,
+    /// Set by the loop when the controller stalled (alive, silent past the stall timeout).
+    pub stall_began: AtomicBool,
+    /// Set by the loop when a stalled controller answered again.
+    pub stall_ended: AtomicBool,
 }
 
 impl LoopSignals {
@@ -49,6 +53,14 @@ pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopS
                     let mut out = std::io::stdout().lock();
                     let _ = writeln!(out, "progress {done} {total_cycles}");
                     let _ = out.flush();
+                }
+                if signals.stall_began.swap(false, Ordering::Relaxed) {
+                    pair_runtime::console_line!(
+                        "plant {pair}: controller stalled: its process is alive but has not answered past the stall timeout; applying zero torque until it answers"
+                    );
+                }
+                if signals.stall_ended.swap(false, Ordering::Relaxed) {
+                    pair_runtime::console_line!("plant {pair}: the stalled controller answers again; applying its torques");
                 }
                 if ticks.is_multiple_of(10) || finished {
                     let misses = signals.misses.load(Ordering::Relaxed);

@@ -7,7 +7,8 @@
 //! (plant took the command), `status` (the command's status bits, plus `DEADLINE_MISSED` when
 //! none came in time), `missed` (1 if no command came by the deadline and the previous torque was
 //! held), `rejected` (1 if a command came in time but could not be applied; the previous torque
-//! was held).
+//! was held), `stalled` (1 if zero torque was applied because the controller was alive but
+//! silent past the stall timeout).
 
 use std::io::{self, Write};
 
@@ -35,10 +36,13 @@ pub struct CycleTiming {
     /// Whether a command came in time but could not be applied (another contract version or a
     /// non-finite torque; the previous torque was held).
     pub rejected: bool,
+    /// Whether zero torque was applied because the controller was stalled (alive, silent past
+    /// the stall timeout).
+    pub stalled: bool,
 }
 
 /// Header of `timing.csv`.
-pub const CSV_HEADER: &str = "cycle,scheduled_ns,wake_ns,publish_ns,controller_receive_ns,controller_send_ns,torque_receive_ns,status,missed,rejected";
+pub const CSV_HEADER: &str = "cycle,scheduled_ns,wake_ns,publish_ns,controller_receive_ns,controller_send_ns,torque_receive_ns,status,missed,rejected,stalled";
 
 /// Writes the whole log.
 pub fn write_csv(records: &[CycleTiming], out: &mut impl Write) -> io::Result<()> {
@@ -46,7 +50,7 @@ pub fn write_csv(records: &[CycleTiming], out: &mut impl Write) -> io::Result<()
     for r in records {
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             r.cycle,
             r.scheduled_ns,
             r.wake_ns,
@@ -56,7 +60,8 @@ pub fn write_csv(records: &[CycleTiming], out: &mut impl Write) -> io::Result<()
             r.torque_receive_ns,
             r.status,
             u8::from(r.missed),
-            u8::from(r.rejected)
+            u8::from(r.rejected),
+            u8::from(r.stalled)
         )?;
     }
     Ok(())
