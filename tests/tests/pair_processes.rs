@@ -456,3 +456,86 @@ fn a_frozen_controller_ends_a_lockstep_run_with_a_clear_message() {
     assert_eq!(out.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("controller stalled: its process is alive but has not answered cycle"), "{stderr}");
 }
+
+#[test]
+fn a_second_controller_a_second_plant_and_a_stranger_cannot_join_a_live_pair() {
+    let _guard = serial();
+    let (controller_bin, plant_bin) = (binary("controller", "controller"), binary("plant", "plant"));
+    let run = |pair: &str, dir: &Path| {
+        let controller = Command::new(&controller_bin)
+            .args(["run", "--scenario", s1().to_str().unwrap(), "--pair", pair, "--no-rt", "--run-dir"])
+            .arg(dir)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let plant = Command::new(&plant_bin)
+            .args(["--scenario", s1().to_str().unwrap(), "--pair", pair, "--lockstep", "--duration-s", "30", "--no-rt"])
+            .arg("--run-dir")
+            .arg(dir)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        (plant, controller)
+    };
+    let undisturbed = scratch_dir("exclusive_undisturbed");
+    let (plant, controller) = run(&format!("undisturbed-{}", std::process::id()), &undisturbed);
+    assert!(exits_within(plant, Duration::from_secs(120), "plant").status.success());
+    assert!(exits_within(controller, Duration::from_secs(10), "controller").status.success());
+
+    let live = scratch_dir("exclusive_live");
+    let pair = format!("exclusive-{}", std::process::id());
+    let (plant, controller) = run(&pair, &live);
+    std::thread::sleep(Duration::from_millis(1000));
+    let second_controller = Command::new(&controller_bin)
+        .args(["run", "--scenario", s1().to_str().unwrap(), "--pair", &pair, "--no-rt"])
+        .output()
+        .unwrap();
+    let second_plant = Command::new(&plant_bin)
+        .args(["--scenario", s1().to_str().unwrap(), "--pair", &pair, "--no-rt", "--duration-s", "1"])
+        .output()
+        .unwrap();
+    let forged = forge_into(&pair);
+    let p = exits_within(plant, Duration::from_secs(120), "plant");
+    let c = exits_within(controller, Duration::from_secs(10), "controller");
+    assert!(p.status.success(), "{}", String::from_utf8_lossy(&p.stderr));
+    assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    assert_eq!(forged, (false, false), "a stranger could create a publisher on (sensor, torque)");
+    for (who, out, node) in [("controller", &second_controller, "controller."), ("plant", &second_plant, "plant.")] {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "the second {who} must refuse: {stderr}");
+        assert!(
+            stderr.contains(&format!("pair role {node}{pair} is already played by a live process (pid")),
+            "{who}: {stderr}"
+        );
+    }
+    for file in ["telemetry.csv", "controller.csv"] {
+        assert!(
+            std::fs::read(live.join(file)).unwrap() == std::fs::read(undisturbed.join(file)).unwrap(),
+            "{file}: the live pair's records differ from an undisturbed run"
+        );
+    }
+}
+
+/// A stranger on the same machine (same user) opens a live pair's services, as iceoryx2's own
+/// tools or bindings would, and tries to publish forged sensor samples and torque commands.
+/// Returns whether it got a publisher on (sensor, torque).
+fn forge_into(pair: &str) -> (bool, bool) {
+    use iceoryx2::prelude::*;
+    use pair_runtime::wire::Wire;
+    let node = NodeBuilder::new().create::<ipc::Service>().expect("stranger's node");
+    let name = |s: &str| ServiceName::new(&format!("space_arm/{pair}/{s}")).unwrap();
+    let sensor = node.service_builder(&name("sensor")).publish_subscribe::<Wire<ipc_types::SensorSample>>().open();
+    let torque = node.service_builder(&name("torque")).publish_subscribe::<Wire<ipc_types::TorqueCommand>>().open();
+    let sensor = sensor.expect("the stranger can open the live pair's sensor service");
+    let torque = torque.expect("the stranger can open the live pair's torque service");
+    let forged_sensor = sensor.publisher_builder().create().is_ok_and(|p| {
+        let forged =
+            ipc_types::SensorSample { contract_version: 1, cycle: u64::MAX / 2, sim_time_s: 1e9, ..Default::default() };
+        p.loan_uninit().is_ok_and(|s| s.write_payload(Wire(forged)).send().is_ok())
+    });
+    let forged_torque = torque.publisher_builder().create().is_ok_and(|p| {
+        let forged = ipc_types::TorqueCommand { contract_version: 1, tau_nm: [90.0; 6], ..Default::default() };
+        p.loan_uninit().is_ok_and(|s| s.write_payload(Wire(forged)).send().is_ok())
+    });
+    (forged_sensor, forged_torque)
+}

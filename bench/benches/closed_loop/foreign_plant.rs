@@ -54,7 +54,7 @@ fn pubsub<T: ZeroCopySend + std::fmt::Debug + Copy + 'static>(
         .enable_safe_overflow(true)
         .subscriber_max_buffer_size(4)
         .history_size(0)
-        .max_publishers(2)
+        .max_publishers(1)
         .max_subscribers(4)
         .max_nodes(8)
         .open_or_create()

@@ -32,11 +32,18 @@ impl ProcessError {
         Self::Invalid(reason.to_string())
     }
 
-    /// The exit code: refused input (including a domain this user cannot use) is
-    /// [`ProcessExit::InvalidInput`], the rest [`ProcessExit::RuntimeFailure`].
+    /// The exit code: refused input (including a domain this user cannot use and a pair that
+    /// already has this role or a publisher) is [`ProcessExit::InvalidInput`], the rest
+    /// [`ProcessExit::RuntimeFailure`].
     pub fn exit(&self) -> ProcessExit {
         match self {
-            Self::Invalid(_) | Self::Open(OpenError::Domain(_)) => ProcessExit::InvalidInput,
+            Self::Invalid(_)
+            | Self::Open(
+                OpenError::Domain(_)
+                | OpenError::RoleTaken { .. }
+                | OpenError::NotExclusive { .. }
+                | OpenError::PublisherTaken { .. },
+            ) => ProcessExit::InvalidInput,
             Self::Open(_) | Self::Write { .. } => ProcessExit::RuntimeFailure,
         }
     }

@@ -26,6 +26,38 @@ pub enum OpenError {
         /// The name.
         name: String,
     },
+    /// A live process already plays this role of the pair (a second copy started by mistake?).
+    #[error(
+        "pair role {node} is already played by a live process (pid {pid}); stop it first, or give this \
+         one another --pair"
+    )]
+    RoleTaken {
+        /// The role's node name, e.g. `plant.pair0`.
+        node: String,
+        /// That process's id.
+        pid: u32,
+    },
+    /// The pair's publish-subscribe service admits more than one publisher (someone else created
+    /// it), so the pair would not be exclusive.
+    #[error(
+        "service {service} admits {allowed} publishers, but a pair admits exactly 1: it was created by \
+         another program; stop it, or use another --pair or --domain"
+    )]
+    NotExclusive {
+        /// The service name.
+        service: String,
+        /// Its publisher limit.
+        allowed: usize,
+    },
+    /// The service's one publisher is taken: another process publishes into this pair.
+    #[error(
+        "service {service} already has its one publisher: another process publishes into this pair (a \
+         second copy, or a stranger); stop it, or use another --pair"
+    )]
+    PublisherTaken {
+        /// The service name.
+        service: String,
+    },
     /// Creating the node failed.
     #[error("cannot create node {node}: {source:?}")]
     Node {

@@ -78,11 +78,18 @@ pub fn open_pubsub<T: WirePayload>(node: &Node<Svc>, name: &str) -> Result<PortF
         .enable_safe_overflow(true)
         .subscriber_max_buffer_size(QUEUE_DEPTH)
         .history_size(0)
-        .max_publishers(2)
+        .max_publishers(1)
         .max_subscribers(4)
         .max_nodes(8)
         .open_or_create()
         .map_err(|source| OpenError::PubSubService { service: name.to_owned(), source })
+        .and_then(|service| {
+            // One publisher per direction is what makes a pair exclusive: a second plant or
+            // controller, or a stranger, cannot publish into it. A service someone else created
+            // with room for more is refused rather than shared.
+            let allowed = service.static_config().max_publishers();
+            if allowed == 1 { Ok(service) } else { Err(OpenError::NotExclusive { service: name.to_owned(), allowed }) }
+        })
 }
 
 fn service_name(name: &str) -> Result<ServiceName, OpenError> {
@@ -122,6 +129,21 @@ pub struct Endpoint<In: WirePayload, Out: WirePayload> {
     prepared: std::cell::Cell<Option<OutboxSlot<Out>>>,
 }
 
+/// The process id of a live node named `name`, if there is one.
+fn live_node_pid(config: &iceoryx2::config::Config, name: &str) -> Option<u32> {
+    let mut pid = None;
+    let _ = Node::<Svc>::list(config, |node| {
+        if let NodeState::Alive(view) = &node
+            && view.details().as_ref().is_some_and(|d| d.name().as_str() == name)
+        {
+            pid = Some(view.id().pid::<Svc>().map_or(0, |p| p.value() as u32));
+            return CallbackProgression::Stop;
+        }
+        CallbackProgression::Continue
+    });
+    pid
+}
+
 /// A loaned, not yet written shared-memory slot for a sample of type `T`.
 type OutboxSlot<T> = iceoryx2::sample_mut_uninit::SampleMutUninit<Svc, std::mem::MaybeUninit<Wire<T>>, ()>;
 
@@ -136,8 +158,12 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
         let node_name_text = role.node_name(pair);
         let node_name = NodeName::new(&node_name_text)
             .map_err(|_| OpenError::InvalidName { what: "node name", name: node_name_text.clone() })?;
+        let config = domain.config();
+        if let Some(pid) = live_node_pid(&config, &node_name_text) {
+            return Err(OpenError::RoleTaken { node: node_name_text, pid });
+        }
         let node = NodeBuilder::new()
-            .config(&domain.config())
+            .config(&config)
             .name(&node_name)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Svc>()
@@ -153,10 +179,12 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
             .buffer_size(QUEUE_DEPTH)
             .create()
             .map_err(|source| OpenError::Subscriber { service: inbox.clone(), source })?;
-        let publisher = outbox_service
-            .publisher_builder()
-            .create()
-            .map_err(|source| OpenError::Publisher { service: outbox.clone(), source })?;
+        let publisher = outbox_service.publisher_builder().create().map_err(|source| match source {
+            iceoryx2::port::publisher::PublisherCreateError::ExceedsMaxSupportedPublishers => {
+                OpenError::PublisherTaken { service: outbox.clone() }
+            }
+            source => OpenError::Publisher { service: outbox.clone(), source },
+        })?;
         let listener = open_event(&node, inbox_event)?
             .listener_builder()
             .create()
