@@ -7,6 +7,10 @@ use crate::reference::Reference;
 use crate::td::TrackingDifferentiator;
 use ipc_types::status;
 
+/// Longest accepted interval between two samples, s: 1000 periods at 1 kHz. A later sample is
+/// rejected as out of order, leaving the state as it was.
+pub const MAX_SAMPLE_INTERVAL_S: f64 = 1.0;
+
 /// Tracking errors of `N` joints at one accepted sample: what a law's funnel terms see.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingErrors<const N: usize = 6> {
@@ -115,7 +119,10 @@ impl<const N: usize> TrackingCore<N> {
             self.counters.rejected_non_finite += 1;
             return Err(StepOutput::safe(status::REJECTED_NON_FINITE));
         }
-        if t <= t_prev {
+        // A time not after the previous one, or implausibly far after it, is out of order: one
+        // sample stamped far in the future would otherwise become the clock and every later real
+        // sample would be rejected (and the TD would integrate over the jump).
+        if t <= t_prev || t - t_prev > MAX_SAMPLE_INTERVAL_S {
             self.counters.rejected_out_of_order += 1;
             return Err(StepOutput::safe(status::REJECTED_OUT_OF_ORDER));
         }

@@ -82,3 +82,17 @@ fn an_absurd_jump_saturates_the_td_but_every_output_stays_finite() {
         assert!(law.diagnostics().velocity_estimate_rad_s.iter().all(|v| v.is_finite()));
     }
 }
+
+#[test]
+fn one_sample_stamped_far_in_the_future_does_not_lock_out_the_real_ones() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/s1.toml")).unwrap();
+    let mut law = controller::ControllerScenario::from_toml_str(&text).unwrap().build().unwrap();
+    law.start(0.0, &[0.0; 6]).unwrap();
+    assert!(!law.step(0.001, &[0.0; 6]).status.is_rejected());
+    let forged = law.step(1e303, &[0.0; 6]);
+    assert!(forged.status.contains(ipc_types::status::REJECTED_OUT_OF_ORDER) && forged.tau_nm == [0.0; 6]);
+    // The next real sample is answered as if the forged one never came.
+    let real = law.step(0.002, &[0.0; 6]);
+    assert!(!real.status.is_rejected(), "status {:#x}", real.status.0);
+    assert!(law.diagnostics().velocity_estimate_rad_s.iter().all(|w| w.is_finite()));
+}
