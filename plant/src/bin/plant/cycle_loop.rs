@@ -40,6 +40,10 @@ const NOTIFY_AFTER_NS: u64 = 10_000;
 /// Consecutive real-time misses after which the controller's node is looked up.
 const MISSES_BEFORE_PEER_CHECK: u32 = 5;
 
+/// While misses go on, the controller's node is looked up again every this many cycles: the
+/// look-up lists a directory, too much work for every cycle of a long stall.
+const MISSES_BETWEEN_PEER_CHECKS: u32 = 100;
+
 /// Why the plant failed.
 #[derive(Debug, Error)]
 enum RunError {
@@ -477,9 +481,9 @@ impl<'a> CycleLoop<'a> {
                     self.stats.stalled_cycles += 1;
                     record.stalled = true;
                 }
-                if self.consecutive_misses >= MISSES_BEFORE_PEER_CHECK
-                    && self.s.endpoint.peer_state() != PeerState::Alive
-                {
+                let check_peer = self.consecutive_misses >= MISSES_BEFORE_PEER_CHECK
+                    && (self.consecutive_misses - MISSES_BEFORE_PEER_CHECK).is_multiple_of(MISSES_BETWEEN_PEER_CHECKS);
+                if check_peer && self.s.endpoint.peer_state() != PeerState::Alive {
                     console_line!(
                         "plant {}: controller is gone ({} cycles unanswered); stopping",
                         self.pair,
