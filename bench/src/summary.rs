@@ -6,6 +6,7 @@ use crate::run_folder::Columns;
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
 use pair_runtime::process::stats::{ControllerEnding, ControllerStats, Mode, PlantEnding, PlantStats, read_json};
+use pair_runtime::transport::Stranger;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -127,6 +128,14 @@ pub struct Summary {
     pub plant_cpu_fraction: f64,
     /// CPU time of the controller process over its loop, as a fraction of the loop's wall time.
     pub controller_cpu_fraction: f64,
+    /// Record files that do not hold every recorded row, one line each ("telemetry.csv: 2344 of
+    /// 10000 rows written (No space left on device …)"); the summary's other fields come from
+    /// what the files hold.
+    pub incomplete_records: Vec<String>,
+    /// Processes that opened the pair's services without being its plant or controller. None of
+    /// them could publish (one publisher per direction), so nothing of theirs was answered or
+    /// applied.
+    pub strangers: Vec<Stranger>,
 }
 
 /// The latency samples of a run, ns, by name, from its `timing.csv`: wake lateness for every
@@ -287,6 +296,14 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         loop_wall_s: plant.loop_wall_s,
         plant_cpu_fraction: plant.loop_cpu_s / plant.loop_wall_s.max(1e-9),
         controller_cpu_fraction: ctrl.loop_cpu_s / ctrl.loop_wall_s.max(1e-9),
+        incomplete_records: plant
+            .records
+            .iter()
+            .chain(&ctrl.records)
+            .filter(|r| !r.is_complete())
+            .map(|r| r.describe())
+            .collect(),
+        strangers: plant.strangers,
     })
 }
 
@@ -325,6 +342,20 @@ pub fn format_table(s: &Summary) -> String {
         "  plant: {} | controller: {} | wait: {}\n",
         s.plant_realtime, s.controller_realtime, s.wait
     ));
+    if !s.incomplete_records.is_empty() {
+        out.push_str(&format!(
+            "  records incomplete: {}; the summary covers what the files hold\n",
+            s.incomplete_records.join("; ")
+        ));
+    }
+    if !s.strangers.is_empty() {
+        let list: Vec<String> = s.strangers.iter().map(ToString::to_string).collect();
+        out.push_str(&format!(
+            "  strangers: {} process(es) not of this pair opened its services ({}); none could publish into them, so none of their samples was answered and none of their commands applied\n",
+            s.strangers.len(),
+            list.join("; ")
+        ));
+    }
     out.push_str(&format!(
         "  loop {:.3} s wall ({:.0}× real time) · CPU plant {:.0} %, controller {:.0} % of the loop's wall time\n",
         s.loop_wall_s,

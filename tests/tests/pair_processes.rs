@@ -494,8 +494,10 @@ fn a_second_controller_a_second_plant_and_a_stranger_cannot_join_a_live_pair() {
         .args(["--scenario", s1().to_str().unwrap(), "--pair", &pair, "--no-rt", "--duration-s", "1"])
         .output()
         .unwrap();
-    let forged = forge_into(&pair);
+    // The stranger stays on the pair's services until the run ends, so the plant's watch sees it.
+    let (forged, stranger) = forge_into(&pair);
     let p = exits_within(plant, Duration::from_secs(120), "plant");
+    drop(stranger);
     let c = exits_within(controller, Duration::from_secs(10), "controller");
     assert!(p.status.success(), "{}", String::from_utf8_lossy(&p.stderr));
     assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
@@ -514,12 +516,32 @@ fn a_second_controller_a_second_plant_and_a_stranger_cannot_join_a_live_pair() {
             "{file}: the live pair's records differ from an undisturbed run"
         );
     }
+    // The attempt is counted and reported: the plant names the stranger, and nothing of its was
+    // answered or applied (no rejected, late or out-of-order sample or command).
+    let plant_stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(live.join("plant_stats.json")).unwrap()).unwrap();
+    let strangers = plant_stats["strangers"].as_array().unwrap();
+    assert!(
+        strangers.iter().any(|s| s["pid"] == std::process::id() && s["services"].as_array().unwrap().len() >= 2),
+        "the stranger (this test, pid {}) is not reported: {plant_stats:#}",
+        std::process::id()
+    );
+    assert!(String::from_utf8_lossy(&p.stderr).contains("a process that is not this pair's opened its services: pid"));
+    let controller_stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(live.join("controller_stats.json")).unwrap()).unwrap();
+    for (stats, key) in [(&plant_stats, "rejected_commands"), (&plant_stats, "late_answers")]
+        .into_iter()
+        .chain([(&controller_stats, "rejected_out_of_order"), (&controller_stats, "version_mismatches")])
+    {
+        assert_eq!(stats[key], 0, "{key}");
+    }
 }
 
 /// A stranger on the same machine (same user) opens a live pair's services, as iceoryx2's own
 /// tools or bindings would, and tries to publish forged sensor samples and torque commands.
-/// Returns whether it got a publisher on (sensor, torque).
-fn forge_into(pair: &str) -> (bool, bool) {
+/// Returns whether it got a publisher on (sensor, torque), and its node and services, which stay
+/// open until dropped.
+fn forge_into(pair: &str) -> ((bool, bool), Box<dyn std::any::Any>) {
     use iceoryx2::prelude::*;
     use pair_runtime::wire::Wire;
     let node = NodeBuilder::new().create::<ipc::Service>().expect("stranger's node");
@@ -537,5 +559,5 @@ fn forge_into(pair: &str) -> (bool, bool) {
         let forged = ipc_types::TorqueCommand { contract_version: 1, tau_nm: [90.0; 6], ..Default::default() };
         p.loan_uninit().is_ok_and(|s| s.write_payload(Wire(forged)).send().is_ok())
     });
-    (forged_sensor, forged_torque)
+    ((forged_sensor, forged_torque), Box::new((node, sensor, torque)))
 }

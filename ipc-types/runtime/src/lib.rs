@@ -5,6 +5,7 @@
 //!   direction), peer liveness, and [`wait`]: how a process waits for its next sample;
 //! * [`clock`]: the one clock both processes stamp samples with;
 //! * [`realtime`]: memory locking, core pinning and SCHED_FIFO, applied where permitted;
+//! * [`records`]: records written while the loop runs, so a crash or a full disk loses little;
 //! * [`shutdown`]: SIGINT/SIGTERM as a flag the loops poll;
 //! * [`domain`]: which iceoryx2 directory and file prefix a pair uses;
 //! * [`process`]: the skeleton both process programs share (command-line options, exit codes,
@@ -19,6 +20,7 @@ pub mod console;
 pub mod domain;
 pub mod process;
 pub mod realtime;
+pub mod records;
 pub mod shutdown;
 pub mod transport;
 pub mod wait;

@@ -151,24 +151,30 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     }
     progress.clear().ok();
 
-    // Summarise each pair.
+    // Summarise each pair: print the table first, then write the files (on a full disk the
+    // histograms may fail; summary.json has its room reserved since the pair started).
     let mut all_ok = true;
-    for pair in &pairs {
+    for pair in pairs {
         let (plant_ok, controller_ok) = pair.exit_ok();
         all_ok &= plant_ok && controller_ok;
-        let dir = &pair.options.run_dir;
-        let result = write_histograms(dir, run_config.duration_s)
-            .and_then(|_| summarize(dir, &controller_scenario, &pair.options.pair))
-            .and_then(|summary| {
-                let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
-                std::fs::write(dir.join("summary.json"), json + "\n").map_err(|e| e.to_string())?;
-                Ok(summary)
-            });
-        match result {
-            Ok(summary) => print_line(&format_table(&summary)),
+        let dir = pair.options.run_dir.clone();
+        let name = pair.options.pair.clone();
+        match summarize(&dir, &controller_scenario, &name) {
+            Ok(summary) => {
+                print_line(&format_table(&summary));
+                all_ok &= summary.incomplete_records.is_empty();
+                if let Err(e) = pair.summary_file.write_json(&summary) {
+                    all_ok = false;
+                    console_line!("launch: pair {name}: cannot write {}/summary.json: {e}", dir.display());
+                }
+                if let Err(e) = write_histograms(&dir, run_config.duration_s) {
+                    all_ok = false;
+                    console_line!("launch: pair {name}: cannot write the histograms: {e}");
+                }
+            }
             Err(e) => {
                 all_ok = false;
-                console_line!("launch: pair {}: no summary: {e}", pair.options.pair);
+                console_line!("launch: pair {name}: no summary: {e}");
             }
         }
         print_line(&format!("  run folder: {}", dir.display()));

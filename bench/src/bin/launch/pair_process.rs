@@ -2,6 +2,8 @@
 
 use pair_runtime::console_line;
 use pair_runtime::process::options::{ServiceArgs, WaitArgs};
+use pair_runtime::records::ReservedFile;
+use pair_runtime::records::reserved::STATS_FILE_ROOM;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -100,6 +102,8 @@ impl PairOptions {
 pub struct RunningPair {
     /// Its options.
     pub options: PairOptions,
+    /// `summary.json`, its room taken at the start so that a full disk cannot keep it unwritten.
+    pub summary_file: ReservedFile,
     plant: Child,
     controller: Child,
     plant_status: Option<ExitStatus>,
@@ -116,6 +120,9 @@ impl RunningPair {
     ) -> Result<Self, String> {
         std::fs::create_dir_all(&options.run_dir)
             .map_err(|e| format!("cannot create run folder {}: {e}", options.run_dir.display()))?;
+        let summary_path = options.run_dir.join("summary.json");
+        let summary_file = ReservedFile::create(&summary_path, STATS_FILE_ROOM)
+            .map_err(|e| format!("cannot write {}: {e}", summary_path.display()))?;
         let mut controller = Command::new(&binaries.controller);
         controller.arg("run");
         options.add_process_args(&mut controller, options.controller_cpu);
@@ -160,7 +167,15 @@ impl RunningPair {
             }
             bar.finish_and_clear();
         });
-        Ok(Self { options, plant, controller, plant_status: None, controller_status: None, first_exit: None })
+        Ok(Self {
+            options,
+            summary_file,
+            plant,
+            controller,
+            plant_status: None,
+            controller_status: None,
+            first_exit: None,
+        })
     }
 
     /// Collects exits; terminates a survivor that outlives its peer by more than the grace

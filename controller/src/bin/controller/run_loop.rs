@@ -1,10 +1,12 @@
-//! The controller process's 1 kHz loop, top to bottom: validate → preallocate the log → open the
-//! pair → lock memory, pin, raise priority (warn and carry on if refused) → loop { wait for a
-//! sample → step → send } → write the log.
+//! The controller process's 1 kHz loop, top to bottom: validate → open the pair → preallocate
+//! the log and start its writer → lock memory, pin, raise priority (warn and carry on if
+//! refused) → loop { wait for a sample → step → send → log } → finish the log and write the
+//! stats.
 //!
-//! The loop allocates nothing (the log is preallocated and prefaulted), takes no lock shared
-//! with another thread, does no I/O but the iceoryx2 send and the event waits, and builds no
-//! `String`, not even on its error path (its errors are `Copy` enums).
+//! The loop allocates nothing (the log is preallocated and prefaulted, and a writer thread turns
+//! it into `controller.csv` while the loop runs), takes no lock shared with another thread, does
+//! no I/O but the iceoryx2 send and the event waits, and builds no `String`, not even on its
+//! error path (its errors are `Copy` enums).
 
 use crate::{DEFAULT_CPU, RunArgs};
 use controller::config::LawParams;
@@ -15,12 +17,12 @@ use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
 use pair_runtime::process::preflight;
-use pair_runtime::process::stats::{ControllerEnding, ControllerStats, write_json};
+use pair_runtime::process::stats::{ControllerEnding, ControllerStats};
 use pair_runtime::realtime::{self, RtRequest};
+use pair_runtime::records::reserved::STATS_FILE_ROOM;
+use pair_runtime::records::{CsvRecordFile, RecordFileReport, RecordSink, RecordWriter, ReservedFile, record_log};
 use pair_runtime::transport::{ControllerEndpoint, OpenError, PeerState, ReceiveError, SendError};
 use pair_runtime::{clock, console_line, shutdown};
-use std::io::Write;
-use std::path::Path;
 use thiserror::Error;
 
 /// Why `controller run` failed.
@@ -78,6 +80,7 @@ pub fn run(args: &RunArgs) -> ProcessExit {
         Ok(ControllerEnding::LastSample | ControllerEnding::Interrupted) => ProcessExit::Ok,
         Ok(ControllerEnding::StartRefused) => ProcessExit::InvalidInput,
         Ok(ControllerEnding::PlantGone | ControllerEnding::NeverConnected) => ProcessExit::PeerGone,
+        Ok(ControllerEnding::Failed) => ProcessExit::RuntimeFailure,
         Err(error) => {
             console_line!("controller {}: error: {error}", args.process.pair);
             error.exit()
@@ -113,13 +116,30 @@ fn run_law<L: ControlLaw + Clone>(
         .map_err(ProcessError::Invalid)?;
     shutdown::install_handler();
 
-    // 2. Preallocate the log, touching every page so the loop never page-faults on it.
-    let mut log: Vec<LogRecord> = Vec::with_capacity(args.log_capacity);
-    log.resize(args.log_capacity, LogRecord::default());
-    log.clear();
-
-    // 3. Open the pair.
+    // 2. Open the pair.
     let endpoint = ControllerEndpoint::open_controller(pair, &options.names, &options.domain)?;
+
+    // 3. Preallocate the log, touching every page so the loop never page-faults on it, and with
+    //    a run folder start its writer and reserve the stats file's room.
+    let (mut log, log_source) = record_log(args.log_capacity, LogRecord::default());
+    let files = match &args.process.run_dir {
+        Some(dir) => {
+            let write_error = |source| ProcessError::Write { dir: dir.clone(), source };
+            let file = CsvRecordFile {
+                path: dir.join("controller.csv"),
+                header: format!("{}\n", diagnostics_log::csv_header(6)).into_bytes(),
+                format_row: |r: &LogRecord, out: &mut Vec<u8>| {
+                    // Writing into a Vec cannot fail.
+                    let _ = r.write_csv_row(out);
+                },
+            };
+            let stats =
+                ReservedFile::create(&dir.join("controller_stats.json"), STATS_FILE_ROOM).map_err(write_error)?;
+            let writer = RecordWriter::start(format!("controller {pair}"), file, log_source).map_err(write_error)?;
+            Some((writer, stats))
+        }
+        None => None,
+    };
 
     // 4. Real-time setup, last, so that locking memory covers everything the loop touches: one
     //    warning if anything is refused.
@@ -140,8 +160,11 @@ fn run_law<L: ControlLaw + Clone>(
     // 5. The loop.
     let mut stats = RunStats::default();
     let loop_clock = clock::LoopClock::start();
-    let ending = control_loop(pair, options, &endpoint, &mut law, &mut log, &mut stats)?;
+    let result = control_loop(pair, options, &endpoint, &mut law, &mut log, &mut stats);
     (stats.loop_wall_s, stats.loop_cpu_s) = loop_clock.elapsed_s();
+    // A failure mid-run still leaves every step before it on disk, with stats that say so (the
+    // error itself is printed last, by `run`).
+    let ending = *result.as_ref().unwrap_or(&ControllerEnding::Failed);
 
     // 6. Report and write what was recorded.
     let counters = law.counters();
@@ -162,11 +185,12 @@ fn run_law<L: ControlLaw + Clone>(
             stats.log_dropped
         );
     }
-    if let Some(dir) = &args.process.run_dir {
-        let summary = controller_stats(&law, &log, &stats, ending, rt.to_string(), options.strategy.name());
-        write_outputs(dir, &log, &summary).map_err(|source| ProcessError::Write { dir: dir.clone(), source })?;
+    if let (Some(dir), Some((writer, stats_file))) = (&args.process.run_dir, files) {
+        let records = vec![writer.finish()];
+        let summary = controller_stats(&law, &log, &stats, ending, rt.to_string(), options.strategy.name(), records);
+        stats_file.write_json(&summary).map_err(|source| ProcessError::Write { dir: dir.clone(), source })?;
     }
-    Ok(ending)
+    Ok(result?)
 }
 
 /// Waits for, answers and logs samples until the plant's last sample, Ctrl-C, or the plant's
@@ -176,7 +200,7 @@ fn control_loop<L: ControlLaw + Clone>(
     options: &ValidatedProcessArgs,
     endpoint: &ControllerEndpoint,
     law: &mut L,
-    log: &mut Vec<LogRecord>,
+    log: &mut RecordSink<LogRecord>,
     stats: &mut RunStats,
 ) -> Result<ControllerEnding, LoopError> {
     let connect_deadline = clock::monotonic_ns() + options.connect_timeout_ns;
@@ -282,9 +306,7 @@ fn control_loop<L: ControlLaw + Clone>(
         // Answer.
         endpoint.send(command(&sample, receive_ns, output))?;
         stats.answered += 1;
-        if log.len() < log.capacity() {
-            log.push(LogRecord { cycle: sample.cycle, diagnostics: *law.diagnostics(), output });
-        } else {
+        if !log.push(LogRecord { cycle: sample.cycle, diagnostics: *law.diagnostics(), output }) {
             stats.log_dropped += 1;
         }
         if sample.flags & SENSOR_FLAG_LAST_SAMPLE != 0 {
@@ -322,11 +344,12 @@ fn command(sample: &SensorSample, receive_ns: u64, output: StepOutput) -> Torque
 
 fn controller_stats<L: ControlLaw>(
     law: &L,
-    log: &[LogRecord],
+    log: &RecordSink<LogRecord>,
     stats: &RunStats,
     ending: ControllerEnding,
     realtime: String,
     wait: &str,
+    records: Vec<RecordFileReport>,
 ) -> ControllerStats {
     let counters = law.counters();
     let d = law.diagnostics();
@@ -352,13 +375,6 @@ fn controller_stats<L: ControlLaw>(
         wait: wait.to_owned(),
         loop_wall_s: stats.loop_wall_s,
         loop_cpu_s: stats.loop_cpu_s,
+        records,
     }
-}
-
-fn write_outputs(dir: &Path, log: &[LogRecord], stats: &ControllerStats) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let mut csv = std::io::BufWriter::new(std::fs::File::create(dir.join("controller.csv"))?);
-    diagnostics_log::write_csv(log, &mut csv)?;
-    csv.flush()?;
-    write_json(&dir.join("controller_stats.json"), stats)
 }

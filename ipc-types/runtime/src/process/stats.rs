@@ -2,6 +2,9 @@
 //! `plant_stats.json` and `controller_stats.json`. One typed struct each, serde both ways, so
 //! writer and reader cannot drift apart.
 
+use crate::records::RecordFileReport;
+use crate::records::reserved::is_placeholder;
+use crate::transport::Stranger;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -28,6 +31,9 @@ pub enum PlantEnding {
     ControllerRefusedStart,
     /// Lockstep: the controller's process was alive but did not answer within the stall timeout.
     ControllerStalled,
+    /// The plant itself failed (a simulation step or its transport; the console says why). The
+    /// records hold every cycle before the failure.
+    Failed,
 }
 
 /// Why the controller's loop ended.
@@ -43,6 +49,9 @@ pub enum ControllerEnding {
     NeverConnected,
     /// The first sample violated the law's initial conditions.
     StartRefused,
+    /// The controller's transport failed (the console says why). The records hold every step
+    /// before the failure.
+    Failed,
 }
 
 impl std::fmt::Display for Mode {
@@ -105,6 +114,12 @@ pub struct PlantStats {
     pub loop_wall_s: f64,
     /// CPU time the process used during the cycle loop (all threads), s.
     pub loop_cpu_s: f64,
+    /// How complete `telemetry.csv` and `timing.csv` are.
+    #[serde(default)]
+    pub records: Vec<RecordFileReport>,
+    /// Processes seen on the pair's services that are not the pair's (none could publish).
+    #[serde(default)]
+    pub strangers: Vec<Stranger>,
 }
 
 /// `controller_stats.json`.
@@ -153,6 +168,9 @@ pub struct ControllerStats {
     pub loop_wall_s: f64,
     /// CPU time the process used during the control loop (all threads), s.
     pub loop_cpu_s: f64,
+    /// How complete `controller.csv` is.
+    #[serde(default)]
+    pub records: Vec<RecordFileReport>,
 }
 
 /// Writes `value` as pretty JSON to `path`.
@@ -161,9 +179,16 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
     std::fs::write(path, text + "\n")
 }
 
-/// Reads a stats file written by [`write_json`], naming the file in the error.
+/// Reads a stats file written by [`write_json`] or a [`crate::records::ReservedFile`], naming
+/// the file in the error (and saying so when its process never finished it).
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if is_placeholder(&text) {
+        return Err(format!(
+            "{}: its process never finished it (it was killed, or is still running); the CSV records beside it hold what was written until then",
+            path.display()
+        ));
+    }
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
@@ -175,6 +200,17 @@ mod tests {
     fn endings_and_modes_are_written_as_the_words_the_summary_shows() {
         assert_eq!(serde_json::to_string(&PlantEnding::ControllerGone).unwrap(), "\"ControllerGone\"");
         assert_eq!(serde_json::to_string(&Mode::Lockstep).unwrap(), "\"lockstep\"");
+    }
+
+    #[test]
+    fn a_stats_file_its_process_never_finished_is_named_as_such() {
+        let dir = std::env::temp_dir().join(format!("stats-placeholder-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("plant_stats.json");
+        let _reserved = crate::records::ReservedFile::create(&path, 1024).unwrap();
+        let err = read_json::<PlantStats>(&path).unwrap_err();
+        assert!(err.contains("plant_stats.json: its process never finished it"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -197,6 +233,13 @@ mod tests {
             realtime: "off".into(),
             loop_wall_s: 0.01,
             loop_cpu_s: 0.001,
+            records: vec![RecordFileReport {
+                file: "telemetry.csv".into(),
+                rows_recorded: 10,
+                rows_written: 4,
+                error: Some("No space left on device (os error 28)".into()),
+            }],
+            strangers: vec![Stranger { pid: 7, node: String::new(), services: vec!["space_arm/p/sensor".into()] }],
         };
         let text = serde_json::to_string(&stats).unwrap();
         assert_eq!(serde_json::from_str::<PlantStats>(&text).unwrap(), stats);

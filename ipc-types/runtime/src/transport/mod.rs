@@ -6,8 +6,10 @@
 //! either may start first. The node's signal handling is off: [`crate::shutdown`] owns SIGINT.
 
 mod error;
+mod strangers;
 
 pub use error::{OpenError, ReceiveError, SendError};
+pub use strangers::{Stranger, StrangerWatch};
 
 use crate::domain::Domain;
 use crate::wait::{WaitAction, WaitStrategy, next_action};

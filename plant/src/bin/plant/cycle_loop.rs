@@ -1,13 +1,14 @@
 //! The plant process's 1 kHz loop, top to bottom: validate → open the pair → preallocate the
-//! records → lock memory, pin, raise priority (warn and carry on if refused) → wait for the
-//! controller → loop { wake up at the absolute time → publish q_k → await τ_k until the deadline
-//! → apply it (or hold τ_{k−1}) → integrate [t_k, t_k+1] → record } → write the records.
+//! records and start their writers → lock memory, pin, raise priority (warn and carry on if
+//! refused) → wait for the controller → loop { wake up at the absolute time → publish q_k →
+//! await τ_k until the deadline → apply it (or hold τ_{k−1}) → integrate [t_k, t_k+1] → record }
+//! → finish the records and write the stats.
 //!
 //! Simulated time is t_k = k·h in both modes, and a real-time run with no misses applies exactly
 //! the torques a lockstep run applies, so the two trajectories are identical bit for bit.
-//! The loop allocates nothing (records go to preallocated, prefaulted buffers), shares only
-//! relaxed atomics with the reporter thread, does no I/O but the iceoryx2 calls, and builds no
-//! `String`, not even on its error path.
+//! The loop allocates nothing (records go to preallocated, prefaulted logs that writer threads
+//! turn into CSV files while it runs), shares only atomics with the reporter and the writers,
+//! does no I/O but the iceoryx2 calls, and builds no `String`, not even on its error path.
 
 use crate::reporter::{self, LoopSignals};
 use crate::timing_log::{self, CycleTiming};
@@ -17,9 +18,11 @@ use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
 use pair_runtime::process::preflight;
-use pair_runtime::process::stats::{Mode, PlantEnding, PlantStats, write_json};
+use pair_runtime::process::stats::{Mode, PlantEnding, PlantStats};
 use pair_runtime::realtime::{self, RtRequest};
-use pair_runtime::transport::{OpenError, PeerState, PlantEndpoint, ReceiveError, SendError};
+use pair_runtime::records::reserved::STATS_FILE_ROOM;
+use pair_runtime::records::{CsvRecordFile, RecordFileReport, RecordSink, RecordWriter, ReservedFile, record_log};
+use pair_runtime::transport::{OpenError, PeerState, PlantEndpoint, ReceiveError, SendError, Stranger, StrangerWatch};
 use pair_runtime::wait::WaitStrategy;
 use pair_runtime::{clock, console_line, shutdown};
 use plant::Plant;
@@ -27,7 +30,6 @@ use plant::config::PlantConfig;
 use plant::error::PlantStepError;
 use plant::run_config::RunConfig;
 use plant::telemetry::TelemetryRecord;
-use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -122,6 +124,14 @@ struct Setup {
     rt_description: String,
 }
 
+/// Where the run's records go while it runs.
+struct Records {
+    telemetry: RecordSink<TelemetryRecord<6>>,
+    timing: RecordSink<CycleTiming>,
+    /// The writers and the stats file's reserved room (with a run folder).
+    files: Option<(Vec<RecordWriter>, ReservedFile)>,
+}
+
 /// `plant`: the process exit code (see [`ProcessExit`]).
 pub fn run(args: &Args) -> ProcessExit {
     match run_inner(args) {
@@ -129,6 +139,7 @@ pub fn run(args: &Args) -> ProcessExit {
         Ok(PlantEnding::ControllerGone | PlantEnding::ControllerRefusedStart | PlantEnding::ControllerStalled) => {
             ProcessExit::PeerGone
         }
+        Ok(PlantEnding::Failed) => ProcessExit::RuntimeFailure,
         Err(error) => {
             console_line!("plant {}: error: {error}", args.process.pair);
             error.exit()
@@ -170,6 +181,48 @@ fn setup(args: &Args) -> Result<Setup, RunError> {
     Ok(Setup { options, run, plant, endpoint, lockstep: args.lockstep, rt_description: String::new() })
 }
 
+/// Preallocates the records of `cycles` cycles and, with a run folder, starts their writers
+/// and reserves the stats file's room (so it can be written even if the disk fills up).
+fn start_records(args: &Args, cycles: u64) -> Result<Records, ProcessError> {
+    let blank = TelemetryRecord::<6> {
+        t: 0.0,
+        base_position: [0.0; 3],
+        base_orientation_wxyz: [0.0; 4],
+        base_linear_velocity: [0.0; 3],
+        base_angular_velocity: [0.0; 3],
+        q: [0.0; 6],
+        qd: [0.0; 6],
+        joint_torque: [0.0; 6],
+        base_torque: [0.0; 3],
+    };
+    let (telemetry, telemetry_source) = record_log(cycles as usize, blank);
+    let (timing, timing_source) = record_log(cycles as usize, CycleTiming::default());
+    let Some(dir) = &args.process.run_dir else { return Ok(Records { telemetry, timing, files: None }) };
+    let write_error = |source| ProcessError::Write { dir: dir.clone(), source };
+    let who = format!("plant {}", args.process.pair);
+    let mut header = Vec::new();
+    TelemetryRecord::<6>::write_csv_header(&mut header).map_err(write_error)?;
+    let telemetry_file = CsvRecordFile {
+        path: dir.join("telemetry.csv"),
+        header,
+        format_row: |r: &TelemetryRecord<6>, out: &mut Vec<u8>| {
+            // Writing into a Vec cannot fail.
+            let _ = r.write_csv_row(out);
+        },
+    };
+    let timing_file = CsvRecordFile {
+        path: dir.join("timing.csv"),
+        header: format!("{}\n", timing_log::CSV_HEADER).into_bytes(),
+        format_row: timing_log::write_csv_row,
+    };
+    let stats = ReservedFile::create(&dir.join("plant_stats.json"), STATS_FILE_ROOM).map_err(write_error)?;
+    let writers = vec![
+        RecordWriter::start(who.clone(), telemetry_file, telemetry_source).map_err(write_error)?,
+        RecordWriter::start(who, timing_file, timing_source).map_err(write_error)?,
+    ];
+    Ok(Records { telemetry, timing, files: Some((writers, stats)) })
+}
+
 /// Real-time setup, once the records are preallocated and the ports are open, so that locking
 /// memory covers everything the loop touches. Lockstep is a batch computation, not a real-time
 /// one: a SCHED_FIFO thread computing flat out would starve the machine, so it keeps normal
@@ -188,19 +241,7 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
     let pair = &args.process.pair;
     let mut s = setup(args)?;
     let cycles = s.run.cycles();
-    let blank = TelemetryRecord::<6> {
-        t: 0.0,
-        base_position: [0.0; 3],
-        base_orientation_wxyz: [0.0; 4],
-        base_linear_velocity: [0.0; 3],
-        base_angular_velocity: [0.0; 3],
-        q: [0.0; 6],
-        qd: [0.0; 6],
-        joint_torque: [0.0; 6],
-        base_torque: [0.0; 3],
-    };
-    let mut telemetry = preallocated(cycles as usize, blank);
-    let mut timing = preallocated(cycles as usize, CycleTiming::default());
+    let mut records = start_records(args, cycles)?;
     apply_realtime(args, &mut s);
 
     // 3. Wait for the controller to connect.
@@ -224,15 +265,20 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
     );
 
     let signals = Arc::new(LoopSignals::default());
-    let reporter = reporter::spawn(pair.clone(), cycles, args.progress, signals.clone());
+    let watch = StrangerWatch::new(pair, &s.options.names, &s.options.domain)?;
+    let reporter = reporter::spawn(pair.clone(), cycles, args.progress, signals.clone(), watch);
     let mut stats = RunStats::default();
     let loop_clock = pair_runtime::clock::LoopClock::start();
-    let ending = CycleLoop::new(pair, &mut s, &signals, &mut telemetry, &mut timing, &mut stats).run(cycles)?;
+    let result =
+        CycleLoop::new(pair, &mut s, &signals, &mut records.telemetry, &mut records.timing, &mut stats).run(cycles);
     (stats.loop_wall_s, stats.loop_cpu_s) = loop_clock.elapsed_s();
     signals.finished.store(true, Ordering::Relaxed);
-    let _ = reporter.join();
+    let strangers = reporter.join().unwrap_or_default();
+    // A failure mid-run still leaves every cycle before it on disk, with stats that say so
+    // (the error itself is printed last, by `run`).
+    let ending = *result.as_ref().unwrap_or(&PlantEnding::Failed);
 
-    // 4. Report and write what was recorded.
+    // 4. Report, finish the records and write the stats.
     console_line!(
         "plant {pair}: {ending:?} after {} cycles, {} deadline misses, {} plant overruns, {} late answers, {} rejected commands",
         stats.cycles,
@@ -241,19 +287,13 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
         stats.late_answers,
         stats.rejected_commands
     );
-    if let Some(dir) = &args.process.run_dir {
-        write_outputs(dir, &s, &telemetry, &timing, &stats, ending)
+    if let (Some(dir), Some((writers, stats_file))) = (&args.process.run_dir, records.files) {
+        let reports: Vec<RecordFileReport> = writers.into_iter().map(RecordWriter::finish).collect();
+        stats_file
+            .write_json(&plant_stats(&s, &stats, ending, reports, strangers))
             .map_err(|source| ProcessError::Write { dir: dir.clone(), source })?;
     }
-    Ok(ending)
-}
-
-/// A vector with room for `n` records whose pages are already touched.
-fn preallocated<T: Clone>(n: usize, blank: T) -> Vec<T> {
-    let mut v = Vec::with_capacity(n);
-    v.resize(n, blank);
-    v.clear();
-    v
+    Ok(result?)
 }
 
 /// Whether a command may be applied: right version and finite torques.
@@ -274,8 +314,8 @@ struct CycleLoop<'a> {
     pair: &'a str,
     s: &'a mut Setup,
     signals: &'a LoopSignals,
-    telemetry: &'a mut Vec<TelemetryRecord<6>>,
-    timing: &'a mut Vec<CycleTiming>,
+    telemetry: &'a mut RecordSink<TelemetryRecord<6>>,
+    timing: &'a mut RecordSink<CycleTiming>,
     stats: &'a mut RunStats,
     /// The torque applied over the current step (held on a miss or a rejection).
     torque: [f64; 6],
@@ -292,8 +332,8 @@ impl<'a> CycleLoop<'a> {
         pair: &'a str,
         s: &'a mut Setup,
         signals: &'a LoopSignals,
-        telemetry: &'a mut Vec<TelemetryRecord<6>>,
-        timing: &'a mut Vec<CycleTiming>,
+        telemetry: &'a mut RecordSink<TelemetryRecord<6>>,
+        timing: &'a mut RecordSink<CycleTiming>,
         stats: &'a mut RunStats,
     ) -> Self {
         Self {
@@ -504,30 +544,20 @@ impl<'a> CycleLoop<'a> {
         let h = self.s.run.period_s;
         let step =
             self.s.plant.step(&self.torque, k as f64 * h, h).map_err(|source| LoopError::Step { cycle: k, source })?;
+        // The logs hold every planned cycle, so a push cannot be refused.
         self.telemetry.push(step);
         Ok(())
     }
 }
 
-fn write_outputs(
-    dir: &Path,
+fn plant_stats(
     s: &Setup,
-    telemetry: &[TelemetryRecord<6>],
-    timing: &[CycleTiming],
     stats: &RunStats,
     ending: PlantEnding,
-) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let mut out = std::io::BufWriter::new(std::fs::File::create(dir.join("telemetry.csv"))?);
-    TelemetryRecord::<6>::write_csv_header(&mut out)?;
-    for r in telemetry {
-        r.write_csv_row(&mut out)?;
-    }
-    out.flush()?;
-    let mut out = std::io::BufWriter::new(std::fs::File::create(dir.join("timing.csv"))?);
-    timing_log::write_csv(timing, &mut out)?;
-    out.flush()?;
-    let plant_stats = PlantStats {
+    records: Vec<RecordFileReport>,
+    strangers: Vec<Stranger>,
+) -> PlantStats {
+    PlantStats {
         ending,
         mode: if s.lockstep { Mode::Lockstep } else { Mode::Realtime },
         cycles: stats.cycles,
@@ -545,6 +575,7 @@ fn write_outputs(
         realtime: s.rt_description.clone(),
         loop_wall_s: stats.loop_wall_s,
         loop_cpu_s: stats.loop_cpu_s,
-    };
-    write_json(&dir.join("plant_stats.json"), &plant_stats)
+        records,
+        strangers,
+    }
 }

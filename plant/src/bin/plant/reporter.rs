@@ -1,10 +1,12 @@
 //! The loop's voice: a normal-priority thread that reads atomics the loop updates and does all
-//! the printing, so the 1 kHz loop itself never blocks on I/O.
+//! the printing, so the 1 kHz loop itself never blocks on I/O. Once a second it also looks for
+//! strangers on the pair's services ([`StrangerWatch`]) and warns of each one it sees.
 //!
 //! Deadline misses are reported the way ros2_control reports overruns: at most one line a
 //! second, with the last missed cycle and the count since the previous line. With `--progress`
 //! it also prints `progress <cycle> <total>` on stdout every 100 ms for the launcher.
 
+use pair_runtime::transport::{Stranger, StrangerWatch};
 use std::io::Write;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -37,13 +39,19 @@ impl LoopSignals {
     }
 }
 
-/// Starts the reporter thread for pair `pair`.
-pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopSignals>) -> JoinHandle<()> {
+/// Starts the reporter thread for pair `pair`; it returns the strangers it saw.
+pub fn spawn(
+    pair: String,
+    total_cycles: u64,
+    progress: bool,
+    signals: Arc<LoopSignals>,
+    mut watch: StrangerWatch,
+) -> JoinHandle<Vec<Stranger>> {
     std::thread::Builder::new()
         .name("plant-reporter".into())
         .spawn(move || {
             // Started by the loop thread, it would inherit its SCHED_FIFO priority.
-            pair_runtime::realtime::run_at_normal_priority();
+            pair_runtime::realtime::run_in_background();
             let mut reported_misses = 0;
             let mut ticks = 0u64;
             loop {
@@ -63,6 +71,11 @@ pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopS
                     pair_runtime::console_line!("plant {pair}: the stalled controller answers again; applying its torques");
                 }
                 if ticks.is_multiple_of(10) || finished {
+                    for stranger in watch.scan() {
+                        pair_runtime::console_line!(
+                            "plant {pair}: warning: a process that is not this pair's opened its services: {stranger}; it cannot publish into them (one publisher per direction), but it can read the samples"
+                        );
+                    }
                     let misses = signals.misses.load(Ordering::Relaxed);
                     if misses > reported_misses {
                         pair_runtime::console_line!(
@@ -74,7 +87,7 @@ pub fn spawn(pair: String, total_cycles: u64, progress: bool, signals: Arc<LoopS
                     }
                 }
                 if finished {
-                    return;
+                    return watch.seen().to_vec();
                 }
                 ticks += 1;
                 std::thread::sleep(Duration::from_millis(100));

@@ -1,5 +1,5 @@
-//! Per-cycle time stamps of the loop, kept in a preallocated buffer and written as `timing.csv`
-//! after the run. The launcher turns them into HDR histograms.
+//! Per-cycle time stamps of the loop, kept in a preallocated log and written to `timing.csv`
+//! while the run goes on. The launcher turns them into HDR histograms.
 //!
 //! Columns (all `CLOCK_MONOTONIC` ns, 0 where not applicable): `cycle`, `scheduled_ns` (the
 //! cycle's absolute wake-up time; 0 in lockstep), `wake_ns`, `publish_ns` (sensor sample sent),
@@ -10,7 +10,7 @@
 //! was held), `stalled` (1 if zero torque was applied because the controller was alive but
 //! silent past the stall timeout).
 
-use std::io::{self, Write};
+use std::io::Write;
 
 /// The stamps of one cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -44,25 +44,22 @@ pub struct CycleTiming {
 /// Header of `timing.csv`.
 pub const CSV_HEADER: &str = "cycle,scheduled_ns,wake_ns,publish_ns,controller_receive_ns,controller_send_ns,torque_receive_ns,status,missed,rejected,stalled";
 
-/// Writes the whole log.
-pub fn write_csv(records: &[CycleTiming], out: &mut impl Write) -> io::Result<()> {
-    writeln!(out, "{CSV_HEADER}")?;
-    for r in records {
-        writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            r.cycle,
-            r.scheduled_ns,
-            r.wake_ns,
-            r.publish_ns,
-            r.controller_receive_ns,
-            r.controller_send_ns,
-            r.torque_receive_ns,
-            r.status,
-            u8::from(r.missed),
-            u8::from(r.rejected),
-            u8::from(r.stalled)
-        )?;
-    }
-    Ok(())
+/// Appends one cycle's row (with `\n`) to `out`.
+pub fn write_csv_row(r: &CycleTiming, out: &mut Vec<u8>) {
+    // Writing into a Vec cannot fail.
+    let _ = writeln!(
+        out,
+        "{},{},{},{},{},{},{},{},{},{},{}",
+        r.cycle,
+        r.scheduled_ns,
+        r.wake_ns,
+        r.publish_ns,
+        r.controller_receive_ns,
+        r.controller_send_ns,
+        r.torque_receive_ns,
+        r.status,
+        u8::from(r.missed),
+        u8::from(r.rejected),
+        u8::from(r.stalled)
+    );
 }
