@@ -41,6 +41,7 @@
 #[cfg(feature = "scenario")]
 pub mod config;
 pub mod diagnostics_log;
+pub mod dynamic;
 pub mod funnel;
 pub mod funnel_law;
 pub mod law;
