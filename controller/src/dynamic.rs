@@ -320,7 +320,10 @@ mod tests {
         let err = ptppc_from_spec(&spec(9, &[3.0; 9], &[0.5; 9])).err().unwrap();
         assert!(err.to_string().contains("controller.joints"), "{err}");
         let err = ptppc_from_spec(&spec(3, &[3.0; 2], &[0.5; 3])).err().unwrap();
-        assert!(err.to_string().contains("controller.k") && err.to_string().contains("expected one per joint (3)"), "{err}");
+        assert!(
+            err.to_string().contains("controller.k") && err.to_string().contains("expected one per joint (3)"),
+            "{err}"
+        );
         let err = ptppc_from_spec(&spec(2, &[3.0, -1.0], &[0.5; 2])).err().unwrap();
         assert!(err.to_string().contains("controller.k[2]"), "{err}");
     }
