@@ -23,14 +23,15 @@ const RUNS: usize = 25;
 /// Per-step costs of one route, ns: median and 99th percentile of the batch means, and the mean.
 struct Cost {
     p50: f64,
-    p99: f64,
+    /// `None` where the route's script reports no 99th percentile (Python).
+    p99: Option<f64>,
     mean: f64,
 }
 
 fn cost_of(mut batch_ns: Vec<f64>) -> Cost {
     batch_ns.sort_by(f64::total_cmp);
     let mean = batch_ns.iter().sum::<f64>() / batch_ns.len() as f64;
-    Cost { p50: batch_ns[batch_ns.len() / 2], p99: batch_ns[batch_ns.len() * 99 / 100], mean }
+    Cost { p50: batch_ns[batch_ns.len() / 2], p99: Some(batch_ns[batch_ns.len() * 99 / 100]), mean }
 }
 
 /// Times `step(state, k)` for k = 1‥STEPS_PER_RUN in batches after `restart(state)`, RUNS times.
@@ -91,14 +92,19 @@ fn c_program(scenario: &Path) -> Result<Cost, String> {
             .and_then(|v| v.parse().ok())
             .ok_or_else(|| format!("no {key} in the C program's output: {text}"))
     };
-    Ok(Cost { p50: field("p50_ns")?, p99: field("p99_ns")?, mean: field("mean_ns")? })
+    Ok(Cost { p50: field("p50_ns")?, p99: Some(field("p99_ns")?), mean: field("mean_ns")? })
 }
 
 /// The Python package's costs per method, or why there are none.
 fn python(scenario: &Path) -> Result<Vec<(String, Cost)>, String> {
     let script = workspace_root().join("controller/python/bench_step.py");
-    let out =
-        Command::new("python3").arg(&script).arg(scenario).output().map_err(|e| format!("cannot run python3: {e}"))?;
+    let out = Command::new("python3")
+        .arg(&script)
+        .arg("--json")
+        .arg("--scenario")
+        .arg(scenario)
+        .output()
+        .map_err(|e| format!("cannot run python3: {e}"))?;
     if !out.status.success() {
         return Err(format!(
             "{} failed (is the package installed? pip install ./controller/python): {}",
@@ -106,19 +112,15 @@ fn python(scenario: &Path) -> Result<Vec<(String, Cost)>, String> {
             String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("")
         ));
     }
-    // One line per method: `method=step p50_ns=… p99_ns=… mean_ns=…`.
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    let mut rows = Vec::new();
-    for line in text.lines().filter(|l| l.starts_with("method=")) {
-        let field =
-            |key: &str| line.split_whitespace().find_map(|kv| kv.strip_prefix(key).and_then(|v| v.strip_prefix('=')));
-        let number = |key: &str| field(key).and_then(|v| v.parse::<f64>().ok()).ok_or(format!("{key} in {line}"));
-        rows.push((
-            format!("Python {}", field("method").unwrap_or("?")),
-            Cost { p50: number("p50_ns")?, p99: number("p99_ns")?, mean: number("mean_ns")? },
-        ));
-    }
-    if rows.is_empty() { Err(format!("no method= lines in {}'s output: {text}", script.display())) } else { Ok(rows) }
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?;
+    ["step", "step_into"]
+        .iter()
+        .map(|method| {
+            let r = &report["results"][method];
+            let number = |key: &str| r[key].as_f64().ok_or_else(|| format!("no results.{method}.{key} in {report}"));
+            Ok((format!("Python {method}"), Cost { p50: number("p50_ns")?, p99: None, mean: number("mean_ns")? }))
+        })
+        .collect()
 }
 
 fn main() {
@@ -184,7 +186,8 @@ fn main() {
     println!("controller step cost by route ({RUNS} runs × 39 batches of {BATCH} steps; ns per step)");
     println!("{:<34} {:>9} {:>9} {:>9} {:>10}", "route", "p50", "p99", "mean", "p50/Rust");
     let row = |name: &str, c: &Cost| {
-        println!("{name:<34} {:>9.1} {:>9.1} {:>9.1} {:>9.2}×", c.p50, c.p99, c.mean, c.p50 / rust.p50);
+        let p99 = c.p99.map_or_else(|| "–".to_owned(), |p| format!("{p:.1}"));
+        println!("{name:<34} {:>9.1} {p99:>9} {:>9.1} {:>9.2}×", c.p50, c.mean, c.p50 / rust.p50);
     };
     row("Rust ControlLaw::step (floor)", &rust);
     row("C ABI step, called from Rust", &abi);

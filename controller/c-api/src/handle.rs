@@ -342,3 +342,65 @@ pub unsafe extern "C" fn space_arm_controller_destroy(controller: *mut SpaceArmC
         drop(unsafe { Box::from_raw(controller) });
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use controller::dynamic::{CallError, DynDiagnostics};
+
+    /// A law that panics on its second step: a stand-in for a bug.
+    struct PanicsOnSecondStep(u32);
+
+    impl DynLaw for PanicsOnSecondStep {
+        fn joints(&self) -> usize {
+            1
+        }
+        fn name(&self) -> &'static str {
+            "panics"
+        }
+        fn start(&mut self, _: f64, _: &[f64], tau: &mut [f64]) -> Result<u32, StartError> {
+            tau[0] = 1.0;
+            Ok(0)
+        }
+        fn step(&mut self, _: f64, _: &[f64], tau: &mut [f64]) -> Result<u32, CallError> {
+            self.0 += 1;
+            assert!(self.0 < 2, "a bug in the law");
+            tau[0] = 1.0;
+            Ok(0)
+        }
+        fn diagnostics(&self) -> DynDiagnostics<'_> {
+            DynDiagnostics {
+                time_s: 0.0,
+                q_err_rad: &[0.0],
+                x: &[0.0],
+                velocity_estimate_rad_s: &[0.0],
+                alpha_q: &[0.0],
+                alpha_x: &[0.0],
+            }
+        }
+        fn steps_and_rejections(&self) -> (u64, u64) {
+            (u64::from(self.0), 0)
+        }
+        fn reset(&mut self) {
+            self.0 = 0;
+        }
+    }
+
+    #[test]
+    fn a_panic_in_the_law_becomes_a_status_and_the_handle_refuses_to_step_until_reset() {
+        let mut c = SpaceArmController { law: Box::new(PanicsOnSecondStep(0)), poisoned: false };
+        let (q, mut tau) = ([0.0], [0.0]);
+        // SAFETY: a live handle and buffers of one double.
+        let step = |c: &mut SpaceArmController, tau: &mut [f64; 1]| unsafe {
+            space_arm_controller_step(c, 0.0, q.as_ptr(), 1, tau.as_mut_ptr(), 1)
+        };
+        assert_eq!(step(&mut c, &mut tau), 0);
+        assert_eq!(tau, [1.0]);
+        assert_eq!(step(&mut c, &mut tau), SPACE_ARM_CALL_FAILED | SPACE_ARM_CALL_PANICKED);
+        assert_eq!(tau, [0.0], "the safe output");
+        assert_eq!(step(&mut c, &mut tau), SPACE_ARM_CALL_FAILED | SPACE_ARM_CALL_PANICKED, "poisoned");
+        // SAFETY: a live handle.
+        assert_eq!(unsafe { space_arm_controller_reset(&mut c) }, SpaceArmResult::Ok);
+        assert_eq!(step(&mut c, &mut tau), 0, "usable again after reset");
+    }
+}
