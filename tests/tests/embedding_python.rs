@@ -37,16 +37,21 @@ fn the_python_package_installs_with_pip_and_its_tests_pass() {
     };
     run(&mut pip(&["maturin>=1.16,<1.17", "numpy", "pytest", "mypy"]), "pip install maturin numpy pytest mypy");
     // The package, built from this checkout as a user builds it (rebuilt when the sources change).
-    run(pip(&["--force-reinstall", "--no-deps"]).arg(workspace_root().join("controller/python")), "pip install ./controller/python");
+    run(
+        pip(&["--force-reinstall", "--no-deps"]).arg(workspace_root().join("controller/python")),
+        "pip install ./controller/python",
+    );
     // The pytest fixture runs the pair and `controller replay`: give it this test run's binaries.
     let bin_dir = binary("controller", "controller").parent().expect("bin dir").to_owned();
     binary("plant", "plant");
     binary("bench", "launch");
     run(
-        Command::new(&python)
-            .current_dir(workspace_root())
-            .env("SPACE_ARM_BIN_DIR", &bin_dir)
-            .args(["-m", "pytest", "-q", "controller/python/tests"]),
+        Command::new(&python).current_dir(workspace_root()).env("SPACE_ARM_BIN_DIR", &bin_dir).args([
+            "-m",
+            "pytest",
+            "-q",
+            "controller/python/tests",
+        ]),
         "pytest controller/python/tests",
     );
 }
