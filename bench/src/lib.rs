@@ -4,6 +4,7 @@ pub mod claims;
 pub mod figures;
 pub mod histogram;
 pub mod lockstep;
+pub mod mcap_export;
 pub mod plots;
 pub mod run_folder;
 pub mod step_timing;

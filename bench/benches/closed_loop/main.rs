@@ -15,6 +15,8 @@
 //! 5. Deadline misses per `--seconds` × 1000 cycles for each configuration that could reach zero.
 //! 6. Foreign timing: `controller run` against a jittery plant of another design
 //!    (`foreign_plant`), default strategy against event waits.
+//! 7. The live stream's cost: the pair with `--live` off, on with a receiver, and on with no
+//!    receiver, `--floor-seconds` each (`--only-live` runs this section alone).
 
 mod foreign_plant;
 mod raw_floor;
@@ -89,6 +91,9 @@ fn main() {
         .status()
         .expect("cargo build");
     assert!(built.success(), "building the release binaries failed");
+    if flag("--only-live") {
+        return live_cost(floor_seconds);
+    }
     let date = Command::new("date")
         .arg("-u")
         .arg("+%Y-%m-%d %H:%M UTC")
@@ -226,6 +231,47 @@ fn main() {
     }
 
     foreign_timing(&root, foreign_seconds);
+    live_cost(floor_seconds);
+}
+
+/// Section 7: RTT and misses with the live stream off, on (a receiver reading every datagram)
+/// and on with no receiver at all, twice each, interleaved so the host's drift hits all three.
+fn live_cost(seconds: u64) {
+    println!(
+        "
+7. live stream (--live udp://127.0.0.1:PORT, 100 Hz): S1 real time, {seconds} s per run"
+    );
+    println!("   {:<28} {:>9} {:>9} {:>9} {:>9} {:>7}", "live", "RTT p50", "p99", "p99.9", "max", "misses");
+    let receiver = std::net::UdpSocket::bind("127.0.0.1:0").expect("a UDP socket");
+    let port = receiver.local_addr().expect("bound").port();
+    std::thread::spawn(move || {
+        let mut buf = [0u8; 4096];
+        while receiver.recv(&mut buf).is_ok() {}
+    });
+    // A port nothing listens on: bind one, note it, close it.
+    let absent = std::net::UdpSocket::bind("127.0.0.1:0").expect("a UDP socket").local_addr().expect("bound").port();
+    let d = seconds.to_string();
+    let (with_receiver, without) = (format!("udp://127.0.0.1:{port}"), format!("udp://127.0.0.1:{absent}"));
+    for round in 0..2 {
+        for (label, live) in
+            [("off", None), ("on, receiver reading", Some(&with_receiver)), ("on, no receiver", Some(&without))]
+        {
+            let mut args = vec!["--duration-s", &d];
+            if let Some(url) = live {
+                args.extend(["--live", url]);
+            }
+            let s = pair_run(&format!("live-{round}-{}", label.replace([' ', ','], "_")), &args);
+            let rtt = latency(&s, "round_trip");
+            println!(
+                "   {label:<28} {:>9} {:>9} {:>9} {:>9} {:>7}",
+                format_ns(rtt.p50),
+                format_ns(rtt.p99),
+                format_ns(rtt.p999),
+                format_ns(rtt.max),
+                s.deadline_misses
+            );
+        }
+    }
 }
 
 /// Section 6, foreign timing: `controller run` (or the binary `--foreign-controller PATH` names,

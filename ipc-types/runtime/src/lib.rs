@@ -5,6 +5,7 @@
 //!   direction), peer liveness, and [`wait`]: how a process waits for its next sample;
 //! * [`clock`]: the one clock both processes stamp samples with;
 //! * [`realtime`]: memory locking, core pinning and SCHED_FIFO, applied where permitted;
+//! * [`live`]: a decimated copy of the records as JSON datagrams while the run goes on;
 //! * [`records`]: records written while the loop runs, so a crash or a full disk loses little;
 //! * [`shutdown`]: SIGINT/SIGTERM as a flag the loops poll;
 //! * [`domain`]: which iceoryx2 directory and file prefix a pair uses;
@@ -18,6 +19,7 @@
 pub mod clock;
 pub mod console;
 pub mod domain;
+pub mod live;
 pub mod process;
 pub mod realtime;
 pub mod records;

@@ -1,6 +1,6 @@
 //! `launch`: runs a scenario as plant/controller pairs, each pair two processes over iceoryx2,
 //! and writes one run folder per pair with `summary.json`, `telemetry.csv`, `controller.csv`,
-//! `timing.csv` and the latency histograms (`*.hgrm`, `histograms.hlog`).
+//! `timing.csv`, the latency histograms (`*.hgrm`, `histograms.hlog`) and `run.mcap`.
 
 mod pair_process;
 
@@ -8,6 +8,7 @@ use bench::summary::{format_table, summarize, write_histograms};
 use clap::Parser;
 use controller::ControllerScenario;
 use pair_process::{PairOptions, RunningPair};
+use pair_runtime::live::LiveArgs;
 use pair_runtime::process::options::{ServiceArgs, WaitArgs};
 use pair_runtime::{console_line, shutdown};
 use plant::config::PlantConfig;
@@ -52,6 +53,12 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     no_progress: bool,
+    /// Do not write run.mcap (it takes about 0.7 s and 29 MB for S1's 40 s; batch runs may skip it).
+    #[arg(long)]
+    no_mcap: bool,
+    /// Live stream of both processes' records to a UDP receiver (PlotJuggler's UDP JSON source).
+    #[command(flatten)]
+    live: LiveArgs,
 }
 
 fn main() -> ExitCode {
@@ -85,6 +92,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         run_config.deadline_us = d;
     }
     run_config.validate().map_err(|e| format!("{e} (from the command line)"))?;
+    cli.live.validate()?;
     if !(1..=16).contains(&cli.pairs) {
         return Err(format!("--pairs {} is out of range: allowed 1 to 16", cli.pairs));
     }
@@ -127,6 +135,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             duration_s: cli.duration_s,
             deadline_us: cli.deadline_us,
             cycles: run_config.cycles(),
+            live: cli.live.clone(),
         };
         pairs.push(RunningPair::start(&binaries, options, &progress)?);
     }
@@ -176,6 +185,20 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 all_ok = false;
                 console_line!("launch: pair {name}: no summary: {e}");
             }
+        }
+        // Also without a summary (a process was killed): run.mcap then holds what the CSVs hold.
+        let mcap_run = bench::mcap_export::RunInfo {
+            pair: name.clone(),
+            scenario: scenario_path.clone(),
+            lockstep: cli.lockstep,
+            period_ns: run_config.period_ns(),
+            cycles_planned: run_config.cycles(),
+        };
+        if !cli.no_mcap
+            && let Err(e) = bench::mcap_export::write_run_mcap(&dir, &mcap_run)
+        {
+            all_ok = false;
+            console_line!("launch: pair {name}: cannot write run.mcap: {e}");
         }
         print_line(&format!("  run folder: {}", dir.display()));
     }

@@ -1,6 +1,7 @@
 //! Starting, watching and stopping the two processes of one pair.
 
 use pair_runtime::console_line;
+use pair_runtime::live::LiveArgs;
 use pair_runtime::process::options::{ServiceArgs, WaitArgs};
 use pair_runtime::records::ReservedFile;
 use pair_runtime::records::reserved::STATS_FILE_ROOM;
@@ -82,6 +83,8 @@ pub struct PairOptions {
     pub deadline_us: Option<u64>,
     /// Cycles the run will have.
     pub cycles: u64,
+    /// The live stream both processes send, if any.
+    pub live: LiveArgs,
 }
 
 impl PairOptions {
@@ -95,6 +98,9 @@ impl PairOptions {
             .args(["--cpu", &cpu.to_string()])
             .arg("--run-dir")
             .arg(&self.run_dir);
+        if let Some(url) = &self.live.live {
+            cmd.args(["--live", url, "--live-rate-hz", &self.live.live_rate_hz.to_string()]);
+        }
     }
 }
 

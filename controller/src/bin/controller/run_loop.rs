@@ -8,11 +8,13 @@
 //! no I/O but the iceoryx2 send and the event waits, and builds no `String`, not even on its
 //! error path (its errors are `Copy` enums).
 
+use crate::live_fields::ControllerLive;
 use crate::{DEFAULT_CPU, RunArgs};
 use controller::config::LawParams;
 use controller::diagnostics_log::{self, LogRecord};
 use controller::{ControlLaw, ControllerScenario, Ptppc, StepOutput, TraditionalPpc};
 use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
+use pair_runtime::live::{LiveStream, TimeDecimator};
 use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
@@ -122,6 +124,16 @@ fn run_law<L: ControlLaw + Clone>(
     // 3. Preallocate the log, touching every page so the loop never page-faults on it, and with
     //    a run folder start its writer and reserve the stats file's room.
     let (mut log, log_source) = record_log(args.log_capacity, LogRecord::default());
+    let live = match options.live {
+        Some(target) => {
+            let source = ControllerLive { log: log_source.clone(), decimator: TimeDecimator::new(target.rate_hz) };
+            let stream = LiveStream::start(source, target).map_err(|e| {
+                ProcessError::invalid(format!("--live {}: cannot open a UDP socket: {e}", target.address))
+            })?;
+            Some(stream)
+        }
+        None => None,
+    };
     let files = match &args.process.run_dir {
         Some(dir) => {
             let write_error = |source| ProcessError::Write { dir: dir.clone(), source };
@@ -183,6 +195,14 @@ fn run_law<L: ControlLaw + Clone>(
             "controller {pair}: warning: the log held {} steps; {} later steps were answered but not logged (raise --log-capacity)",
             args.log_capacity,
             stats.log_dropped
+        );
+    }
+    if let Some(live) = live {
+        let report = live.finish();
+        console_line!(
+            "controller {pair}: live stream: {} datagrams sent, {} refused by the socket",
+            report.sent,
+            report.failed
         );
     }
     if let (Some(dir), Some((writer, stats_file))) = (&args.process.run_dir, files) {

@@ -2,6 +2,7 @@
 //! each program's own options with `#[command(flatten)]`.
 
 use crate::domain::{Domain, DomainError};
+use crate::live::{LiveArgs, LiveTarget};
 use crate::wait::{WaitKind, WaitStrategy};
 use clap::Args;
 use ipc_types::{ServiceNameError, ServiceNames};
@@ -83,6 +84,9 @@ pub struct ProcessArgs {
     /// How long to wait for the peer to connect, s (0-3600).
     #[arg(long, default_value_t = 30.0)]
     pub connect_timeout_s: f64,
+    /// The live stream of this process's records (off unless `--live` is given).
+    #[command(flatten)]
+    pub live: LiveArgs,
 }
 
 /// Why the shared options were refused.
@@ -97,6 +101,9 @@ pub enum OptionsError {
     /// `--connect-timeout-s` is not a finite number in range.
     #[error("--connect-timeout-s {0} is out of range: allowed 0 to 3600 s")]
     ConnectTimeout(f64),
+    /// `--live` or `--live-rate-hz` is not allowed.
+    #[error("{0}")]
+    Live(String),
 }
 
 /// The shared options, validated.
@@ -114,6 +121,8 @@ pub struct ValidatedProcessArgs {
     pub peer_timeout_ns: u64,
     /// Stall timeout, ns.
     pub stall_timeout_ns: u64,
+    /// Where to stream the records live, if anywhere.
+    pub live: Option<LiveTarget>,
 }
 
 impl ProcessArgs {
@@ -133,6 +142,7 @@ impl ProcessArgs {
             connect_timeout_ns: (self.connect_timeout_s * 1e9) as u64,
             peer_timeout_ns: self.peer_timeout_ms * 1_000_000,
             stall_timeout_ns: self.stall_timeout_ms * 1_000_000,
+            live: self.live.validate().map_err(OptionsError::Live)?,
         })
     }
 }

@@ -10,10 +10,12 @@
 //! turn into CSV files while it runs), shares only atomics with the reporter and the writers,
 //! does no I/O but the iceoryx2 calls, and builds no `String`, not even on its error path.
 
+use crate::live_fields::PlantLive;
 use crate::reporter::{self, LoopSignals};
 use crate::timing_log::{self, CycleTiming};
 use crate::{Args, DEFAULT_CPU};
 use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
+use pair_runtime::live::{LiveStream, LiveTarget, TimeDecimator};
 use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::process::options::ValidatedProcessArgs;
@@ -130,6 +132,8 @@ struct Records {
     timing: RecordSink<CycleTiming>,
     /// The writers and the stats file's reserved room (with a run folder).
     files: Option<(Vec<RecordWriter>, ReservedFile)>,
+    /// The live stream (with `--live`).
+    live: Option<LiveStream>,
 }
 
 /// `plant`: the process exit code (see [`ProcessExit`]).
@@ -183,7 +187,7 @@ fn setup(args: &Args) -> Result<Setup, RunError> {
 
 /// Preallocates the records of `cycles` cycles and, with a run folder, starts their writers
 /// and reserves the stats file's room (so it can be written even if the disk fills up).
-fn start_records(args: &Args, cycles: u64) -> Result<Records, ProcessError> {
+fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<Records, ProcessError> {
     let blank = TelemetryRecord::<6> {
         t: 0.0,
         base_position: [0.0; 3],
@@ -197,7 +201,21 @@ fn start_records(args: &Args, cycles: u64) -> Result<Records, ProcessError> {
     };
     let (telemetry, telemetry_source) = record_log(cycles as usize, blank);
     let (timing, timing_source) = record_log(cycles as usize, CycleTiming::default());
-    let Some(dir) = &args.process.run_dir else { return Ok(Records { telemetry, timing, files: None }) };
+    let live = match live {
+        Some(target) => {
+            let source = PlantLive {
+                telemetry: telemetry_source.clone(),
+                timing: timing_source.clone(),
+                decimator: TimeDecimator::new(target.rate_hz),
+            };
+            let stream = LiveStream::start(source, target).map_err(|e| {
+                ProcessError::invalid(format!("--live {}: cannot open a UDP socket: {e}", target.address))
+            })?;
+            Some(stream)
+        }
+        None => None,
+    };
+    let Some(dir) = &args.process.run_dir else { return Ok(Records { telemetry, timing, files: None, live }) };
     let write_error = |source| ProcessError::Write { dir: dir.clone(), source };
     let who = format!("plant {}", args.process.pair);
     let mut header = Vec::new();
@@ -220,7 +238,7 @@ fn start_records(args: &Args, cycles: u64) -> Result<Records, ProcessError> {
         RecordWriter::start(who.clone(), telemetry_file, telemetry_source).map_err(write_error)?,
         RecordWriter::start(who, timing_file, timing_source).map_err(write_error)?,
     ];
-    Ok(Records { telemetry, timing, files: Some((writers, stats)) })
+    Ok(Records { telemetry, timing, files: Some((writers, stats)), live })
 }
 
 /// Real-time setup, once the records are preallocated and the ports are open, so that locking
@@ -241,7 +259,7 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
     let pair = &args.process.pair;
     let mut s = setup(args)?;
     let cycles = s.run.cycles();
-    let mut records = start_records(args, cycles)?;
+    let mut records = start_records(args, cycles, s.options.live)?;
     apply_realtime(args, &mut s);
 
     // 3. Wait for the controller to connect.
@@ -287,6 +305,14 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
         stats.late_answers,
         stats.rejected_commands
     );
+    if let Some(live) = records.live {
+        let report = live.finish();
+        console_line!(
+            "plant {pair}: live stream: {} datagrams sent, {} refused by the socket",
+            report.sent,
+            report.failed
+        );
+    }
     if let (Some(dir), Some((writers, stats_file))) = (&args.process.run_dir, records.files) {
         let reports: Vec<RecordFileReport> = writers.into_iter().map(RecordWriter::finish).collect();
         stats_file

@@ -2,6 +2,7 @@
 //! clock, publishes joint angles every period and applies the controller's torques.
 
 mod cycle_loop;
+mod live_fields;
 mod reporter;
 mod timing_log;
 

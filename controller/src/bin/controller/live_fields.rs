@@ -1,0 +1,40 @@
+//! What the controller streams live (`--live`): per kept step, the law's per-joint signals and
+//! its torque and status, as flat JSON fields for PlotJuggler. The timestamp is the step's time
+//! since start, t − t0 (the plant's simulated time, which starts at 0).
+
+use controller::diagnostics_log::LogRecord;
+use pair_runtime::live::{LiveSource, TimeDecimator};
+use pair_runtime::records::RecordSource;
+
+/// The controller's log, seen as a live source.
+pub struct ControllerLive {
+    /// The log.
+    pub log: RecordSource<LogRecord>,
+    /// Which steps are sent (the same cycles as the plant's stream).
+    pub decimator: TimeDecimator,
+}
+
+impl LiveSource for ControllerLive {
+    fn published(&self) -> usize {
+        self.log.published().len()
+    }
+
+    fn fields(&self, index: usize, field: &mut dyn FnMut(&str, f64)) -> Option<f64> {
+        let r = self.log.published().get(index)?;
+        let d = &r.diagnostics;
+        if !self.decimator.keep(d.time_s) {
+            return None;
+        }
+        for j in 0..6 {
+            let n = j + 1;
+            field(&format!("controller.q_err{n}_rad"), d.q_err_rad[j]);
+            field(&format!("controller.x{n}_radps"), d.x[j]);
+            field(&format!("controller.omega{n}_radps"), d.velocity_estimate_rad_s[j]);
+            field(&format!("controller.alpha_q{n}_rad"), d.alpha_q[j]);
+            field(&format!("controller.alpha_x{n}_radps"), d.alpha_x[j]);
+            field(&format!("controller.tau{n}_nm"), r.output.tau_nm[j]);
+        }
+        field("controller.status", f64::from(r.output.status.0));
+        Some(d.time_s)
+    }
+}

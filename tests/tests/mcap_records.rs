@@ -1,0 +1,226 @@
+//! `run.mcap`, the launcher's MCAP file of a run, read back by an independent reader: the Python
+//! `mcap` package, pip-installed into the virtual environment under the target directory that
+//! `embedding_python.rs` uses too. `tests/python/check_mcap.py` compares every message with the
+//! CSV files it was made from.
+//!
+//! These tests share the machine's two cores, so they run one at a time; none asserts on time.
+
+use std::ffi::OsStr;
+use std::io::Read;
+use std::os::unix::ffi::OsStrExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+use tests::{binary, scratch_dir, workspace_root};
+
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// The virtual environment's folder under target/ (the one `embedding_python.rs` makes).
+fn venv_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    exe.parent().and_then(Path::parent).and_then(Path::parent).expect("target/").join("python-venv")
+}
+
+fn run(cmd: &mut Command, what: &str) -> Output {
+    let out = cmd.output().unwrap_or_else(|e| panic!("{what}: cannot start: {e}"));
+    assert!(
+        out.status.success(),
+        "{what} failed:\nstdout:\n{}\nstderr:\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The venv's Python with the `mcap` package.
+fn python_with_mcap() -> PathBuf {
+    let venv = venv_dir();
+    let python = venv.join("bin/python");
+    if !python.exists() {
+        run(Command::new("python3").args(["-m", "venv"]).arg(&venv), "python3 -m venv");
+    }
+    run(
+        Command::new(&python).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "mcap>=1.1,<2"]),
+        "pip install mcap",
+    );
+    python
+}
+
+/// Runs `tests/python/check_mcap.py` on `run_dir`; returns its one-line report.
+fn check_mcap(run_dir: &Path, partial: bool) -> String {
+    let python = python_with_mcap();
+    let mut cmd = Command::new(python);
+    cmd.current_dir(workspace_root()).arg(workspace_root().join("tests/python/check_mcap.py")).arg(run_dir);
+    if partial {
+        cmd.arg("--partial");
+    }
+    let out = run(&mut cmd, "check_mcap.py");
+    let line = String::from_utf8_lossy(&out.stdout).trim().to_owned();
+    assert!(line.starts_with("check_mcap: OK"), "{line}");
+    eprintln!("{line}");
+    line
+}
+
+/// The launcher, with the process binaries built first; it need not call cargo.
+fn launcher() -> Command {
+    binary("plant", "plant");
+    binary("controller", "controller");
+    let mut cmd = Command::new(binary("bench", "launch"));
+    cmd.env_remove("CARGO").current_dir(workspace_root());
+    cmd
+}
+
+/// Rows of a CSV file of whole rows (its lines after the header).
+fn rows(path: &Path) -> usize {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(text.ends_with('\n'), "{}: the last row is cut", path.display());
+    text.lines().count() - 1
+}
+
+#[test]
+fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata_and_histograms() {
+    let _guard = serial();
+    let out = scratch_dir("mcap_lockstep_s1");
+    let output = launcher()
+        .args(["scenarios/s1.toml", "--lockstep", "--no-progress", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run the launcher");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "launcher failed:\n{}\n{stderr}", String::from_utf8_lossy(&output.stdout));
+    let dir = out.join("pair0");
+    assert!(dir.join("run.mcap").is_file(), "no run.mcap:\n{stderr}");
+    assert!(!dir.join("run.mcap.partial").exists(), "the temporary file was left behind");
+    assert!(dir.join("round_trip.hgrm").is_file());
+    assert_eq!(rows(&dir.join("telemetry.csv")), 40_000);
+
+    let line = check_mcap(&dir, false);
+    assert!(line.contains("/plant/state 40000") && line.contains("/controller/step 40000"), "{line}");
+    assert!(line.contains("time base simulated") && line.contains("5 attachment(s)"), "{line}");
+
+    // The same folder exported again gives the same file, but for the scenario's path (given
+    // absolute here, relative to the workspace by the launcher above).
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let scenario = workspace_root().join("scenarios/s1.toml");
+    let info = bench::mcap_export::RunInfo {
+        pair: summary["pair"].as_str().expect("pair name").to_owned(),
+        scenario: scenario.clone(),
+        lockstep: true,
+        period_ns: 1_000_000,
+        cycles_planned: 40_000,
+    };
+    let again = out.join("again.mcap");
+    let started = Instant::now();
+    let written = bench::mcap_export::export(&dir, &info, &again).expect("export");
+    let took = started.elapsed();
+    assert!(written.notes.is_empty(), "{:?}", written.notes);
+    assert_eq!(written.messages.values().sum::<u64>(), 160_000, "{:?}", written.messages);
+    let first = std::fs::metadata(dir.join("run.mcap")).unwrap().len();
+    let extra = (scenario.to_str().unwrap().len() - "scenarios/s1.toml".len()) as u64;
+    assert_eq!(written.bytes, first + extra, "exporting the same folder twice gave files of different sizes");
+    eprintln!(
+        "run.mcap of a 40 s lockstep S1 run: {first} bytes; exported again in {:.2} s (this test's profile)",
+        took.as_secs_f64()
+    );
+}
+
+/// The pid of the `controller run` process writing into `run_dir`, found by its command line.
+fn controller_pid(run_dir: &Path) -> Option<i32> {
+    let wanted = run_dir.as_os_str().as_encoded_bytes();
+    for entry in std::fs::read_dir("/proc").ok()?.flatten() {
+        let Some(pid) = entry.file_name().to_str().and_then(|s| s.parse::<i32>().ok()) else { continue };
+        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else { continue };
+        let args: Vec<&[u8]> = cmdline.split(|b| *b == 0).collect();
+        let is_controller = args.first().is_some_and(|a| Path::new(OsStr::from_bytes(a)).ends_with("controller"));
+        if is_controller && args.get(1) == Some(&&b"run"[..]) && args.contains(&wanted) {
+            return Some(pid);
+        }
+    }
+    None
+}
+
+/// Waits for `child` at most `limit`; kills it and fails if it takes longer.
+fn wait_at_most(child: &mut Child, limit: Duration, what: &str) -> std::process::ExitStatus {
+    let deadline = Instant::now() + limit;
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what} did not end within {} s", limit.as_secs());
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn a_real_time_run_whose_controller_is_killed_still_gets_a_finished_run_mcap_of_what_the_csvs_hold() {
+    let _guard = serial();
+    let out = scratch_dir("mcap_controller_killed");
+    let run_dir = out.join("pair0");
+    let mut launch = launcher()
+        .arg(workspace_root().join("scenarios/s1.toml"))
+        .args(["--duration-s", "10", "--no-rt", "--no-progress", "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start the launcher");
+    let mut stdout = launch.stdout.take().unwrap();
+    let mut stderr = launch.stderr.take().unwrap();
+    let stdout = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = stdout.read_to_string(&mut s);
+        s
+    });
+    let stderr = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = stderr.read_to_string(&mut s);
+        s
+    });
+
+    // About 2 s in: the controller is found, and the plant has written a second of telemetry.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let pid = loop {
+        let running = std::fs::read_to_string(run_dir.join("telemetry.csv")).is_ok_and(|t| t.lines().count() > 1000);
+        if let (true, Some(pid)) = (running, controller_pid(&run_dir)) {
+            break pid;
+        }
+        assert!(Instant::now() < deadline, "the pair did not get going within 60 s");
+        assert!(launch.try_wait().unwrap().is_none(), "the launcher ended early");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    std::thread::sleep(Duration::from_secs(1));
+    // SAFETY: kill has no memory preconditions; the pid is the controller's, found just now.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0, "cannot kill the controller");
+
+    let status = wait_at_most(&mut launch, Duration::from_secs(120), "the launcher");
+    let (stdout, stderr) = (stdout.join().unwrap(), stderr.join().unwrap());
+    let said = format!("stdout:\n{stdout}\nstderr:\n{stderr}");
+    assert_eq!(status.code(), Some(1), "a killed controller is not a success\n{said}");
+    assert!(!stderr.contains("cannot write run.mcap"), "{said}");
+    assert!(run_dir.join("run.mcap").is_file(), "no run.mcap\n{said}");
+    // It was killed: its stats file was never finished, and it logged only part of the run.
+    let err = pair_runtime::process::stats::read_json::<pair_runtime::process::stats::ControllerStats>(
+        &run_dir.join("controller_stats.json"),
+    )
+    .unwrap_err();
+    assert!(err.contains("never finished"), "{err}");
+    let telemetry = rows(&run_dir.join("telemetry.csv"));
+    let logged = rows(&run_dir.join("controller.csv"));
+    assert!(logged > 0 && logged < 10_000, "controller.csv has {logged} rows");
+
+    // The Python reader: summary section present, one message per CSV row, values equal.
+    let line = check_mcap(&run_dir, true);
+    assert!(line.contains(&format!("/plant/state {telemetry},")), "telemetry.csv has {telemetry} rows: {line}");
+    assert!(line.contains(&format!("/controller/step {logged} ")), "controller.csv has {logged} rows: {line}");
+    assert!(line.contains("time base clock_monotonic"), "{line}");
+}
