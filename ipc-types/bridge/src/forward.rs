@@ -1,0 +1,290 @@
+//! The forwarding loop of one bridge, top to bottom: validate → open the zenoh link → wait for
+//! the other side's bridge → open the local role's iceoryx2 endpoint → wait for the local
+//! process → loop { local sample → zenoh; zenoh sample → check → local, with its notification }
+//! until the run ends, the local process leaves, or the other side disappears.
+//!
+//! The protocol keeps one sample in flight, so the loop waits on the side whose turn it is: on
+//! the local process after forwarding the remote's sample, on zenoh after forwarding the local
+//! one, and looks at the other in slices of [`SLICE`] so that neither can be starved.
+
+use crate::Args;
+use crate::link::{Link, LinkError, Side};
+use crate::payload::{Refusal, Versioned};
+use ipc_types::{SENSOR_FLAG_LAST_SAMPLE, SensorSample, TorqueCommand};
+use pair_runtime::console_line;
+use pair_runtime::process::exit::ProcessExit;
+use pair_runtime::transport::{
+    ControllerEndpoint, Endpoint, OpenError, PeerState, PlantEndpoint, ReceiveError, SendError,
+};
+use pair_runtime::{clock, shutdown};
+use std::time::{Duration, Instant};
+
+/// How long one wait lasts before the other direction and the peers are looked at.
+const SLICE: Duration = Duration::from_micros(200);
+
+/// How often, without local traffic, the local process's node is looked up.
+const LOCAL_CHECK: Duration = Duration::from_millis(100);
+
+/// Why a bridge failed.
+#[derive(Debug, thiserror::Error)]
+pub enum BridgeError {
+    /// Refused before anything started.
+    #[error("{0}")]
+    Invalid(String),
+    /// The zenoh link.
+    #[error(transparent)]
+    Link(#[from] LinkError),
+    /// The local iceoryx2 endpoint could not be opened.
+    #[error(transparent)]
+    Open(#[from] OpenError),
+    /// Receiving from the local process failed.
+    #[error(transparent)]
+    Receive(#[from] ReceiveError),
+    /// Sending to the local process failed.
+    #[error(transparent)]
+    Send(#[from] SendError),
+    /// The other side's bridge never appeared.
+    #[error(
+        "the {0:?} side's bridge did not appear within the connect timeout; is it running, and are --listen/--connect right?"
+    )]
+    NoRemote(Side),
+    /// The local process never connected.
+    #[error("the local process did not connect within the connect timeout")]
+    NoLocal,
+}
+
+impl BridgeError {
+    /// The exit code.
+    pub fn exit(&self) -> ProcessExit {
+        match self {
+            Self::Invalid(_)
+            | Self::Open(
+                OpenError::Domain(_)
+                | OpenError::RoleTaken { .. }
+                | OpenError::NotExclusive { .. }
+                | OpenError::PublisherTaken { .. },
+            ) => ProcessExit::InvalidInput,
+            Self::NoRemote(_) | Self::NoLocal => ProcessExit::PeerGone,
+            _ => ProcessExit::RuntimeFailure,
+        }
+    }
+}
+
+/// Counters of one bridge's run.
+#[derive(Debug, Default)]
+struct Counts {
+    to_remote: u64,
+    to_local: u64,
+    refused_size: u64,
+    refused_type: u64,
+    refused_version: u64,
+}
+
+impl Counts {
+    fn refuse(&mut self, why: Refusal) {
+        match why {
+            Refusal::Size => self.refused_size += 1,
+            Refusal::TypeName => self.refused_type += 1,
+            Refusal::Version => self.refused_version += 1,
+        }
+    }
+}
+
+/// The bridge: the exit code of a run that ended as runs end, or the error.
+pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
+    let options = args.link_options().map_err(BridgeError::Invalid)?;
+    let names = ipc_types::ServiceNames::new(&args.service.prefix, &args.pair)
+        .map_err(|e| BridgeError::Invalid(e.to_string()))?;
+    let domain = args.service.domain().map_err(|e| BridgeError::Invalid(e.to_string()))?;
+    domain.check_access().map_err(|e| BridgeError::Invalid(e.to_string()))?;
+    shutdown::install_handler();
+    let who = format!("bridge {} ({:?} side)", args.pair, args.side);
+
+    let link = Link::open(args.side, &args.key_prefix, &args.pair, &options)?;
+    let timeout = Duration::from_secs_f64(args.connect_timeout_s);
+    let started = Instant::now();
+    while !link.remote_alive() {
+        if shutdown::requested() {
+            return Ok(ProcessExit::Ok);
+        }
+        if started.elapsed() > timeout {
+            return Err(BridgeError::NoRemote(args.side.other()));
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    console_line!("{who}: the {:?} side's bridge is there; opening the local services", args.side.other());
+    // Only now does the local process see its peer: a plant must not start its clock before the
+    // controller is reachable.
+    match args.side {
+        Side::Plant => {
+            let endpoint = ControllerEndpoint::open_controller(&args.pair, &names, &domain)?;
+            Forwarder::new(who, &endpoint, &link, args).run(timeout)
+        }
+        Side::Controller => {
+            let endpoint = PlantEndpoint::open_plant(&args.pair, &names, &domain)?;
+            Forwarder::new(who, &endpoint, &link, args).run(timeout)
+        }
+    }
+}
+
+/// Whether a sample ends the run (the plant's last sample).
+trait EndsRun {
+    fn ends_run(&self) -> bool;
+}
+
+impl EndsRun for SensorSample {
+    fn ends_run(&self) -> bool {
+        self.flags & SENSOR_FLAG_LAST_SAMPLE != 0
+    }
+}
+
+impl EndsRun for TorqueCommand {
+    fn ends_run(&self) -> bool {
+        false
+    }
+}
+
+/// Which way a sample crossed the bridge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Direction {
+    ToRemote,
+    ToLocal,
+}
+
+/// Whether the plant's last sample has crossed, and its answer after it.
+#[derive(Debug, Default)]
+struct LastSample {
+    crossed: Option<Direction>,
+    answered: bool,
+}
+
+impl LastSample {
+    fn crossed(&mut self, direction: Direction, ends_run: bool) {
+        match self.crossed {
+            Some(d) if d != direction => self.answered = true,
+            None if ends_run => self.crossed = Some(direction),
+            _ => {}
+        }
+    }
+}
+
+/// One bridge's loop state.
+struct Forwarder<'a, E> {
+    who: String,
+    endpoint: &'a E,
+    link: &'a Link,
+    args: &'a Args,
+    counts: Counts,
+}
+
+impl<'a, In, Out> Forwarder<'a, Endpoint<In, Out>>
+where
+    In: Versioned + EndsRun,
+    Out: Versioned + EndsRun,
+{
+    fn new(who: String, endpoint: &'a Endpoint<In, Out>, link: &'a Link, args: &'a Args) -> Self {
+        Self { who, endpoint, link, args, counts: Counts::default() }
+    }
+
+    /// Forwards `In` from the local process to the other side and `Out` back, until the end.
+    fn run(mut self, timeout: Duration) -> Result<ProcessExit, BridgeError> {
+        let connect_deadline = Instant::now() + timeout;
+        while !self.endpoint.peer_connected() {
+            if shutdown::requested() {
+                return Ok(ProcessExit::Ok);
+            }
+            if Instant::now() > connect_deadline {
+                return Err(BridgeError::NoLocal);
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let strategy = self.args.wait.strategy();
+        // Whose turn: after a local sample went out, the other side's answer is due.
+        let mut awaiting_remote = false;
+        // The run ends with the plant's last sample and its answer: once both have crossed, the
+        // end of either peer is the end of the run, not a failure.
+        let mut last = LastSample::default();
+        let mut last_local = Instant::now();
+        loop {
+            // Local → remote.
+            let now = clock::monotonic_ns();
+            let slice_ns = SLICE.as_nanos() as u64;
+            let local = if awaiting_remote {
+                self.endpoint.try_receive()?
+            } else {
+                self.endpoint.wait_receive(strategy, now, now + slice_ns)?
+            };
+            if let Some(sample) = local {
+                self.link.send(&sample)?;
+                self.counts.to_remote += 1;
+                awaiting_remote = true;
+                last_local = Instant::now();
+                last.crossed(Direction::ToRemote, sample.ends_run());
+            }
+            // Remote → local.
+            let wait = if awaiting_remote { SLICE } else { Duration::ZERO };
+            match self.link.receive::<Out>(wait) {
+                Some(Ok(sample)) => {
+                    self.endpoint.send(sample)?;
+                    self.counts.to_local += 1;
+                    awaiting_remote = false;
+                    last.crossed(Direction::ToLocal, sample.ends_run());
+                }
+                Some(Err(why)) => {
+                    if self.counts.refused_size + self.counts.refused_type + self.counts.refused_version == 0 {
+                        console_line!(
+                            "{}: refused a payload from the other side ({why:?}: expected {} bytes of {} with contract version {}); dropping such payloads and counting them",
+                            self.who,
+                            size_of::<Out>(),
+                            Out::TYPE_NAME,
+                            ipc_types::CONTRACT_VERSION
+                        );
+                    }
+                    self.counts.refuse(why);
+                }
+                None => {}
+            }
+            // The ends.
+            if shutdown::requested() {
+                return Ok(self.report(ProcessExit::Ok));
+            }
+            if !self.link.remote_alive() {
+                if last.answered {
+                    return Ok(self.report(ProcessExit::Ok));
+                }
+                console_line!(
+                    "{}: the {:?} side is gone (its bridge left or the link was cut); leaving so that the local process sees its peer gone",
+                    self.who,
+                    self.args.side.other()
+                );
+                return Ok(self.report(ProcessExit::PeerGone));
+            }
+            if last_local.elapsed() > LOCAL_CHECK {
+                last_local = Instant::now();
+                if self.endpoint.peer_state() != PeerState::Alive {
+                    self.endpoint.clean_up_dead_nodes();
+                    if last.answered {
+                        return Ok(self.report(ProcessExit::Ok));
+                    }
+                    console_line!("{}: the local process is gone before the end of the run; leaving", self.who);
+                    return Ok(self.report(ProcessExit::PeerGone));
+                }
+            }
+        }
+    }
+
+    fn report(&self, exit: ProcessExit) -> ProcessExit {
+        let c = &self.counts;
+        console_line!(
+            "{}: {} samples to the other side, {} to the local process, refused {} (size {}, type {}, version {})",
+            self.who,
+            c.to_remote,
+            c.to_local,
+            c.refused_size + c.refused_type + c.refused_version,
+            c.refused_size,
+            c.refused_type,
+            c.refused_version
+        );
+        exit
+    }
+}

@@ -1,0 +1,157 @@
+//! The zenoh side of a bridge: a peer-mode session with explicit endpoints (multicast scouting
+//! off unless asked for), one publisher and one subscriber for the pair's two directions, and a
+//! liveliness token per side so that each bridge sees the other appear and disappear. Key
+//! expressions: `<key-prefix>/<pair>/sensor`, `…/torque`, `…/alive/plant`, `…/alive/controller`.
+
+use crate::payload::{Refusal, Versioned, from_bytes, to_bytes};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+use zenoh::Wait;
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::qos::CongestionControl;
+use zenoh::sample::{Sample, SampleKind};
+
+/// Which side of the pair this bridge stands in for, on its host.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Side {
+    /// On the plant's host: stands in for the controller there.
+    Plant,
+    /// On the controller's host: stands in for the plant there.
+    Controller,
+}
+
+impl Side {
+    /// The key word of this side's liveliness token.
+    fn word(self) -> &'static str {
+        match self {
+            Self::Plant => "plant",
+            Self::Controller => "controller",
+        }
+    }
+
+    /// The other side.
+    pub fn other(self) -> Self {
+        match self {
+            Self::Plant => Self::Controller,
+            Self::Controller => Self::Plant,
+        }
+    }
+}
+
+/// How to reach the other host.
+#[derive(Debug, Clone, Default)]
+pub struct LinkOptions {
+    /// Endpoints to listen on (`tcp/0.0.0.0:7447`, `tls/…`).
+    pub listen: Vec<String>,
+    /// Endpoints to connect to.
+    pub connect: Vec<String>,
+    /// Multicast scouting on (off by default: the link goes where it is told).
+    pub scouting: bool,
+    /// A zenoh JSON5 configuration file read first (TLS certificates, timeouts, …); the options
+    /// above override its mode, endpoints and scouting.
+    pub config_file: Option<std::path::PathBuf>,
+}
+
+/// Why the link could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum LinkError {
+    /// The configuration was refused.
+    #[error("zenoh configuration: {0}")]
+    Config(String),
+    /// The session or a declaration failed.
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+}
+
+/// An open link: the session, this side's publisher and the other side's subscriber.
+pub struct Link {
+    _session: zenoh::Session,
+    _token: zenoh::liveliness::LivelinessToken,
+    _watch: Subscriber<()>,
+    publisher: Publisher<'static>,
+    subscriber: Subscriber<FifoChannelHandler<Sample>>,
+    remote_alive: Arc<AtomicBool>,
+}
+
+fn json_list(items: &[String]) -> String {
+    let quoted: Vec<String> = items.iter().map(|e| format!("{e:?}")).collect();
+    format!("[{}]", quoted.join(","))
+}
+
+impl Link {
+    /// Opens the session for `side` of `pair` and declares its publisher (this side's direction),
+    /// subscriber (the other's) and liveliness token.
+    pub fn open(side: Side, key_prefix: &str, pair: &str, options: &LinkOptions) -> Result<Self, LinkError> {
+        let config_error = |e: &dyn std::fmt::Display| LinkError::Config(e.to_string());
+        let mut config = match &options.config_file {
+            Some(path) => zenoh::Config::from_file(path).map_err(|e| config_error(&e))?,
+            None => zenoh::Config::default(),
+        };
+        config.insert_json5("mode", "\"peer\"").map_err(|e| config_error(&e))?;
+        config.insert_json5("listen/endpoints", &json_list(&options.listen)).map_err(|e| config_error(&e))?;
+        config.insert_json5("connect/endpoints", &json_list(&options.connect)).map_err(|e| config_error(&e))?;
+        let scouting = if options.scouting { "true" } else { "false" };
+        config.insert_json5("scouting/multicast/enabled", scouting).map_err(|e| config_error(&e))?;
+        let zenoh_error = |e: zenoh::Error| LinkError::Zenoh(e.to_string());
+        let session = zenoh::open(config).wait().map_err(zenoh_error)?;
+        let key = |what: &str| format!("{key_prefix}/{pair}/{what}");
+        let (outgoing, incoming) = match side {
+            Side::Plant => ("sensor", "torque"),
+            Side::Controller => ("torque", "sensor"),
+        };
+        // Express: sent at once rather than batched; Block: never dropped by zenoh itself.
+        let publisher = session
+            .declare_publisher(key(outgoing))
+            .congestion_control(CongestionControl::Block)
+            .express(true)
+            .wait()
+            .map_err(zenoh_error)?;
+        let subscriber = session.declare_subscriber(key(incoming)).wait().map_err(zenoh_error)?;
+        let token =
+            session.liveliness().declare_token(key(&format!("alive/{}", side.word()))).wait().map_err(zenoh_error)?;
+        let remote_alive = Arc::new(AtomicBool::new(false));
+        let watch = {
+            let alive = remote_alive.clone();
+            session
+                .liveliness()
+                .declare_subscriber(key(&format!("alive/{}", side.other().word())))
+                .history(true)
+                .callback(move |sample: Sample| {
+                    alive.store(sample.kind() == SampleKind::Put, Ordering::Release);
+                })
+                .wait()
+                .map_err(zenoh_error)?
+        };
+        Ok(Self { _session: session, _token: token, _watch: watch, publisher, subscriber, remote_alive })
+    }
+
+    /// Whether the other side's bridge is there now.
+    pub fn remote_alive(&self) -> bool {
+        self.remote_alive.load(Ordering::Acquire)
+    }
+
+    /// Sends `sample` to the other side: its bytes, with its type name attached.
+    pub fn send<T: Versioned>(&self, sample: &T) -> Result<(), LinkError> {
+        use zenoh::bytes::ZBytes;
+        self.publisher
+            .put(to_bytes(sample))
+            .attachment(ZBytes::from(T::TYPE_NAME.as_bytes()))
+            .wait()
+            .map_err(|e| LinkError::Zenoh(e.to_string()))
+    }
+
+    /// The next payload from the other side within `timeout`: `None` if none came, `Some(Err)`
+    /// for one that was refused.
+    pub fn receive<T: Versioned>(&self, timeout: Duration) -> Option<Result<T, Refusal>> {
+        let sample = if timeout.is_zero() {
+            self.subscriber.try_recv().ok().flatten()?
+        } else {
+            self.subscriber.recv_timeout(timeout).ok().flatten()?
+        };
+        let payload = sample.payload().to_bytes();
+        let attachment = sample.attachment().map(|a| a.to_bytes());
+        Some(from_bytes::<T>(&payload, attachment.as_deref()))
+    }
+}
