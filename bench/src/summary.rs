@@ -428,3 +428,152 @@ pub fn format_table(s: &Summary) -> String {
     }
     out
 }
+
+/// What one host of a two-host pair (`launch --remote-controller` / `--remote-plant`) can say of
+/// its run from its own process's files: the full [`Summary`] needs both processes' files.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct HostSideSummary {
+    /// Pair name.
+    pub pair: String,
+    /// "plant" or "controller": the process that ran on this host.
+    pub side: String,
+    /// The plant's ending, cycles, misses and latencies (`plant_stats.json`, `timing.csv`), on
+    /// the plant's host.
+    pub plant: Option<PlantSide>,
+    /// The controller's answers, steps and clamps (`controller_stats.json`), on its host.
+    pub controller: Option<ControllerSide>,
+    /// Record files of this host's process that do not hold every recorded row.
+    pub incomplete_records: Vec<String>,
+}
+
+/// The plant side of a two-host pair.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct PlantSide {
+    /// Real time or lockstep.
+    pub mode: Mode,
+    /// How the plant's loop ended.
+    pub plant_ending: PlantEnding,
+    /// Cycles run.
+    pub cycles: u64,
+    /// Cycles planned.
+    pub cycles_planned: u64,
+    /// Cycles whose torque did not arrive by the deadline.
+    pub deadline_misses: u64,
+    /// Cycles on which the plant itself woke later than the deadline.
+    pub plant_overruns: u64,
+    /// Answers that arrived after their cycle's deadline.
+    pub late_answers: u64,
+    /// Real-time cycles run with zero torque while the controller was stalled.
+    pub stalled_cycles: u64,
+    /// Latency percentiles by name, ns, from `timing.csv`. The one-way latencies subtract one
+    /// host's monotonic clock from the other's: meaningful only when both run on one machine.
+    pub latency_ns: BTreeMap<String, LatencyPercentiles>,
+}
+
+/// The controller side of a two-host pair.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ControllerSide {
+    /// Control law name.
+    pub law: String,
+    /// How the controller's loop ended.
+    pub controller_ending: ControllerEnding,
+    /// Samples answered.
+    pub answered: u64,
+    /// Accepted steps of the law.
+    pub steps: u64,
+    /// Funnel clamp events (joints × steps), q and x together.
+    pub funnel_clamps: u64,
+    /// Sensor samples of another contract version, dropped unanswered.
+    pub version_mismatches: u64,
+}
+
+/// The summary of the side of a two-host pair whose process ran in `dir`: the plant's if
+/// `plant_here`, else the controller's.
+pub fn summarize_host_side(dir: &Path, pair: &str, plant_here: bool) -> Result<HostSideSummary, String> {
+    let (plant, controller, records) = if plant_here {
+        let stats: PlantStats = read_json(&dir.join("plant_stats.json"))?;
+        let hist = latency_histograms(&Columns::read(&dir.join("timing.csv"))?)?;
+        let side = PlantSide {
+            mode: stats.mode,
+            plant_ending: stats.ending,
+            cycles: stats.cycles,
+            cycles_planned: stats.cycles_planned,
+            deadline_misses: stats.deadline_misses,
+            plant_overruns: stats.plant_overruns,
+            late_answers: stats.late_answers,
+            stalled_cycles: stats.stalled_cycles,
+            latency_ns: hist.iter().map(|(k, h)| ((*k).to_owned(), h.percentiles().into())).collect(),
+        };
+        (Some(side), None, stats.records)
+    } else {
+        let stats: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
+        let side = ControllerSide {
+            law: stats.law,
+            controller_ending: stats.ending,
+            answered: stats.answered,
+            steps: stats.steps,
+            funnel_clamps: stats.q_clamps.iter().chain(&stats.x_clamps).sum(),
+            version_mismatches: stats.version_mismatches,
+        };
+        (None, Some(side), stats.records)
+    };
+    Ok(HostSideSummary {
+        pair: pair.to_owned(),
+        side: if plant_here { "plant" } else { "controller" }.to_owned(),
+        plant,
+        controller,
+        incomplete_records: records.iter().filter(|r| !r.is_complete()).map(|r| r.describe()).collect(),
+    })
+}
+
+/// The side summary as a human-readable table.
+pub fn format_host_side(s: &HostSideSummary) -> String {
+    let mut out = String::new();
+    if let Some(p) = &s.plant {
+        out.push_str(&format!(
+            "pair {} · plant side of a two-host pair · {} · {} of {} cycles · deadline misses {} · plant overruns {} · late answers {} · stalled cycles {} · plant {}\n",
+            s.pair,
+            p.mode,
+            p.cycles,
+            p.cycles_planned,
+            p.deadline_misses,
+            p.plant_overruns,
+            p.late_answers,
+            p.stalled_cycles,
+            p.plant_ending
+        ));
+        out.push_str(&format!(
+            "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n",
+            "latency", "count", "p50", "p99", "p99.9", "max"
+        ));
+        for name in LATENCY_NAMES {
+            if let Some(l) = p.latency_ns.get(name).filter(|l| l.count > 0) {
+                let clocks = if name.ends_with("one_way") { "  (two hosts' clocks)" } else { "" };
+                out.push_str(&format!(
+                    "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}{clocks}\n",
+                    name.replace('_', " "),
+                    l.count,
+                    format_ns(l.p50),
+                    format_ns(l.p99),
+                    format_ns(l.p999),
+                    format_ns(l.max)
+                ));
+            }
+        }
+        out.push_str(
+            "  one-way latencies subtract the controller host's monotonic clock from the plant host's: meaningful only on one machine\n",
+        );
+        out.push_str("  the controller's steps and funnel clamps are in its summary on the controller's host\n");
+    }
+    if let Some(c) = &s.controller {
+        out.push_str(&format!(
+            "pair {} · controller side of a two-host pair · {} · answered {} · steps {} · funnel clamps {} · {} of another contract version · controller {}\n",
+            s.pair, c.law, c.answered, c.steps, c.funnel_clamps, c.version_mismatches, c.controller_ending
+        ));
+        out.push_str("  cycles, deadline misses and latencies are in the plant's summary on the plant's host\n");
+    }
+    if !s.incomplete_records.is_empty() {
+        out.push_str(&format!("  records incomplete: {}\n", s.incomplete_records.join("; ")));
+    }
+    out
+}

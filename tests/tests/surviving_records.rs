@@ -180,3 +180,47 @@ fn a_full_disk_is_reported_when_it_happens_the_loop_finishes_and_the_summary_nam
         serde_json::from_str(&std::fs::read_to_string(out.join("pair0/summary.json")).unwrap()).unwrap();
     assert!(!summary["incomplete_records"].as_array().unwrap().is_empty(), "{summary:#}");
 }
+
+#[test]
+fn a_plant_error_mid_run_keeps_the_records_before_it_and_the_summary_says_failed() {
+    let _guard = serial();
+    // A base of 0.05 kg m² under the largest attitude gains allowed (1e5) is a stiff system that
+    // RK4 at 1 ms cannot integrate: the state goes non-finite after a few cycles.
+    let dir = scratch_dir("plant_error_mid_run");
+    let urdf = std::fs::read_to_string(workspace_root().join("models/space_arm.urdf")).unwrap();
+    let base = r#"<inertia ixx="30.0" ixy="0" ixz="0" iyy="30.0" iyz="0" izz="30.0"/>"#;
+    assert!(urdf.contains(base));
+    std::fs::write(
+        dir.join("arm.urdf"),
+        urdf.replace(base, r#"<inertia ixx="0.05" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/>"#),
+    )
+    .unwrap();
+    let s1 = std::fs::read_to_string(s1()).unwrap();
+    let model_line = s1.lines().find(|l| l.starts_with("model = ")).unwrap();
+    let scenario = s1.replace(model_line, "model = \"arm.urdf\"\nbase_kp_nm_per_rad = 1e5\nbase_kd_nms_per_rad = 1e5");
+    std::fs::write(dir.join("stiff.toml"), scenario).unwrap();
+    binary("plant", "plant");
+    binary("controller", "controller");
+    let out = dir.join("run");
+    let output = Command::new(binary("bench", "launch"))
+        .env_remove("CARGO")
+        .current_dir(workspace_root())
+        .arg(dir.join("stiff.toml"))
+        .args(["--lockstep", "--duration-s", "5", "--no-progress", "--no-mcap", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
+    assert_eq!(output.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stderr.contains("produced a non-finite state"), "{stderr}");
+    let plant: pair_runtime::process::stats::PlantStats =
+        pair_runtime::process::stats::read_json(&out.join("pair0/plant_stats.json")).unwrap();
+    assert_eq!(plant.ending, pair_runtime::process::stats::PlantEnding::Failed);
+    assert!(plant.cycles > 0 && plant.cycles < 5000, "{plant:?}");
+    // Every cycle before the failure is on disk, and the summary says how the run ended.
+    assert_eq!(whole_rows(&out.join("pair0/telemetry.csv")) as u64, plant.cycles);
+    assert!(
+        stdout.contains(&format!("{} of 5000 cycles", plant.cycles)) && stdout.contains("plant Failed"),
+        "{stdout}"
+    );
+}

@@ -198,6 +198,9 @@ where
             }
             std::thread::sleep(Duration::from_millis(1));
         }
+        // Spin-then-sleep by default, as for the pair's processes: waiting on the event alone was
+        // measured worse on this VM (bridge RTT p50 1.45× the zenoh floor and 5 421 misses in
+        // 10 s, against 1.38× and 2 765), since each event wake-up of a halted vCPU costs more.
         let strategy = self.args.wait.strategy();
         // Whose turn: after a local sample went out, the other side's answer is due.
         let mut awaiting_remote = false;

@@ -87,7 +87,16 @@ impl Link {
         let config_error = |e: &dyn std::fmt::Display| LinkError::Config(e.to_string());
         let mut config = match &options.config_file {
             Some(path) => zenoh::Config::from_file(path).map_err(|e| config_error(&e))?,
-            None => zenoh::Config::default(),
+            None => {
+                // zenoh's default lease (10 s) is how long a silently cut link goes unnoticed:
+                // far too long for a 1 kHz loop. 1 s, with 4 keep-alives per lease (measured:
+                // a stopped remote bridge is seen in about 1.1 s). A configuration file keeps
+                // its own values.
+                let mut config = zenoh::Config::default();
+                config.insert_json5("transport/link/tx/lease", "1000").map_err(|e| config_error(&e))?;
+                config.insert_json5("transport/link/tx/keep_alive", "4").map_err(|e| config_error(&e))?;
+                config
+            }
         };
         config.insert_json5("mode", "\"peer\"").map_err(|e| config_error(&e))?;
         config.insert_json5("listen/endpoints", &json_list(&options.listen)).map_err(|e| config_error(&e))?;

@@ -1,13 +1,15 @@
 //! `launch`: runs a scenario as plant/controller pairs, each pair two processes over iceoryx2,
 //! and writes one run folder per pair with `summary.json`, `telemetry.csv`, `controller.csv`,
-//! `timing.csv`, the latency histograms (`*.hgrm`, `histograms.hlog`) and `run.mcap`.
+//! `timing.csv`, the latency histograms (`*.hgrm`, `histograms.hlog`) and `run.mcap`. With
+//! `--remote-controller` / `--remote-plant` it runs one side of a pair across two hosts: this
+//! host's process and its `bridge`, and summarises what this side's files give.
 
 mod pair_process;
 
-use bench::summary::{format_table, summarize, write_histograms};
+use bench::summary::{format_host_side, format_table, summarize, summarize_host_side, write_histograms};
 use clap::Parser;
 use controller::ControllerScenario;
-use pair_process::{PairOptions, RunningPair};
+use pair_process::{Hosts, PairOptions, RunningPair};
 use pair_runtime::live::LiveArgs;
 use pair_runtime::process::options::{ServiceArgs, WaitArgs};
 use pair_runtime::{console_line, shutdown};
@@ -59,6 +61,22 @@ struct Cli {
     /// Live stream of both processes' records to a UDP receiver (PlotJuggler's UDP JSON source).
     #[command(flatten)]
     live: LiveArgs,
+    /// Two hosts, the plant's: run the plant and a bridge listening on this zenoh endpoint (e.g.
+    /// tcp/0.0.0.0:7447); the controller's host runs `launch --remote-plant`.
+    #[arg(long, value_name = "ENDPOINT")]
+    remote_controller: Option<String>,
+    /// Two hosts, the controller's: run the controller and a bridge connecting to this zenoh
+    /// endpoint (the plant's host, e.g. tcp/192.0.2.10:7447).
+    #[arg(long, value_name = "ENDPOINT")]
+    remote_plant: Option<String>,
+    /// Name of a two-host pair, the same on both hosts (default pair0); only with
+    /// --remote-controller or --remote-plant.
+    #[arg(long)]
+    pair: Option<String>,
+    /// zenoh JSON5 configuration of the bridge (TLS certificates and keys), with
+    /// --remote-controller or --remote-plant.
+    #[arg(long, value_name = "FILE")]
+    zenoh_config: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -96,6 +114,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     if !(1..=16).contains(&cli.pairs) {
         return Err(format!("--pairs {} is out of range: allowed 1 to 16", cli.pairs));
     }
+    let hosts = hosts(&cli)?;
     let stem = scenario_path.file_stem().and_then(|s| s.to_str()).unwrap_or("run").to_owned();
     let out = cli.out.clone().unwrap_or_else(|| {
         let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
@@ -110,7 +129,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             out.display()
         ));
     }
-    let binaries = pair_process::Binaries::next_to_this_executable()?;
+    let binaries = pair_process::Binaries::next_to_this_executable(&hosts)?;
     shutdown::install_handler();
 
     // Start the pairs.
@@ -123,7 +142,11 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     for i in 0..cli.pairs {
         let options = PairOptions {
             scenario: scenario_path.clone(),
-            pair: format!("{}-{}-{i}", sanitize(&stem), std::process::id()),
+            pair: match &cli.pair {
+                Some(name) => name.clone(),
+                None if hosts != Hosts::Local => ipc_types::service::DEFAULT_PAIR.to_owned(),
+                None => format!("{}-{}-{i}", sanitize(&stem), std::process::id()),
+            },
             service: cli.service.clone(),
             run_dir: out.join(format!("pair{i}")),
             lockstep: cli.lockstep,
@@ -136,6 +159,8 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             deadline_us: cli.deadline_us,
             cycles: run_config.cycles(),
             live: cli.live.clone(),
+            hosts: hosts.clone(),
+            zenoh_config: cli.zenoh_config.clone(),
         };
         pairs.push(RunningPair::start(&binaries, options, &progress)?);
     }
@@ -147,6 +172,17 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         if cli.lockstep { "lockstep" } else { "real-time" },
         out.display()
     );
+    match &hosts {
+        Hosts::Local => {}
+        Hosts::RemoteController(endpoint) => console_line!(
+            "launch: plant side of two-host pair {}: the plant and a bridge listening on {endpoint} run here; the controller runs on the other host (launch --remote-plant)",
+            pairs[0].options.pair
+        ),
+        Hosts::RemotePlant(endpoint) => console_line!(
+            "launch: controller side of two-host pair {}: the controller and a bridge connecting to {endpoint} run here; the plant runs on the other host (launch --remote-controller)",
+            pairs[0].options.pair
+        ),
+    }
 
     // Wait for every process; on Ctrl-C pass the signal on and keep waiting so they write what
     // they recorded.
@@ -164,10 +200,13 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     // histograms may fail; summary.json has its room reserved since the pair started).
     let mut all_ok = true;
     for pair in pairs {
-        let (plant_ok, controller_ok) = pair.exit_ok();
-        all_ok &= plant_ok && controller_ok;
+        all_ok &= pair.exit_ok();
         let dir = pair.options.run_dir.clone();
         let name = pair.options.pair.clone();
+        if hosts != Hosts::Local {
+            all_ok &= summarize_one_side(pair, &hosts, run_config.duration_s);
+            continue;
+        }
         match summarize(&dir, &controller_scenario, &name) {
             Ok(summary) => {
                 print_line(&format_table(&summary));
@@ -203,6 +242,68 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         print_line(&format!("  run folder: {}", dir.display()));
     }
     Ok(if all_ok && !shutdown::requested() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// Which processes run here, from --remote-controller / --remote-plant, checked with --pair,
+/// --pairs and --zenoh-config.
+fn hosts(cli: &Cli) -> Result<Hosts, String> {
+    let hosts = match (&cli.remote_controller, &cli.remote_plant) {
+        (Some(_), Some(_)) => {
+            return Err("--remote-controller and --remote-plant exclude each other: give --remote-controller on the plant's host and --remote-plant on the controller's".into());
+        }
+        (Some(endpoint), None) => Hosts::RemoteController(endpoint.trim().to_owned()),
+        (None, Some(endpoint)) => Hosts::RemotePlant(endpoint.trim().to_owned()),
+        (None, None) => Hosts::Local,
+    };
+    if let Hosts::RemoteController(endpoint) | Hosts::RemotePlant(endpoint) = &hosts {
+        if endpoint.is_empty() {
+            return Err("the zenoh endpoint is empty: give e.g. --remote-controller tcp/0.0.0.0:7447 on the plant's host and --remote-plant tcp/PLANT_HOST:7447 on the controller's".into());
+        }
+        if cli.pairs != 1 {
+            return Err(format!("--pairs {}: a pair across two hosts is one pair (--pairs 1)", cli.pairs));
+        }
+        let pair = cli.pair.as_deref().unwrap_or(ipc_types::service::DEFAULT_PAIR);
+        ipc_types::ServiceNames::new(&cli.service.prefix, pair).map_err(|e| format!("--pair {pair}: {e}"))?;
+    } else {
+        if cli.pair.is_some() {
+            return Err("--pair names a pair across two hosts: give it with --remote-controller or --remote-plant (local pairs are named after the scenario)".into());
+        }
+        if cli.zenoh_config.is_some() {
+            return Err("--zenoh-config configures the bridge of a pair across two hosts: give it with --remote-controller or --remote-plant".into());
+        }
+    }
+    Ok(hosts)
+}
+
+/// Prints, and writes as `summary.json`, what this host's side of a two-host pair gives (the
+/// plant's also writes the histograms); run.mcap needs both sides' files and is not written.
+/// Returns whether all went well.
+fn summarize_one_side(pair: RunningPair, hosts: &Hosts, duration_s: f64) -> bool {
+    let dir = pair.options.run_dir.clone();
+    let name = pair.options.pair.clone();
+    let plant_here = hosts.runs_plant();
+    let mut ok = true;
+    match summarize_host_side(&dir, &name, plant_here) {
+        Ok(side) => {
+            print_line(&format_host_side(&side));
+            ok &= side.incomplete_records.is_empty();
+            if let Err(e) = pair.summary_file.write_json(&side) {
+                ok = false;
+                console_line!("launch: pair {name}: cannot write {}/summary.json: {e}", dir.display());
+            }
+            if plant_here && let Err(e) = write_histograms(&dir, duration_s) {
+                ok = false;
+                console_line!("launch: pair {name}: cannot write the histograms: {e}");
+            }
+        }
+        Err(e) => {
+            ok = false;
+            console_line!("launch: pair {name}: no summary: {e}");
+        }
+    }
+    print_line("  run.mcap: not written (it needs the files of both hosts)");
+    print_line(&format!("  run folder: {}", dir.display()));
+    ok
 }
 
 /// Writes a line to stdout, ignoring a closed stdout (the terminal hung up): the records and

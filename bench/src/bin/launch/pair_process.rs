@@ -1,4 +1,5 @@
-//! Starting, watching and stopping the two processes of one pair.
+//! Starting, watching and stopping the processes of one pair: the plant and the controller, or,
+//! for a pair across two hosts, this host's process and its bridge.
 
 use pair_runtime::console_line;
 use pair_runtime::live::LiveArgs;
@@ -14,43 +15,87 @@ use std::time::{Duration, Instant};
 /// records before it is terminated.
 const GRACE: Duration = Duration::from_secs(10);
 
-/// Paths of the `plant` and `controller` binaries.
+/// Which of the pair's processes run on this host.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Hosts {
+    /// Both, on this host.
+    Local,
+    /// The plant here, and a plant-side bridge listening on this zenoh endpoint; the controller
+    /// runs on the other host.
+    RemoteController(String),
+    /// The controller here, and a controller-side bridge connecting to this zenoh endpoint; the
+    /// plant runs on the other host.
+    RemotePlant(String),
+}
+
+impl Hosts {
+    /// Whether the plant runs on this host.
+    pub fn runs_plant(&self) -> bool {
+        !matches!(self, Self::RemotePlant(_))
+    }
+
+    /// Whether the controller runs on this host.
+    pub fn runs_controller(&self) -> bool {
+        !matches!(self, Self::RemoteController(_))
+    }
+
+    /// (package, binary) of each process this host runs.
+    fn binaries(&self) -> Vec<(&'static str, &'static str)> {
+        let mut out = Vec::new();
+        if self.runs_plant() {
+            out.push(("plant", "plant"));
+        }
+        if self.runs_controller() {
+            out.push(("controller", "controller"));
+        }
+        if *self != Self::Local {
+            out.push(("pair-bridge", "bridge"));
+        }
+        out
+    }
+}
+
+/// Paths of the `plant`, `controller` and `bridge` binaries.
 pub struct Binaries {
     plant: PathBuf,
     controller: PathBuf,
+    bridge: PathBuf,
 }
 
 impl Binaries {
-    /// The binaries built beside this launcher (same cargo profile). When started by `cargo run`
-    /// they are first brought up to date with the same cargo, so an edit to the controller or
-    /// the plant is never run stale.
-    pub fn next_to_this_executable() -> Result<Self, String> {
+    /// The binaries built beside this launcher (same cargo profile), of the processes `hosts`
+    /// runs here. When started by `cargo run` they are first brought up to date with the same
+    /// cargo, so an edit to the controller, the plant or the bridge is never run stale.
+    pub fn next_to_this_executable(hosts: &Hosts) -> Result<Self, String> {
         let exe = std::env::current_exe().map_err(|e| format!("cannot locate the launcher: {e}"))?;
         let dir = exe.parent().unwrap_or(Path::new("."));
+        let needed = hosts.binaries();
         if let Some(cargo) = std::env::var_os("CARGO") {
             let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap_or(Path::new("."));
             let mut build = Command::new(cargo);
-            build.current_dir(workspace).args(["build", "--quiet", "-p", "plant", "-p", "controller", "--bins"]);
+            build.current_dir(workspace).args(["build", "--quiet"]);
+            for (package, _) in &needed {
+                build.args(["-p", package]);
+            }
+            build.arg("--bins");
             if dir.file_name().is_some_and(|p| p == "release") {
                 build.arg("--release");
             }
             let status = build.status().map_err(|e| format!("cannot run cargo to build the processes: {e}"))?;
             if !status.success() {
-                return Err("building the plant and controller binaries failed (see above)".into());
+                return Err("building the process binaries failed (see above)".into());
             }
         }
-        let find = |name: &str| {
+        for (_, name) in &needed {
             let path = dir.join(name);
-            if path.exists() {
-                Ok(path)
-            } else {
-                Err(format!(
+            if !path.exists() {
+                return Err(format!(
                     "cannot find the {name} binary at {}; build the workspace first (cargo build --release --workspace)",
                     path.display()
-                ))
+                ));
             }
-        };
-        Ok(Self { plant: find("plant")?, controller: find("controller")? })
+        }
+        Ok(Self { plant: dir.join("plant"), controller: dir.join("controller"), bridge: dir.join("bridge") })
     }
 }
 
@@ -85,6 +130,10 @@ pub struct PairOptions {
     pub cycles: u64,
     /// The live stream both processes send, if any.
     pub live: LiveArgs,
+    /// Which processes run on this host.
+    pub hosts: Hosts,
+    /// zenoh JSON5 configuration of the bridge (TLS), if any.
+    pub zenoh_config: Option<PathBuf>,
 }
 
 impl PairOptions {
@@ -102,6 +151,41 @@ impl PairOptions {
             cmd.args(["--live", url, "--live-rate-hz", &self.live.live_rate_hz.to_string()]);
         }
     }
+
+    /// The bridge of a two-host pair, if this host runs one.
+    fn bridge_command(&self, binaries: &Binaries) -> Option<Command> {
+        let (side, flag, endpoint) = match &self.hosts {
+            Hosts::Local => return None,
+            Hosts::RemoteController(endpoint) => ("plant", "--listen", endpoint),
+            Hosts::RemotePlant(endpoint) => ("controller", "--connect", endpoint),
+        };
+        let wait = clap::ValueEnum::to_possible_value(&self.wait.wait).expect("every strategy has a name");
+        let mut cmd = Command::new(&binaries.bridge);
+        cmd.args(["--side", side, "--pair", &self.pair, "--prefix", &self.service.prefix])
+            .args(["--domain", &self.service.domain])
+            .args(["--wait", wait.get_name(), "--spin-us", &self.wait.spin_us.to_string()])
+            .args([flag, endpoint]);
+        if let Some(config) = &self.zenoh_config {
+            cmd.arg("--zenoh-config").arg(config);
+        }
+        Some(cmd)
+    }
+}
+
+/// One process of a running pair.
+struct Member {
+    name: &'static str,
+    child: Child,
+    status: Option<ExitStatus>,
+}
+
+impl Member {
+    /// Starts `cmd` as the pair's `name` and adds it to `members`.
+    fn spawn<'a>(members: &'a mut Vec<Self>, name: &'static str, cmd: &mut Command) -> Result<&'a mut Child, String> {
+        let child = cmd.spawn().map_err(|e| format!("cannot start the {name}: {e}"))?;
+        members.push(Self { name, child, status: None });
+        Ok(&mut members.last_mut().expect("just pushed").child)
+    }
 }
 
 /// One running pair.
@@ -110,15 +194,13 @@ pub struct RunningPair {
     pub options: PairOptions,
     /// `summary.json`, its room taken at the start so that a full disk cannot keep it unwritten.
     pub summary_file: ReservedFile,
-    plant: Child,
-    controller: Child,
-    plant_status: Option<ExitStatus>,
-    controller_status: Option<ExitStatus>,
+    members: Vec<Member>,
     first_exit: Option<Instant>,
 }
 
 impl RunningPair {
-    /// Starts the controller, then the plant (either order works: both open-or-create).
+    /// Starts the bridge if any, the controller, then the plant, those of them that run on this
+    /// host (either order works: all open-or-create).
     pub fn start(
         binaries: &Binaries,
         options: PairOptions,
@@ -153,8 +235,17 @@ impl RunningPair {
         if let Some(d) = options.deadline_us {
             plant.args(["--deadline-us", &d.to_string()]);
         }
-        let controller = controller.spawn().map_err(|e| format!("cannot start the controller: {e}"))?;
-        let mut plant = plant.spawn().map_err(|e| format!("cannot start the plant: {e}"))?;
+        let mut members = Vec::new();
+        if let Some(mut bridge) = options.bridge_command(binaries) {
+            Member::spawn(&mut members, "bridge", &mut bridge)?;
+        }
+        if options.hosts.runs_controller() {
+            Member::spawn(&mut members, "controller", &mut controller)?;
+        }
+        if !options.hosts.runs_plant() {
+            return Ok(Self { options, summary_file, members, first_exit: None });
+        }
+        let plant = Member::spawn(&mut members, "plant", &mut plant)?;
 
         let bar = progress.add(indicatif::ProgressBar::new(options.cycles));
         bar.set_style(
@@ -173,60 +264,47 @@ impl RunningPair {
             }
             bar.finish_and_clear();
         });
-        Ok(Self {
-            options,
-            summary_file,
-            plant,
-            controller,
-            plant_status: None,
-            controller_status: None,
-            first_exit: None,
-        })
+        Ok(Self { options, summary_file, members, first_exit: None })
     }
 
     /// Collects exits; terminates a survivor that outlives its peer by more than the grace
     /// period. Returns whether both have exited.
     pub fn poll(&mut self) -> bool {
-        if self.plant_status.is_none() {
-            self.plant_status = self.plant.try_wait().ok().flatten();
+        for m in &mut self.members {
+            if m.status.is_none() {
+                m.status = m.child.try_wait().ok().flatten();
+            }
         }
-        if self.controller_status.is_none() {
-            self.controller_status = self.controller.try_wait().ok().flatten();
-        }
-        let exited = [self.plant_status.is_some(), self.controller_status.is_some()];
-        if exited.iter().any(|e| *e) && self.first_exit.is_none() {
+        if self.members.iter().any(|m| m.status.is_some()) && self.first_exit.is_none() {
             self.first_exit = Some(Instant::now());
         }
-        if exited.iter().all(|e| *e) {
+        if self.members.iter().all(|m| m.status.is_some()) {
             return true;
         }
         if self.first_exit.is_some_and(|t| t.elapsed() > GRACE) {
-            for (child, done, name) in
-                [(&mut self.plant, exited[0], "plant"), (&mut self.controller, exited[1], "controller")]
-            {
-                if !done {
-                    console_line!(
-                        "launch: pair {}: the {name} did not stop {} s after its peer; killing it",
-                        self.options.pair,
-                        GRACE.as_secs()
-                    );
-                    let _ = child.kill();
-                }
+            for m in self.members.iter_mut().filter(|m| m.status.is_none()) {
+                console_line!(
+                    "launch: pair {}: the {} did not stop {} s after its peer; killing it",
+                    self.options.pair,
+                    m.name,
+                    GRACE.as_secs()
+                );
+                let _ = m.child.kill();
             }
         }
         false
     }
 
-    /// Sends SIGINT to both processes (a Ctrl-C that reached only the launcher).
+    /// Sends SIGINT to every process of the pair (a Ctrl-C that reached only the launcher).
     pub fn interrupt(&self) {
-        for pid in [self.plant.id(), self.controller.id()] {
+        for m in &self.members {
             // SAFETY: kill with a child's pid and SIGINT has no memory-safety preconditions.
-            unsafe { libc::kill(pid as libc::pid_t, libc::SIGINT) };
+            unsafe { libc::kill(m.child.id() as libc::pid_t, libc::SIGINT) };
         }
     }
 
-    /// Whether (plant, controller) exited with status 0.
-    pub fn exit_ok(&self) -> (bool, bool) {
-        (self.plant_status.is_some_and(|s| s.success()), self.controller_status.is_some_and(|s| s.success()))
+    /// Whether every process of the pair on this host exited with status 0.
+    pub fn exit_ok(&self) -> bool {
+        self.members.iter().all(|m| m.status.is_some_and(|s| s.success()))
     }
 }

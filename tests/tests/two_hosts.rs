@@ -1,0 +1,450 @@
+//! One pair across two "hosts": each side in its own iceoryx2 domain, joined by two `bridge`
+//! processes over zenoh on 127.0.0.1, as a user would run them on two machines. The records
+//! must equal a local pair's byte for byte, a dead bridge must end the plant like a dead
+//! controller, and what a stranger on the zenoh link puts that is not a sample of this contract
+//! must be counted and dropped.
+//!
+//! These tests share the machine's two cores, so they run one at a time; none asserts on timing
+//! except the bounds on how fast a dead bridge ends the plant.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+use tests::{binary, scratch_dir, workspace_root};
+
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+fn s1() -> PathBuf {
+    workspace_root().join("scenarios/s1.toml")
+}
+
+/// A TCP port nobody listens on now (the kernel's pick for 127.0.0.1:0).
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+/// A pair name no earlier run of these tests used.
+fn pair_name(what: &str) -> String {
+    format!("{what}-{}", std::process::id())
+}
+
+/// One spawned process: its stderr is collected line by line while it runs.
+struct Proc {
+    name: String,
+    child: Child,
+    lines: Arc<Mutex<Vec<String>>>,
+    reader: Option<JoinHandle<()>>,
+    status: Option<ExitStatus>,
+}
+
+impl Proc {
+    fn stderr(&self) -> String {
+        self.lines.lock().unwrap().join("\n")
+    }
+}
+
+/// The processes of one test; those still running when it is dropped (a failed assertion) are
+/// killed, so that no test leaves processes behind.
+#[derive(Default)]
+struct Procs(Vec<Proc>);
+
+impl Procs {
+    fn spawn(&mut self, name: &str, cmd: &mut Command) {
+        self.spawn_with_stdout(name, cmd, Stdio::null());
+    }
+
+    fn spawn_with_stdout(&mut self, name: &str, cmd: &mut Command, stdout: impl Into<Stdio>) {
+        let mut child = cmd
+            .env_remove("SPACE_ARM_DOMAIN")
+            .stdin(Stdio::null())
+            .stdout(stdout)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("start {name}: {e}"));
+        let lines = Arc::new(Mutex::new(Vec::new()));
+        let stderr = child.stderr.take().expect("piped");
+        let sink = lines.clone();
+        let reader = std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                sink.lock().unwrap().push(line);
+            }
+        });
+        self.0.push(Proc { name: name.to_owned(), child, lines, reader: Some(reader), status: None });
+    }
+
+    fn get(&mut self, name: &str) -> &mut Proc {
+        self.0.iter_mut().find(|p| p.name == name).unwrap_or_else(|| panic!("no process {name}"))
+    }
+
+    /// Everything every process wrote to stderr so far, for failure messages.
+    fn all_stderr(&self) -> String {
+        self.0.iter().map(|p| format!("--- {} ---\n{}\n", p.name, p.stderr())).collect()
+    }
+
+    /// Whether `name` has exited (collecting its status).
+    fn exited(&mut self, name: &str) -> bool {
+        let p = self.get(name);
+        if p.status.is_none() {
+            p.status = p.child.try_wait().unwrap();
+        }
+        p.status.is_some()
+    }
+
+    /// Waits up to `timeout` for `name` to exit; returns its status and its whole stderr.
+    fn wait(&mut self, name: &str, timeout: Duration) -> (ExitStatus, String) {
+        let started = Instant::now();
+        while !self.exited(name) {
+            if started.elapsed() > timeout {
+                panic!("{name} did not exit within {timeout:?}\n{}", self.all_stderr());
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let p = self.get(name);
+        if let Some(reader) = p.reader.take() {
+            reader.join().unwrap();
+        }
+        (p.status.unwrap(), p.stderr())
+    }
+
+    /// Waits for `name` and asserts it exited with `code`; returns its stderr.
+    fn expect_exit(&mut self, name: &str, code: i32, timeout: Duration) -> String {
+        let (status, stderr) = self.wait(name, timeout);
+        assert_eq!(status.code(), Some(code), "{name} exited {status}\n{}", self.all_stderr());
+        stderr
+    }
+
+    /// SIGKILL to `name`, waiting for it to be gone.
+    fn kill(&mut self, name: &str) {
+        let p = self.get(name);
+        p.child.kill().unwrap();
+        p.status = Some(p.child.wait().unwrap());
+    }
+}
+
+impl Drop for Procs {
+    fn drop(&mut self) {
+        for p in &mut self.0 {
+            if p.status.is_none() && p.child.try_wait().ok().flatten().is_none() {
+                let _ = p.child.kill();
+                let _ = p.child.wait();
+            }
+        }
+    }
+}
+
+/// The commands of one pair: plant, controller and bridges, with the options every test uses.
+struct Pair {
+    pair: String,
+    lockstep: bool,
+    seconds: &'static str,
+}
+
+impl Pair {
+    fn plant(&self, domain: &str, dir: &Path) -> Command {
+        let mut cmd = Command::new(binary("plant", "plant"));
+        cmd.arg("--scenario").arg(s1()).args(["--pair", &self.pair, "--domain", domain, "--no-rt"]);
+        cmd.args(["--duration-s", self.seconds]).arg("--run-dir").arg(dir);
+        if self.lockstep {
+            cmd.arg("--lockstep");
+        }
+        cmd
+    }
+
+    fn controller(&self, domain: &str, dir: &Path) -> Command {
+        let mut cmd = Command::new(binary("controller", "controller"));
+        cmd.arg("run").arg("--scenario").arg(s1()).args(["--pair", &self.pair, "--domain", domain, "--no-rt"]);
+        cmd.arg("--run-dir").arg(dir);
+        cmd
+    }
+
+    /// `side` is "plant" (listens on `endpoint`) or "controller" (connects to it).
+    fn bridge(&self, side: &str, domain: &str, endpoint: &str) -> Command {
+        let mut cmd = Command::new(binary("pair-bridge", "bridge"));
+        cmd.args(["--side", side, "--pair", &self.pair, "--domain", domain]);
+        cmd.args([if side == "plant" { "--listen" } else { "--connect" }, endpoint]);
+        cmd
+    }
+
+    /// Starts both bridges, the controller on host B and the plant on host A.
+    fn start_across(&self, procs: &mut Procs, endpoint: &str, host_a: (&str, &Path), host_b: (&str, &Path)) {
+        procs.spawn("plant-side bridge", &mut self.bridge("plant", host_a.0, endpoint));
+        procs.spawn("controller-side bridge", &mut self.bridge("controller", host_b.0, endpoint));
+        procs.spawn("controller", &mut self.controller(host_b.0, host_b.1));
+        procs.spawn("plant", &mut self.plant(host_a.0, host_a.1));
+    }
+
+    /// A local run of the same pair in one domain, into `dir`: both exit 0.
+    fn run_locally(&self, domain: &str, dir: &Path) {
+        let mut procs = Procs::default();
+        let local = Pair { pair: format!("{}-local", self.pair), ..*self };
+        procs.spawn("controller", &mut local.controller(domain, dir));
+        procs.spawn("plant", &mut local.plant(domain, dir));
+        procs.expect_exit("plant", 0, Duration::from_secs(300));
+        procs.expect_exit("controller", 0, Duration::from_secs(30));
+    }
+}
+
+fn read(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Asserts that `file` is the same in both folders, byte for byte.
+fn assert_same_file(file: &str, local: &Path, remote: &Path) {
+    let (a, b) = (read(&local.join(file)), read(&remote.join(file)));
+    assert!(a.len() > 1000, "{file} is nearly empty: {} bytes", a.len());
+    if a != b {
+        let first = a.iter().zip(&b).position(|(x, y)| x != y).unwrap_or(a.len().min(b.len()));
+        let line = a[..first].iter().filter(|c| **c == b'\n').count() + 1;
+        panic!(
+            "{file} across the bridges differs from the local run's: {} vs {} bytes, first difference on line {line}",
+            b.len(),
+            a.len()
+        );
+    }
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&String::from_utf8(read(path)).unwrap()).unwrap()
+}
+
+const LONG: Duration = Duration::from_secs(300);
+
+#[test]
+fn s1_in_lockstep_across_two_hosts_is_byte_identical_to_the_local_pair() {
+    let _guard = serial();
+    let (host_a, host_b, local) = (
+        scratch_dir("two_hosts_lockstep_a"),
+        scratch_dir("two_hosts_lockstep_b"),
+        scratch_dir("two_hosts_lockstep_local"),
+    );
+    let pair = Pair { pair: pair_name("th-lockstep"), lockstep: true, seconds: "10" };
+    pair.run_locally("th-lockstep-local", &local);
+
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let mut procs = Procs::default();
+    pair.start_across(&mut procs, &endpoint, ("th-lockstep-a", &host_a), ("th-lockstep-b", &host_b));
+    procs.expect_exit("plant", 0, LONG);
+    procs.expect_exit("controller", 0, Duration::from_secs(30));
+    let plant_bridge = procs.expect_exit("plant-side bridge", 0, Duration::from_secs(30));
+    let controller_bridge = procs.expect_exit("controller-side bridge", 0, Duration::from_secs(30));
+    for (who, stderr) in [("plant side", &plant_bridge), ("controller side", &controller_bridge)] {
+        assert!(stderr.contains("refused 0 (size 0, type 0, version 0)"), "{who}:\n{stderr}");
+    }
+
+    assert_same_file("telemetry.csv", &local, &host_a);
+    assert_same_file("controller.csv", &local, &host_b);
+    assert_eq!(read(&host_a.join("telemetry.csv")).iter().filter(|c| **c == b'\n').count(), 10_001);
+}
+
+#[test]
+fn a_real_time_run_across_the_bridges_reports_its_misses() {
+    let _guard = serial();
+    let (host_a, host_b) = (scratch_dir("two_hosts_realtime_a"), scratch_dir("two_hosts_realtime_b"));
+    let pair = Pair { pair: pair_name("th-realtime"), lockstep: false, seconds: "5" };
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let mut procs = Procs::default();
+    pair.start_across(&mut procs, &endpoint, ("th-realtime-a", &host_a), ("th-realtime-b", &host_b));
+    procs.expect_exit("plant", 0, Duration::from_secs(120));
+    procs.expect_exit("controller", 0, Duration::from_secs(30));
+    procs.expect_exit("plant-side bridge", 0, Duration::from_secs(30));
+    procs.expect_exit("controller-side bridge", 0, Duration::from_secs(30));
+
+    let stats = json(&host_a.join("plant_stats.json"));
+    assert_eq!(stats["cycles"], 5000, "{stats:#}");
+    assert_eq!(stats["ending"], "Completed", "{stats:#}");
+    eprintln!(
+        "real time across the bridges (this build's profile): {} deadline misses of 5000 cycles, {} late answers, {} plant overruns",
+        stats["deadline_misses"], stats["late_answers"], stats["plant_overruns"]
+    );
+    assert!(stats["deadline_misses"].as_u64().is_some(), "{stats:#}");
+}
+
+/// A real-time 20 s pair across the bridges; `victim` is SIGKILLed at about 2 s. Asserts the
+/// plant ends with exit 3 saying its controller is gone, within 5 s of the kill (the time is
+/// printed); returns the processes, the others still to be collected.
+fn kill_a_bridge(what: &str, victim: &str) -> Procs {
+    let (host_a, host_b) = (scratch_dir(&format!("{what}_a")), scratch_dir(&format!("{what}_b")));
+    let pair = Pair { pair: pair_name(what), lockstep: false, seconds: "20" };
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let mut procs = Procs::default();
+    pair.start_across(&mut procs, &endpoint, (&format!("{what}-a"), &host_a), (&format!("{what}-b"), &host_b));
+    // The plant's loop starts once the controller is reachable through both bridges.
+    let started = Instant::now();
+    while !procs.get("plant-side bridge").stderr().contains("is there") {
+        assert!(started.elapsed() < Duration::from_secs(60), "the bridges never met\n{}", procs.all_stderr());
+        assert!(!procs.exited("plant"), "the plant ended early\n{}", procs.all_stderr());
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_secs(2));
+    assert!(!procs.exited("plant"), "the plant ended before the kill\n{}", procs.all_stderr());
+    procs.kill(victim);
+    let killed = Instant::now();
+    let (status, stderr) = procs.wait("plant", Duration::from_secs(30));
+    let took = killed.elapsed();
+    eprintln!("{what}: the plant exited {took:?} after the {victim} was killed ({status})");
+    assert_eq!(status.code(), Some(3), "plant exited {status}\n{}", procs.all_stderr());
+    let Some(gone) = stderr.lines().find(|l| l.contains("controller is gone")) else {
+        panic!("the plant did not say its controller is gone:\n{}", procs.all_stderr());
+    };
+    eprintln!("{what}: {gone}");
+    assert!(took < Duration::from_secs(5), "the plant took {took:?} to end after the kill\n{}", procs.all_stderr());
+    let stats = json(&host_a.join("plant_stats.json"));
+    assert_eq!(stats["ending"], "ControllerGone", "{stats:#}");
+    procs
+}
+
+#[test]
+fn killing_the_plant_side_bridge_ends_the_plant_with_controller_gone() {
+    let _guard = serial();
+    let mut procs = kill_a_bridge("th-kill-pside", "plant-side bridge");
+    // The other host follows: its bridge sees the plant side's token go, then the controller
+    // sees its plant gone.
+    let bridge = procs.expect_exit("controller-side bridge", 3, Duration::from_secs(30));
+    assert!(bridge.contains("is gone"), "{bridge}");
+    procs.expect_exit("controller", 3, Duration::from_secs(30));
+}
+
+#[test]
+fn killing_the_controller_side_bridge_ends_the_plant_with_controller_gone() {
+    let _guard = serial();
+    let mut procs = kill_a_bridge("th-kill-cside", "controller-side bridge");
+    let bridge = procs.expect_exit("plant-side bridge", 3, Duration::from_secs(30));
+    let line = bridge.lines().find(|l| l.contains("the Controller side is gone"));
+    assert!(line.is_some(), "the plant-side bridge did not say the other side is gone:\n{bridge}");
+    procs.expect_exit("controller", 3, Duration::from_secs(30));
+}
+
+/// The 80 bytes of a sensor sample as they sit in shared memory (little-endian x86_64 and
+/// aarch64: the contract's layout, fields in order, no padding).
+fn sensor_bytes(contract_version: u32, cycle: u64) -> Vec<u8> {
+    let mut out = Vec::with_capacity(80);
+    out.extend(contract_version.to_ne_bytes());
+    out.extend(0u32.to_ne_bytes());
+    out.extend(cycle.to_ne_bytes());
+    out.extend((cycle as f64 * 1e-3).to_ne_bytes());
+    out.extend(0u64.to_ne_bytes());
+    for _ in 0..6 {
+        out.extend(0.5f64.to_ne_bytes());
+    }
+    assert_eq!(out.len(), size_of::<ipc_types::SensorSample>());
+    out
+}
+
+#[test]
+fn a_payload_of_the_wrong_size_or_version_is_counted_and_dropped() {
+    use zenoh::Wait;
+    let _guard = serial();
+    let (host_a, host_b, local) =
+        (scratch_dir("two_hosts_forged_a"), scratch_dir("two_hosts_forged_b"), scratch_dir("two_hosts_forged_local"));
+    let pair = Pair { pair: pair_name("th-forged"), lockstep: true, seconds: "30" };
+    pair.run_locally("th-forged-local", &local);
+
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let mut procs = Procs::default();
+    pair.start_across(&mut procs, &endpoint, ("th-forged-a", &host_a), ("th-forged-b", &host_b));
+    let started = Instant::now();
+    while !procs.get("controller-side bridge").stderr().contains("is there") {
+        assert!(started.elapsed() < Duration::from_secs(60), "the bridges never met\n{}", procs.all_stderr());
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_secs(2));
+
+    // A stranger on the link: a zenoh session of its own, connected to the plant-side bridge's
+    // listening endpoint. As a client: a zenoh peer does not forward one peer's puts to another,
+    // so a stranger in peer mode would reach only the plant-side bridge (which subscribes to
+    // torque, not sensor); a client's puts are routed on by the peer it is connected to.
+    let mut config = zenoh::Config::default();
+    config.insert_json5("mode", "\"client\"").unwrap();
+    config.insert_json5("connect/endpoints", &format!("[{endpoint:?}]")).unwrap();
+    config.insert_json5("listen/endpoints", "[]").unwrap();
+    config.insert_json5("scouting/multicast/enabled", "false").unwrap();
+    let session = zenoh::open(config).wait().unwrap();
+    let key = format!("{}/{}/sensor", ipc_types::service::DEFAULT_PREFIX, pair.pair);
+    let name = ipc_types::SENSOR_SAMPLE_TYPE_NAME.as_bytes();
+    let good = sensor_bytes(ipc_types::CONTRACT_VERSION, 5);
+    let forged: [(&str, Vec<u8>, &[u8]); 3] = [
+        ("79 bytes", good[..79].to_vec(), name),
+        ("contract version 2", sensor_bytes(2, 5), name),
+        ("a torque command's type name", good.clone(), ipc_types::TORQUE_COMMAND_TYPE_NAME.as_bytes()),
+    ];
+    for (what, payload, attachment) in forged {
+        session
+            .put(key.as_str(), payload)
+            .attachment(zenoh::bytes::ZBytes::from(attachment.to_vec()))
+            .wait()
+            .unwrap_or_else(|e| panic!("put {what}: {e}"));
+    }
+    assert!(!procs.exited("plant"), "the run was over before the forged payloads went out; make it longer");
+
+    procs.expect_exit("plant", 0, LONG);
+    procs.expect_exit("controller", 0, Duration::from_secs(30));
+    procs.expect_exit("plant-side bridge", 0, Duration::from_secs(30));
+    let bridge = procs.expect_exit("controller-side bridge", 0, Duration::from_secs(30));
+    session.close().wait().unwrap();
+    let last = bridge.lines().last().unwrap_or_default();
+    assert!(last.contains("refused 3 (size 1, type 1, version 1)"), "{bridge}");
+    assert!(bridge.contains("refused a payload from the other side"), "{bridge}");
+
+    let stats = json(&host_b.join("controller_stats.json"));
+    assert_eq!(stats["version_mismatches"], 0, "{stats:#}");
+    assert_same_file("controller.csv", &local, &host_b);
+    assert_same_file("telemetry.csv", &local, &host_a);
+}
+
+#[test]
+fn launch_runs_a_two_host_pair_with_remote_controller_and_remote_plant() {
+    let _guard = serial();
+    let (out_a, out_b, local) =
+        (scratch_dir("two_hosts_launch_a"), scratch_dir("two_hosts_launch_b"), scratch_dir("two_hosts_launch_local"));
+    let reference = Pair { pair: pair_name("th-launch"), lockstep: true, seconds: "5" };
+    reference.run_locally("th-launch-local", &local);
+    // Built for this test run, so that the launchers need not call cargo.
+    binary("pair-bridge", "bridge");
+    let launch = binary("bench", "launch");
+
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let mut procs = Procs::default();
+    for (name, domain, option, out) in [
+        ("plant-side launcher", "th-launch-a", "--remote-controller", &out_a),
+        ("controller-side launcher", "th-launch-b", "--remote-plant", &out_b),
+    ] {
+        let stdout = std::fs::File::create(out.with_extension("stdout")).unwrap();
+        let mut cmd = Command::new(&launch);
+        cmd.env_remove("CARGO").current_dir(workspace_root()).arg(s1());
+        cmd.args(["--lockstep", "--duration-s", "5", "--no-rt", "--no-progress", "--pair", &reference.pair]);
+        cmd.args(["--domain", domain, option, &endpoint, "--out"]).arg(out);
+        procs.spawn_with_stdout(name, &mut cmd, stdout);
+    }
+    procs.expect_exit("plant-side launcher", 0, LONG);
+    procs.expect_exit("controller-side launcher", 0, Duration::from_secs(60));
+
+    let (dir_a, dir_b) = (out_a.join("pair0"), out_b.join("pair0"));
+    assert_same_file("telemetry.csv", &local, &dir_a);
+    assert_same_file("controller.csv", &local, &dir_b);
+    // Each host summarises its own side, and writes no run.mcap (it needs both sides' files).
+    let plant_side = json(&dir_a.join("summary.json"));
+    assert_eq!(plant_side["side"], "plant", "{plant_side:#}");
+    assert_eq!(plant_side["plant"]["cycles"], 5000, "{plant_side:#}");
+    assert_eq!(plant_side["plant"]["plant_ending"], "Completed", "{plant_side:#}");
+    assert_eq!(plant_side["plant"]["latency_ns"]["round_trip"]["count"], 5000, "{plant_side:#}");
+    let controller_side = json(&dir_b.join("summary.json"));
+    assert_eq!(controller_side["side"], "controller", "{controller_side:#}");
+    assert_eq!(controller_side["controller"]["controller_ending"], "LastSample", "{controller_side:#}");
+    assert!(controller_side["controller"]["steps"].as_u64().unwrap() >= 5000, "{controller_side:#}");
+    let stdout_a = std::fs::read_to_string(out_a.with_extension("stdout")).unwrap();
+    let stdout_b = std::fs::read_to_string(out_b.with_extension("stdout")).unwrap();
+    assert!(stdout_a.contains("plant side of a two-host pair") && stdout_a.contains("round trip"), "{stdout_a}");
+    assert!(stdout_b.contains("controller side of a two-host pair"), "{stdout_b}");
+    for (dir, stdout) in [(&dir_a, &stdout_a), (&dir_b, &stdout_b)] {
+        assert!(stdout.contains("run.mcap: not written"), "{stdout}");
+        assert!(!dir.join("run.mcap").exists());
+    }
+    assert!(dir_a.join("round_trip.hgrm").exists(), "the plant side writes the histograms");
+}
