@@ -176,3 +176,40 @@ pub mod unprivileged {
         .env("HOME", "/nonexistent")
     }
 }
+
+/// The Python side of the tests: one virtual environment under the target directory, shared by
+/// every test that runs Python (the package's pytest, the MCAP reader).
+pub mod python {
+    use std::path::{Path, PathBuf};
+    use std::process::{Command, Output};
+
+    /// Runs `cmd`, failing the test with its output if it does not succeed.
+    pub fn run_ok(cmd: &mut Command, what: &str) -> Output {
+        let out = cmd.output().unwrap_or_else(|e| panic!("{what}: cannot start: {e}"));
+        assert!(
+            out.status.success(),
+            "{what} failed:\nstdout:\n{}\nstderr:\n{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out
+    }
+
+    /// The virtual environment's Python (`target/python-venv`, made with `python3 -m venv` on
+    /// first use), with `packages` pip-installed from PyPI.
+    pub fn venv_with(packages: &[&str]) -> PathBuf {
+        let exe = std::env::current_exe().expect("test executable path");
+        let venv = exe.parent().and_then(Path::parent).and_then(Path::parent).expect("target/").join("python-venv");
+        let python = venv.join("bin/python");
+        if !python.exists() {
+            run_ok(Command::new("python3").args(["-m", "venv"]).arg(&venv), "python3 -m venv");
+        }
+        run_ok(
+            Command::new(&python)
+                .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
+                .args(packages),
+            &format!("pip install {}", packages.join(" ")),
+        );
+        python
+    }
+}

@@ -9,10 +9,10 @@ use std::ffi::OsStr;
 use std::io::Read;
 use std::os::unix::ffi::OsStrExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
-use tests::{binary, scratch_dir, workspace_root};
+use tests::{binary, python, scratch_dir, workspace_root};
 
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
@@ -20,35 +20,9 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
-/// The virtual environment's folder under target/ (the one `embedding_python.rs` makes).
-fn venv_dir() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    exe.parent().and_then(Path::parent).and_then(Path::parent).expect("target/").join("python-venv")
-}
-
-fn run(cmd: &mut Command, what: &str) -> Output {
-    let out = cmd.output().unwrap_or_else(|e| panic!("{what}: cannot start: {e}"));
-    assert!(
-        out.status.success(),
-        "{what} failed:\nstdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-/// The venv's Python with the `mcap` package.
+/// The shared venv's Python with the `mcap` package.
 fn python_with_mcap() -> PathBuf {
-    let venv = venv_dir();
-    let python = venv.join("bin/python");
-    if !python.exists() {
-        run(Command::new("python3").args(["-m", "venv"]).arg(&venv), "python3 -m venv");
-    }
-    run(
-        Command::new(&python).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "mcap>=1.1,<2"]),
-        "pip install mcap",
-    );
-    python
+    python::venv_with(&["mcap>=1.1,<2"])
 }
 
 /// Runs `tests/python/check_mcap.py` on `run_dir`; returns its one-line report.
@@ -59,7 +33,7 @@ fn check_mcap(run_dir: &Path, partial: bool) -> String {
     if partial {
         cmd.arg("--partial");
     }
-    let out = run(&mut cmd, "check_mcap.py");
+    let out = python::run_ok(&mut cmd, "check_mcap.py");
     let line = String::from_utf8_lossy(&out.stdout).trim().to_owned();
     assert!(line.starts_with("check_mcap: OK"), "{line}");
     eprintln!("{line}");

@@ -57,13 +57,8 @@ impl BridgeError {
     /// The exit code.
     pub fn exit(&self) -> ProcessExit {
         match self {
-            Self::Invalid(_)
-            | Self::Open(
-                OpenError::Domain(_)
-                | OpenError::RoleTaken { .. }
-                | OpenError::NotExclusive { .. }
-                | OpenError::PublisherTaken { .. },
-            ) => ProcessExit::InvalidInput,
+            Self::Invalid(_) => ProcessExit::InvalidInput,
+            Self::Open(e) if e.is_refusal() => ProcessExit::InvalidInput,
             Self::NoRemote(_) | Self::NoLocal => ProcessExit::PeerGone,
             _ => ProcessExit::RuntimeFailure,
         }

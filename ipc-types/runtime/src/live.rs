@@ -103,19 +103,23 @@ pub struct LiveStream {
 
 impl LiveStream {
     /// Starts sending the records `source` keeps to `target`. Fails only if no socket can be
-    /// made.
-    pub fn start(source: impl LiveSource, target: LiveTarget) -> std::io::Result<Self> {
+    /// made, with a message naming the target.
+    pub fn start(source: impl LiveSource, target: LiveTarget) -> Result<Self, String> {
+        let fail = |e: std::io::Error| format!("--live {}: cannot open a UDP socket: {e}", target.address);
         let local: SocketAddr = if target.address.is_ipv4() { ([0, 0, 0, 0], 0).into() } else { ([0u16; 8], 0).into() };
-        let socket = UdpSocket::bind(local)?;
-        socket.connect(target.address)?;
-        socket.set_nonblocking(true)?;
+        let socket = UdpSocket::bind(local).map_err(fail)?;
+        socket.connect(target.address).map_err(fail)?;
+        socket.set_nonblocking(true).map_err(fail)?;
         let finish = Arc::new(AtomicBool::new(false));
         let thread = {
             let finish = finish.clone();
-            std::thread::Builder::new().name("live-stream".into()).spawn(move || {
-                crate::realtime::run_in_background();
-                send_loop(&source, &socket, &finish)
-            })?
+            std::thread::Builder::new()
+                .name("live-stream".into())
+                .spawn(move || {
+                    crate::realtime::run_in_background();
+                    send_loop(&source, &socket, &finish)
+                })
+                .map_err(fail)?
         };
         Ok(Self { finish, thread })
     }

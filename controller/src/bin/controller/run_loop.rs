@@ -127,10 +127,7 @@ fn run_law<L: ControlLaw + Clone>(
     let live = match options.live {
         Some(target) => {
             let source = ControllerLive { log: log_source.clone(), decimator: TimeDecimator::new(target.rate_hz) };
-            let stream = LiveStream::start(source, target).map_err(|e| {
-                ProcessError::invalid(format!("--live {}: cannot open a UDP socket: {e}", target.address))
-            })?;
-            Some(stream)
+            Some(LiveStream::start(source, target).map_err(ProcessError::Invalid)?)
         }
         None => None,
     };

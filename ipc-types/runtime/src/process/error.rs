@@ -37,13 +37,8 @@ impl ProcessError {
     /// [`ProcessExit::RuntimeFailure`].
     pub fn exit(&self) -> ProcessExit {
         match self {
-            Self::Invalid(_)
-            | Self::Open(
-                OpenError::Domain(_)
-                | OpenError::RoleTaken { .. }
-                | OpenError::NotExclusive { .. }
-                | OpenError::PublisherTaken { .. },
-            ) => ProcessExit::InvalidInput,
+            Self::Invalid(_) => ProcessExit::InvalidInput,
+            Self::Open(e) if e.is_refusal() => ProcessExit::InvalidInput,
             Self::Open(_) | Self::Write { .. } => ProcessExit::RuntimeFailure,
         }
     }

@@ -124,6 +124,18 @@ pub enum OpenError {
     },
 }
 
+impl OpenError {
+    /// Whether the opening was refused for a reason the user can fix before starting (a domain
+    /// this user cannot use, a role or publisher already taken, a service open to more), rather
+    /// than a failure of the transport.
+    pub fn is_refusal(&self) -> bool {
+        matches!(
+            self,
+            Self::Domain(_) | Self::RoleTaken { .. } | Self::NotExclusive { .. } | Self::PublisherTaken { .. }
+        )
+    }
+}
+
 /// Why a sample could not be sent. Allocation-free: every variant is `Copy`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
 pub enum SendError {

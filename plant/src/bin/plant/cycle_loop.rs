@@ -208,10 +208,7 @@ fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<R
                 timing: timing_source.clone(),
                 decimator: TimeDecimator::new(target.rate_hz),
             };
-            let stream = LiveStream::start(source, target).map_err(|e| {
-                ProcessError::invalid(format!("--live {}: cannot open a UDP socket: {e}", target.address))
-            })?;
-            Some(stream)
+            Some(LiveStream::start(source, target).map_err(ProcessError::Invalid)?)
         }
         None => None,
     };
