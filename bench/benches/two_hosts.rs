@@ -2,7 +2,9 @@
 //! zenoh itself and against the pair on one host, in one run at 1 kHz.
 //!
 //! Run: `cargo bench -p bench --bench two_hosts` (builds the release binaries first). Option
-//! after `--`: `--seconds N` (each configuration, default 20).
+//! after `--`: `--seconds N` (each configuration, default 20); `--pair-args "…"` and
+//! `--bridge-args "…"`, options for the bridged pair's processes and its bridges (for trying
+//! wait strategies; the pair's default is `--wait event`, as `launch --remote-…` starts it).
 //!
 //! 1. The floor: raw zenoh ping-pong between two processes (this binary re-executed as the pong
 //!    side), TCP on loopback, set up as the bridge sets up its link (`zenoh_floor`).
@@ -43,6 +45,17 @@ fn arg(name: &str, default: u64) -> u64 {
 /// The workspace folder (the scenarios and `target/release` are found from it).
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace").to_path_buf()
+}
+
+/// The words of the string option `name` on the command line (split at whitespace), or none:
+/// extra options for the bridged configuration's processes (`--pair-args "--wait event"`).
+fn words(name: &str) -> Vec<String> {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .map(|v| v.split_whitespace().map(str::to_owned).collect())
+        .unwrap_or_default()
 }
 
 /// A TCP port free on loopback now: bound to port 0, noted, released.
@@ -142,20 +155,30 @@ fn bridged(root: &Path, runs: &Path, seconds: u64, domains: &mut Domains) -> Res
     let duration = seconds.to_string();
     let mut children = Children::default();
     let bridge_a = ["--side", "plant", "--pair", &pair, "--domain", &host_a, "--listen", &endpoint];
-    children.spawn("bridge (plant side)", command("bridge", "bridge-plant", &bridge_a)?)?;
+    // As `launch --remote-…` starts them: the plant and the controller sleep on the event.
+    let pair_args = match words("--pair-args") {
+        given if given.is_empty() => vec!["--wait".to_owned(), "event".to_owned()],
+        given => given,
+    };
+    let bridge_args = words("--bridge-args");
+    let mut bridge = command("bridge", "bridge-plant", &bridge_a)?;
+    bridge.args(&bridge_args);
+    children.spawn("bridge (plant side)", bridge)?;
     let bridge_b = ["--side", "controller", "--pair", &pair, "--domain", &host_b, "--connect", &endpoint];
-    children.spawn("bridge (controller side)", command("bridge", "bridge-controller", &bridge_b)?)?;
+    let mut bridge = command("bridge", "bridge-controller", &bridge_b)?;
+    bridge.args(&bridge_args);
+    children.spawn("bridge (controller side)", bridge)?;
     let scenario = "scenarios/s1.toml";
     let mut controller =
         command("controller", "controller", &["run", "--scenario", scenario, "--pair", &pair, "--domain", &host_b])?;
-    controller.arg("--run-dir").arg(&controller_dir);
+    controller.arg("--run-dir").arg(&controller_dir).args(&pair_args);
     children.spawn("controller", controller)?;
     let mut plant = command(
         "plant",
         "plant",
         &["--scenario", scenario, "--pair", &pair, "--domain", &host_a, "--duration-s", &duration],
     )?;
-    plant.arg("--run-dir").arg(&plant_dir);
+    plant.arg("--run-dir").arg(&plant_dir).args(&pair_args);
     children.spawn("plant", plant)?;
 
     // Start-up (the bridges find each other, the pair connects) plus the run, with room to spare.

@@ -438,6 +438,10 @@ fn launch_runs_a_two_host_pair_with_remote_controller_and_remote_plant() {
     assert_eq!(controller_side["side"], "controller", "{controller_side:#}");
     assert_eq!(controller_side["controller"]["controller_ending"], "LastSample", "{controller_side:#}");
     assert!(controller_side["controller"]["steps"].as_u64().unwrap() >= 5000, "{controller_side:#}");
+    // Across hosts, with no --wait given, the pair sleeps on the event (a spin window would take
+    // a core from the bridge).
+    assert_eq!(json(&dir_a.join("plant_stats.json"))["wait"], "event");
+    assert_eq!(json(&dir_b.join("controller_stats.json"))["wait"], "event");
     let stdout_a = std::fs::read_to_string(out_a.with_extension("stdout")).unwrap();
     let stdout_b = std::fs::read_to_string(out_b.with_extension("stdout")).unwrap();
     assert!(stdout_a.contains("plant side of a two-host pair") && stdout_a.contains("round trip"), "{stdout_a}");

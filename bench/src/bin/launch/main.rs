@@ -40,7 +40,9 @@ struct Cli {
     /// Override run.deadline_us of the scenario.
     #[arg(long)]
     deadline_us: Option<u64>,
-    /// Wait strategy of both processes.
+    /// Wait strategy of both processes (and of the bridge across two hosts). Across two hosts the
+    /// plant and the controller sleep on the event unless --wait or --spin-us is given: see
+    /// `pair_wait`.
     #[command(flatten)]
     wait: WaitArgs,
     /// Do not apply real-time settings in either process.
@@ -77,10 +79,36 @@ struct Cli {
     /// --remote-controller or --remote-plant.
     #[arg(long, value_name = "FILE")]
     zenoh_config: Option<PathBuf>,
+    /// Whether --wait or --spin-us was given (set from the parsed matches, not an option).
+    #[arg(skip)]
+    wait_given: bool,
+}
+
+/// The plant's and the controller's wait strategy. Across two hosts a round trip takes
+/// hundreds of µs, and a spin window there only takes a core from the bridge and zenoh, whose
+/// threads carry the sample: on this 2-vCPU VM the default 100 µs window gave bridged RTT p50
+/// 1.38–1.86× the raw zenoh floor, sleeping on the event 1.17–1.21× (README, "Two hosts"). So,
+/// across hosts and unless the user chose, both sleep on the event; the bridge keeps the default,
+/// since its answers come at once.
+fn pair_wait(cli: &Cli, hosts: &Hosts) -> WaitArgs {
+    if *hosts == Hosts::Local || cli.wait_given {
+        cli.wait
+    } else {
+        WaitArgs { wait: pair_runtime::wait::WaitKind::Event, ..cli.wait }
+    }
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let matches = <Cli as clap::CommandFactory>::command().get_matches();
+    let mut cli = match <Cli as clap::FromArgMatches>::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
+    let wait_given = ["wait", "spin_us"]
+        .iter()
+        .any(|id| matches.value_source(id).is_some_and(|s| s != clap::parser::ValueSource::DefaultValue));
+    cli.wait_given = wait_given;
+    match run(cli) {
         Ok(code) => code,
         Err(message) => {
             console_line!("launch: error: {message}");
@@ -150,7 +178,8 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             service: cli.service.clone(),
             run_dir: out.join(format!("pair{i}")),
             lockstep: cli.lockstep,
-            wait: cli.wait,
+            wait: pair_wait(&cli, &hosts),
+            bridge_wait: cli.wait,
             no_rt: cli.no_rt,
             no_fifo: cli.no_fifo,
             plant_cpu: (2 * i) % cpus,

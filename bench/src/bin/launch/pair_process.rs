@@ -112,8 +112,10 @@ pub struct PairOptions {
     pub run_dir: PathBuf,
     /// Lockstep mode.
     pub lockstep: bool,
-    /// Wait strategy.
+    /// Wait strategy of the plant and the controller.
     pub wait: WaitArgs,
+    /// Wait strategy of the bridge, for a pair across two hosts.
+    pub bridge_wait: WaitArgs,
     /// Real-time settings off.
     pub no_rt: bool,
     /// SCHED_FIFO off.
@@ -159,11 +161,11 @@ impl PairOptions {
             Hosts::RemoteController(endpoint) => ("plant", "--listen", endpoint),
             Hosts::RemotePlant(endpoint) => ("controller", "--connect", endpoint),
         };
-        let wait = clap::ValueEnum::to_possible_value(&self.wait.wait).expect("every strategy has a name");
+        let wait = clap::ValueEnum::to_possible_value(&self.bridge_wait.wait).expect("every strategy has a name");
         let mut cmd = Command::new(&binaries.bridge);
         cmd.args(["--side", side, "--pair", &self.pair, "--prefix", &self.service.prefix])
             .args(["--domain", &self.service.domain])
-            .args(["--wait", wait.get_name(), "--spin-us", &self.wait.spin_us.to_string()])
+            .args(["--wait", wait.get_name(), "--spin-us", &self.bridge_wait.spin_us.to_string()])
             .args([flag, endpoint]);
         if let Some(config) = &self.zenoh_config {
             cmd.arg("--zenoh-config").arg(config);
