@@ -7,5 +7,8 @@ pub mod lockstep;
 pub mod mcap_export;
 pub mod plots;
 pub mod run_folder;
+pub mod sampled_data_rule;
 pub mod step_timing;
 pub mod summary;
+pub mod sweep;
+pub mod sweep_claims;

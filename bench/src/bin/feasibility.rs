@@ -11,12 +11,11 @@
 //! torque at its limit (a loop chattering against the actuator limit is not holding), and both
 //! inside their steady-state regions from T on.
 
-use bench::lockstep;
 use bench::summary::Summary;
+use bench::{lockstep, sampled_data_rule};
 use clap::Parser;
 use controller::ControllerScenario;
 use pair_runtime::process::stats::{ControllerStats, read_json};
-use plant::config::PlantConfig;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -162,19 +161,14 @@ fn run(cli: Cli) -> Result<(), String> {
     let c = &scenario.controller;
 
     // The rule's prediction from the model's joint inertias at the initial angles.
-    let plant_config = PlantConfig::from_toml_str(&text).map_err(|e| e.to_string())?;
-    let model = plant_config.load_model::<6>(&dir).map_err(|e| e.to_string())?;
-    let sim = plant::Plant::new(model, &plant_config).map_err(|e| e.to_string())?;
-    let m = plant::dynamics::crba(sim.model(), &sim.state().q);
-    let gain = (4.0 / (1.0 + c.delta)).powi(2);
+    let joints = sampled_data_rule::joint_inertias_and_gains(&path)?;
     let mut predicted_x: f64 = 0.0;
     println!("scenario {} at {rate} Hz (h = {h} s)", path.display());
     println!("  joint  I (kg m²)    k   rule: α^T_x ≥ √(k(4/(1+δ))²h/(2I))");
-    for j in 0..6 {
-        let inertia = m.get(6 + j, 6 + j).unwrap_or(f64::NAN);
-        let a = (c.k.0[j] * gain * h / (2.0 * inertia)).sqrt();
+    for (j, (inertia, k)) in joints.iter().enumerate() {
+        let a = sampled_data_rule::smallest_alpha_x(*inertia, *k, c.delta, h);
         predicted_x = predicted_x.max(a);
-        println!("  {:>5}  {inertia:>9.4}  {:>4}   {a:.4} rad/s", j + 1, c.k.0[j]);
+        println!("  {:>5}  {inertia:>9.4}  {k:>4}   {a:.4} rad/s", j + 1);
     }
 
     let work = cli.work.join(path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario"));

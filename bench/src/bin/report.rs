@@ -4,6 +4,8 @@
 
 use bench::claims::{RunFacts, evaluate, markdown_table};
 use bench::figures::{Figure, FigureRun, draw_all};
+use bench::sweep::point_result::PointResult;
+use bench::sweep_claims::{S4_RATES, S5_GRID};
 use clap::Parser;
 use controller::ControllerScenario;
 use std::collections::BTreeMap;
@@ -33,6 +35,13 @@ struct Cli {
     /// Folder holding the scenario files.
     #[arg(long, default_value = "scenarios")]
     scenario_dir: PathBuf,
+    /// Also settle the claims that need sweeps (S5 over a 15 × 15 grid of β × α^∞, S4 as printed
+    /// over 1–100 kHz) into <out>/sweeps; several minutes (a sweep resumes if interrupted).
+    #[arg(long)]
+    sweeps: bool,
+    /// Points run at once in the sweeps (default: one per two cores).
+    #[arg(long)]
+    jobs: Option<usize>,
 }
 
 fn main() -> ExitCode {
@@ -75,9 +84,14 @@ fn run(cli: Cli) -> Result<(), String> {
             (n.clone(), run)
         })
         .collect();
-    let figures = draw_all(&cli.out, &figure_runs)?;
+    let mut figures = draw_all(&cli.out, &figure_runs)?;
 
-    let claims = evaluate(&runs)?;
+    let mut claims = evaluate(&runs)?;
+    if cli.sweeps {
+        let (more_claims, more_figures) = sweep_claims(&cli, &scenarios)?;
+        claims.extend(more_claims);
+        figures.extend(more_figures);
+    }
     let json = serde_json::to_string_pretty(&claims).map_err(|e| e.to_string())?;
     std::fs::write(cli.out.join("claims.json"), json + "\n").map_err(|e| e.to_string())?;
     std::fs::write(cli.out.join("REPORT.md"), report_markdown(&chosen, &runs, &claims, &figures, &cli.out))
@@ -87,6 +101,26 @@ fn run(cli: Cli) -> Result<(), String> {
     }
     println!("report written to {}", cli.out.join("REPORT.md").display());
     Ok(())
+}
+
+/// The three claims settled by sweeps, and their figures.
+fn sweep_claims(
+    cli: &Cli,
+    scenarios: &BTreeMap<String, ControllerScenario>,
+) -> Result<(Vec<bench::claims::Claim>, Vec<Figure>), String> {
+    let s1 = scenarios.get("s1").ok_or("--sweeps compares against S1: include s1 in --scenarios")?;
+    let s1_result = PointResult::read(&cli.out.join("runs/s1/pair0"), s1)?;
+    let jobs = cli.jobs.unwrap_or_else(bench::sweep::runner::default_jobs);
+    let sweeps = cli.out.join("sweeps");
+    let (s5, s5_columns) =
+        bench::sweep_claims::sweep(&cli.scenario_dir.join("s5.toml"), &S5_GRID, &sweeps.join("s5_grid"), jobs)?;
+    let (mut claims, mut figures) = bench::sweep_claims::s5_claims(&cli.out, &s5_columns, s5.grid(), &s1_result)?;
+    let s4_path = cli.scenario_dir.join("s4.toml");
+    let (s4, s4_columns) = bench::sweep_claims::sweep(&s4_path, &S4_RATES, &sweeps.join("s4_rate"), jobs)?;
+    let (claim, figure) = bench::sweep_claims::s4_claim(&cli.out, &s4_path, &s4_columns, s4.grid())?;
+    claims.push(claim);
+    figures.push(figure);
+    Ok((claims, figures))
 }
 
 fn report_markdown(
@@ -103,6 +137,15 @@ fn report_markdown(
          simulated). Run folders with every CSV and histogram are under `runs/`.\n\n## Claims of section 4\n\n",
     );
     md.push_str(&markdown_table(claims));
+    if claims.iter().any(|c| c.scenarios.contains("swept")) {
+        md.push_str(&format!(
+            "\nThe swept rows come from `cargo run --release -p bench --bin report -- --sweeps`, which runs (or \
+             resumes) two sweeps, each point a lockstep run through the real pair: S5 over `{}` and `{}`, and \
+             S4 over `{}` (with `{}`). The same sweeps by hand: `sweep scenarios/s5.toml --set {} --set {}`. \
+             Their tables: `sweeps/s5_grid/sweep.csv`, `sweeps/s4_rate/sweep.csv`.\n",
+            S5_GRID[0], S5_GRID[1], S4_RATES[0], S4_RATES[1], S5_GRID[0], S5_GRID[1]
+        ));
+    }
     md.push_str("\n## Scenarios\n\n| scenario | what | law | peak \\|τ\\| (N m) | funnel clamps | last settling (s) |\n|---|---|---|---|---|---|\n");
     for name in chosen {
         let Some(run) = runs.get(name) else { continue };

@@ -1,0 +1,256 @@
+//! Running a planned sweep here, `jobs` points at a time, and collecting the results of a
+//! sweep whose points were run elsewhere. Both end with the same `sweep.csv`.
+
+use super::plan::Plan;
+use super::point_result::PointResult;
+use super::table::SweepTable;
+use pair_runtime::shutdown;
+use std::collections::VecDeque;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Files of a point's run folder that a finished direct sweep removes unless asked to keep
+/// them: the per-cycle records, which its row has been computed from (hundreds of MB a point
+/// at high rates). The summary and both processes' stats stay.
+const BULKY_FILES: [&str; 9] = [
+    "telemetry.csv",
+    "controller.csv",
+    "timing.csv",
+    "histograms.hlog",
+    "round_trip.hgrm",
+    "compute.hgrm",
+    "sensor_one_way.hgrm",
+    "torque_one_way.hgrm",
+    "wake_lateness.hgrm",
+];
+
+/// How a sweep runs.
+#[derive(Debug, Clone, Copy)]
+pub struct RunOptions {
+    /// Points run at once.
+    pub jobs: usize,
+    /// Keep every point's records (by default only the summary and stats stay).
+    pub keep_runs: bool,
+    /// Draw a progress bar.
+    pub progress: bool,
+}
+
+/// What a run of the sweep did.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// Points that had their row from an earlier run.
+    pub already_done: usize,
+    /// Points run now.
+    pub ran: usize,
+    /// Points that failed, with why.
+    pub failed: Vec<String>,
+    /// Points not run because the sweep was interrupted.
+    pub not_run: usize,
+    /// Wall time of this run, s.
+    pub wall_s: f64,
+    /// `sweep.csv`.
+    pub table: PathBuf,
+}
+
+/// The default number of points run at once: one pair (two processes) per two cores.
+pub fn default_jobs() -> usize {
+    (std::thread::available_parallelism().map_or(1, |n| n.get()) / 2).max(1)
+}
+
+/// The last non-empty line of a log file, for an error message.
+fn last_line(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| t.lines().rev().find(|l| !l.trim().is_empty()).map(str::to_owned))
+        .unwrap_or_else(|| "(no output)".into())
+}
+
+/// Starts point `i`'s launcher, told by the kernel to stop (SIGTERM) if the sweep dies.
+fn spawn(plan: &Plan, i: usize) -> Result<Child, String> {
+    let folder = plan.run_folder(i);
+    // A folder left by an interrupted run of this point: the launcher never reuses one.
+    if folder.exists() {
+        std::fs::remove_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    }
+    let log_path = plan.dir.join(plan.log_name(i));
+    let log = std::fs::File::create(&log_path).map_err(|e| format!("{}: {e}", log_path.display()))?;
+    let mut cmd = Command::new(&plan.definition.launcher);
+    cmd.current_dir(&plan.dir).args(plan.launch_args(i)).stdin(Stdio::null());
+    cmd.stdout(log.try_clone().map_err(|e| e.to_string())?).stderr(log);
+    // SAFETY: the hook runs in the forked child before exec and calls only prctl, which is
+    // async-signal-safe.
+    unsafe {
+        cmd.pre_exec(|| {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong, 0, 0, 0) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    cmd.spawn().map_err(|e| format!("cannot start {}: {e}", plan.definition.launcher.display()))
+}
+
+/// Reads point `i`'s results from its run folder.
+fn result_of(plan: &Plan, i: usize) -> Result<PointResult, String> {
+    let scenario = plan.point_scenario(i)?;
+    PointResult::read(&plan.run_folder(i).join("pair0"), &scenario)
+}
+
+/// Takes `dir/sweep.lock` for this sweep and every process it starts. The lock is inherited
+/// (not closed on exec), so it stays taken until the last launcher, plant and controller of
+/// this sweep has ended: a second sweep started in the same folder by mistake is refused, and
+/// a sweep resumed right after a kill waits for the killed one's runs to end rather than
+/// deleting a folder one of them still writes. Waits up to `wait` for it.
+fn lock_folder(dir: &Path, wait: Duration) -> Result<std::fs::File, String> {
+    use std::os::fd::AsRawFd;
+    let path = dir.join("sweep.lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let fd = file.as_raw_fd();
+    let until = Instant::now() + wait;
+    let mut said = false;
+    // SAFETY: flock(2) and fcntl(2) on a descriptor this function owns.
+    while unsafe { libc::flock(fd, libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+        if Instant::now() >= until {
+            return Err(format!(
+                "{} is in use by another sweep (or the runs of one that was killed have not ended after {} s); wait for it or give another folder",
+                dir.display(),
+                wait.as_secs()
+            ));
+        }
+        if !said {
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "sweep: {} is in use by another sweep or its runs; waiting up to {} s",
+                dir.display(),
+                wait.as_secs()
+            );
+            said = true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // SAFETY: as above; clearing FD_CLOEXEC lets the children inherit the lock.
+    unsafe {
+        let flags = libc::fcntl(fd, libc::F_GETFD);
+        libc::fcntl(fd, libc::F_SETFD, flags & !libc::FD_CLOEXEC);
+    }
+    Ok(file)
+}
+
+/// How long a sweep waits for the folder of another to be free.
+const LOCK_WAIT: Duration = Duration::from_secs(20);
+
+/// Runs every point of `plan` that `sweep.csv` does not hold yet.
+pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, String> {
+    let started = Instant::now();
+    let _lock = lock_folder(&plan.dir, LOCK_WAIT)?;
+    let grid = plan.grid();
+    let mut table = SweepTable::resume(&plan.dir, grid)?;
+    let already_done = table.len();
+    let mut pending: VecDeque<usize> = (0..grid.len()).filter(|i| !table.has(*i)).collect();
+    let bar = indicatif::ProgressBar::new(pending.len() as u64);
+    if options.progress {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} points, {elapsed} elapsed, ETA {eta} {msg}")
+                .map_err(|e| e.to_string())?,
+        );
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    shutdown::install_handler();
+    let jobs = options.jobs.max(1);
+    let mut running: Vec<(usize, Child)> = Vec::new();
+    let (mut ran, mut failed) = (0, Vec::new());
+    while !pending.is_empty() || !running.is_empty() {
+        while running.len() < jobs && !shutdown::requested() {
+            let Some(i) = pending.pop_front() else { break };
+            running.push((i, spawn(plan, i)?));
+        }
+        let mut k = 0;
+        while k < running.len() {
+            let status = running[k].1.try_wait().map_err(|e| e.to_string())?;
+            let Some(status) = status else {
+                k += 1;
+                continue;
+            };
+            let (i, _) = running.swap_remove(k);
+            let name = grid.point_name(i);
+            bar.inc(1);
+            if !status.success() {
+                let log = plan.dir.join(plan.log_name(i));
+                failed.push(format!("{name}: the launcher ended with {status}: {}", last_line(&log)));
+                continue;
+            }
+            match result_of(plan, i) {
+                Ok(result) => {
+                    table.insert(i, &result)?;
+                    ran += 1;
+                    if !options.keep_runs {
+                        let dir = plan.run_folder(i).join("pair0");
+                        BULKY_FILES.iter().for_each(|f| {
+                            let _ = std::fs::remove_file(dir.join(f));
+                        });
+                    }
+                }
+                Err(e) => failed.push(format!("{name}: {e}")),
+            }
+        }
+        if shutdown::requested() {
+            // The launchers got the same signal from the terminal, or get it now; their
+            // points are left out and run again next time.
+            for (_, child) in &running {
+                // SAFETY: kill(2) on a child's pid, which is ours until we reap it.
+                unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+            }
+            for (_, child) in &mut running {
+                let _ = child.wait();
+            }
+            running.clear();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    bar.finish_and_clear();
+    let not_run = pending.len();
+    let path = table.finish()?;
+    Ok(RunReport { already_done, ran, failed, not_run, wall_s: started.elapsed().as_secs_f64(), table: path })
+}
+
+/// What collecting found.
+#[derive(Debug, Clone)]
+pub struct CollectReport {
+    /// Points with results.
+    pub found: usize,
+    /// Points without a finished run (their names).
+    pub missing: Vec<String>,
+    /// `sweep.csv`.
+    pub table: PathBuf,
+}
+
+/// Gathers the results of every point whose run folder holds a finished run into `sweep.csv`.
+pub fn collect(plan: &Plan) -> Result<CollectReport, String> {
+    let grid = plan.grid();
+    let mut table = SweepTable::new(&plan.dir, grid);
+    let mut missing = Vec::new();
+    for i in 0..grid.len() {
+        let name = grid.point_name(i);
+        if !plan.run_folder(i).join("pair0/summary.json").exists() {
+            missing.push(name);
+            continue;
+        }
+        match result_of(plan, i) {
+            Ok(result) => table.insert(i, &result)?,
+            Err(e) => missing.push(format!("{name} ({e})")),
+        }
+    }
+    let found = table.len();
+    let path = table.finish()?;
+    Ok(CollectReport { found, missing, table: path })
+}

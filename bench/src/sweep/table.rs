@@ -1,0 +1,160 @@
+//! `sweep.csv`: one row per finished point — its name, the swept values, then
+//! [`RESULT_COLUMNS`]. While a sweep runs, rows are appended as points finish, each line
+//! written whole and flushed, so that a killed sweep leaves every finished point on record; at
+//! the end the file is rewritten in point order, so that the same sweep gives the same file
+//! however it was run.
+
+use super::axes::Grid;
+use super::point_result::{PointResult, RESULT_COLUMNS};
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The file name in a sweep's folder.
+pub const FILE_NAME: &str = "sweep.csv";
+
+/// The header of `grid`'s table.
+pub fn header(grid: &Grid) -> Vec<String> {
+    let mut h = vec!["point".to_owned()];
+    h.extend(grid.axes.iter().map(|a| a.key.clone()));
+    h.extend(RESULT_COLUMNS.iter().map(|c| (*c).to_owned()));
+    h
+}
+
+/// One CSV line (with its newline) of `cells`.
+fn line(cells: &[String]) -> Result<String, String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(cells).map_err(|e| e.to_string())?;
+    String::from_utf8(w.into_inner().map_err(|e| e.to_string())?).map_err(|e| e.to_string())
+}
+
+/// The line of point `i` of `grid` with `result`.
+pub fn row_line(grid: &Grid, i: usize, result: &PointResult) -> Result<String, String> {
+    let mut cells = vec![grid.point_name(i)];
+    cells.extend(grid.values(i).iter().map(f64::to_string));
+    cells.extend(result.cells());
+    line(&cells)
+}
+
+/// The point index a name such as `p0007` stands for in `grid`.
+fn index_of(grid: &Grid, name: &str) -> Option<usize> {
+    let i = name.strip_prefix('p')?.parse::<usize>().ok()?.checked_sub(1)?;
+    (i < grid.len() && grid.point_name(i) == name).then_some(i)
+}
+
+/// The table of a sweep being run or collected.
+pub struct SweepTable {
+    path: PathBuf,
+    grid: Grid,
+    rows: BTreeMap<usize, String>,
+    file: Option<std::fs::File>,
+}
+
+impl SweepTable {
+    /// Opens `dir`'s table for appending, keeping the rows of an earlier, interrupted run. A
+    /// last line without its newline (the run was killed while writing it) is dropped, and its
+    /// point runs again.
+    pub fn resume(dir: &Path, grid: &Grid) -> Result<Self, String> {
+        let path = dir.join(FILE_NAME);
+        let mut table = Self { path: path.clone(), grid: grid.clone(), rows: BTreeMap::new(), file: None };
+        let expected = line(&header(grid))?;
+        match std::fs::read_to_string(&path) {
+            Ok(text) if !text.is_empty() => {
+                let complete = match text.rfind('\n') {
+                    Some(end) => &text[..=end],
+                    None => "",
+                };
+                let mut lines = complete.split_inclusive('\n');
+                if lines.next() != Some(expected.as_str()) {
+                    return Err(format!(
+                        "{} has other columns than this sweep's; it belongs to another sweep (move it away to start again)",
+                        path.display()
+                    ));
+                }
+                for l in lines {
+                    let name = l.split(',').next().unwrap_or("");
+                    let i = index_of(grid, name)
+                        .ok_or_else(|| format!("{}: {name:?} is not a point of this sweep", path.display()))?;
+                    table.rows.insert(i, l.to_owned());
+                }
+            }
+            Ok(_) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(format!("{}: {e}", path.display())),
+        }
+        // Rewritten now: the header, and no half line left for the appends to follow.
+        table.rewrite()?;
+        table.file =
+            Some(std::fs::OpenOptions::new().append(true).open(&path).map_err(|e| format!("{}: {e}", path.display()))?);
+        Ok(table)
+    }
+
+    /// An empty table for `dir`, to be filled by [`insert`](Self::insert) and written by
+    /// [`finish`](Self::finish) (collecting).
+    pub fn new(dir: &Path, grid: &Grid) -> Self {
+        Self { path: dir.join(FILE_NAME), grid: grid.clone(), rows: BTreeMap::new(), file: None }
+    }
+
+    /// Whether point `i` has its row.
+    pub fn has(&self, i: usize) -> bool {
+        self.rows.contains_key(&i)
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether no point has its row.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Adds point `i`'s row, appended to the file at once when the table is being run.
+    pub fn insert(&mut self, i: usize, result: &PointResult) -> Result<(), String> {
+        let l = row_line(&self.grid, i, result)?;
+        if let Some(file) = &mut self.file {
+            file.write_all(l.as_bytes()).and_then(|()| file.flush()).map_err(|e| {
+                format!("{}: cannot append point {}: {e}", self.path.display(), self.grid.point_name(i))
+            })?;
+        }
+        self.rows.insert(i, l);
+        Ok(())
+    }
+
+    /// Writes the file in point order (through a temporary file, so that a reader never sees
+    /// half of it).
+    fn rewrite(&self) -> Result<(), String> {
+        let mut text = line(&header(&self.grid))?;
+        self.rows.values().for_each(|l| text.push_str(l));
+        let tmp = self.path.with_extension("csv.tmp");
+        std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
+        std::fs::rename(&tmp, &self.path).map_err(|e| format!("{}: {e}", self.path.display()))
+    }
+
+    /// Writes the table in point order and returns its path.
+    pub fn finish(mut self) -> Result<PathBuf, String> {
+        self.file = None;
+        self.rewrite()?;
+        Ok(self.path)
+    }
+}
+
+/// The columns of a written `sweep.csv` as numbers (`yes` 1, `no` 0, other words NaN), by name.
+pub fn read_columns(path: &Path) -> Result<BTreeMap<String, Vec<f64>>, String> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let names: Vec<String> = reader.headers().map_err(|e| e.to_string())?.iter().map(str::to_owned).collect();
+    let mut columns: BTreeMap<String, Vec<f64>> = names.iter().map(|n| (n.clone(), Vec::new())).collect();
+    for record in reader.records() {
+        let record = record.map_err(|e| format!("{}: {e}", path.display()))?;
+        for (name, cell) in names.iter().zip(record.iter()) {
+            let v = match cell {
+                "yes" => 1.0,
+                "no" => 0.0,
+                c => c.parse().unwrap_or(f64::NAN),
+            };
+            columns.get_mut(name).expect("named").push(v);
+        }
+    }
+    Ok(columns)
+}

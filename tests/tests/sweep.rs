@@ -1,0 +1,201 @@
+//! The `sweep` command end to end, through the real pair: a 3 × 3 sweep of S5 in lockstep, its
+//! rows against single `launch --lockstep` runs of two of its points, an interrupted sweep that
+//! resumes without redoing its finished points, and the same sweep planned, run by a plain shell
+//! loop and collected.
+//!
+//! Each point runs 2 s of simulated time (a third, single-valued axis sets `run.duration_s`), so
+//! that the debug build's three sweeps of 9 points take seconds; the rows' after-T columns are
+//! then NaN and `holds` is `no`, which is the same in every route and is what is compared.
+
+use bench::sweep::point_result::PointResult;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant, SystemTime};
+use tests::{binary, scratch_dir, workspace_root};
+
+/// The grid: β × α^∞ of S5, 3 × 3, and the run shortened to 2 s.
+const SETS: [&str; 3] = [
+    "controller.traditional_ppc.decay_rate_per_s=0.1:1:3:log",
+    "controller.funnel_x.steady=0.05,0.1,0.2",
+    "run.duration_s=2",
+];
+
+fn sweep_command(out: &Path) -> Command {
+    let mut cmd = Command::new(binary("bench", "sweep"));
+    binary("bench", "launch");
+    cmd.current_dir(workspace_root()).arg("scenarios/s5.toml");
+    for s in SETS {
+        cmd.args(["--set", s]);
+    }
+    cmd.arg("--out").arg(out).args(["--no-progress", "--jobs", "1"]);
+    cmd
+}
+
+fn run_ok(cmd: &mut Command, what: &str) -> String {
+    let out = cmd.output().unwrap_or_else(|e| panic!("{what}: {e}"));
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{what} failed ({}):\n{text}", out.status);
+    text
+}
+
+/// `sweep.csv` without its `run_time_s` column (the loop's wall time, the one column that
+/// differs between two runs of a point).
+fn without_run_time(path: &Path) -> Vec<Vec<String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(str::to_owned).collect();
+    let skip = header.iter().position(|h| h == "run_time_s").expect("a run_time_s column");
+    let mut rows = vec![header.clone()];
+    for r in reader.records() {
+        rows.push(r.unwrap().iter().enumerate().filter(|(i, _)| *i != skip).map(|(_, c)| c.to_owned()).collect());
+    }
+    rows.iter_mut().for_each(|r| {
+        if r.len() == header.len() {
+            r.remove(skip);
+        }
+    });
+    rows
+}
+
+/// A summary without what depends on timing or on the pair's name.
+fn deterministic(path: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let o = v.as_object_mut().unwrap();
+    for key in [
+        "pair",
+        "latency_ns",
+        "loop_wall_s",
+        "plant_cpu_fraction",
+        "controller_cpu_fraction",
+        "plant_realtime",
+        "controller_realtime",
+    ] {
+        assert!(o.remove(key).is_some(), "{} has no {key}", path.display());
+    }
+    v
+}
+
+fn mtime(path: &Path) -> SystemTime {
+    std::fs::metadata(path).and_then(|m| m.modified()).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn a_3x3_sweep_matches_single_lockstep_runs_of_its_points() {
+    let dir = scratch_dir("sweep_direct");
+    let text = run_ok(&mut sweep_command(&dir), "the sweep");
+    assert!(text.contains("9 points run"), "{text}");
+    let rows = without_run_time(&dir.join("sweep.csv"));
+    assert_eq!(rows.len(), 10, "a header and 9 rows");
+    let names: Vec<&str> = rows[1..].iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(names, ["p0001", "p0002", "p0003", "p0004", "p0005", "p0006", "p0007", "p0008", "p0009"]);
+    // The point values, first key slowest.
+    assert_eq!((rows[1][1].as_str(), rows[1][2].as_str()), ("0.1", "0.05"));
+    assert_eq!((rows[9][1].as_str(), rows[9][2].as_str()), ("1", "0.2"));
+    assert!(dir.join("heatmap_holds.png").exists(), "two swept keys give heat maps");
+
+    for point in ["p0001", "p0009"] {
+        let single = scratch_dir(&format!("sweep_single_{point}"));
+        let mut launch = Command::new(binary("bench", "launch"));
+        launch.current_dir(&dir).arg(format!("points/{point}.toml")).args(["--lockstep", "--no-progress", "--out"]);
+        run_ok(launch.arg(&single), "a single lockstep run");
+        assert_eq!(
+            deterministic(&single.join("pair0/summary.json")),
+            deterministic(&dir.join(format!("runs/{point}/pair0/summary.json"))),
+            "{point}: the sweep's summary and the single run's"
+        );
+        // The row computed from the single run is the sweep's row.
+        let scenario = controller::ControllerScenario::from_file(&dir.join(format!("points/{point}.toml"))).unwrap();
+        let mut cells = PointResult::read(&single.join("pair0"), &scenario).unwrap().cells();
+        let run_time = bench::sweep::point_result::RESULT_COLUMNS.iter().position(|c| *c == "run_time_s").unwrap();
+        cells.remove(run_time);
+        let row = rows.iter().find(|r| r[0] == point).unwrap();
+        assert_eq!(&row[1 + SETS.len()..], &cells[..], "{point}: sweep.csv against the single run");
+    }
+}
+
+#[test]
+fn a_killed_sweep_resumes_without_redoing_finished_points() {
+    let reference = scratch_dir("sweep_resume_reference");
+    run_ok(&mut sweep_command(&reference), "the reference sweep");
+    let dir = scratch_dir("sweep_resume");
+    let mut child = sweep_command(&dir).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    // Killed (SIGKILL, nothing to clean up) once at least two points are on record.
+    let table = dir.join("sweep.csv");
+    let started = Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(&table).map_or(0, |t| t.lines().count().saturating_sub(1));
+        if rows >= 2 {
+            break;
+        }
+        assert!(child.try_wait().unwrap().is_none(), "the sweep ended before it could be killed");
+        assert!(started.elapsed() < Duration::from_secs(300), "no two points finished in 5 minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done: Vec<String> = std::fs::read_to_string(&table)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next().map(str::to_owned))
+        .collect();
+    assert!(done.len() >= 2 && done.len() < 9, "{done:?}");
+    let before: Vec<(String, SystemTime)> =
+        done.iter().map(|p| (p.clone(), mtime(&dir.join(format!("runs/{p}/pair0/summary.json"))))).collect();
+
+    let text = run_ok(&mut sweep_command(&dir), "the resumed sweep");
+    assert!(text.contains(&format!("resumed: {} of 9 points were already in sweep.csv", done.len())), "{text}");
+    assert!(text.contains(&format!("{} points run", 9 - done.len())), "{text}");
+    for (point, t) in before {
+        assert_eq!(mtime(&dir.join(format!("runs/{point}/pair0/summary.json"))), t, "{point} was run again");
+    }
+    assert_eq!(without_run_time(&table), without_run_time(&reference.join("sweep.csv")));
+}
+
+#[test]
+fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
+    let direct = scratch_dir("sweep_plan_direct");
+    run_ok(&mut sweep_command(&direct), "the direct sweep");
+    let planned = scratch_dir("sweep_plan");
+    std::fs::remove_dir_all(&planned).unwrap();
+    let mut plan = Command::new(binary("bench", "sweep"));
+    plan.current_dir(workspace_root()).arg("scenarios/s5.toml");
+    SETS.iter().for_each(|s| {
+        plan.args(["--set", s]);
+    });
+    run_ok(plan.arg("--plan").arg(&planned), "sweep --plan");
+    let commands = std::fs::read_to_string(planned.join("commands.txt")).unwrap();
+    assert_eq!(commands.lines().count(), 9, "{commands}");
+    // A plain shell loop, from the sweep's folder, as a batch scheduler would run the lines.
+    let mut shell = Command::new("sh");
+    shell
+        .current_dir(&planned)
+        .args(["-c", "while IFS= read -r line; do sh -c \"$line\" || exit 1; done < commands.txt"]);
+    run_ok(&mut shell, "the commands");
+    let mut collect = Command::new(binary("bench", "sweep"));
+    let text = run_ok(collect.arg("--collect").arg(&planned), "sweep --collect");
+    assert!(text.contains("9 of 9 points collected"), "{text}");
+    assert_eq!(without_run_time(&planned.join("sweep.csv")), without_run_time(&direct.join("sweep.csv")));
+}
+
+#[test]
+fn bad_sweeps_are_refused_before_any_point_runs() {
+    let dir = scratch_dir("sweep_refused");
+    let refused = |sets: &[&str], expect: &str| {
+        let out_dir: PathBuf = dir.join(expect.replace(' ', "_"));
+        let mut cmd = Command::new(binary("bench", "sweep"));
+        cmd.current_dir(workspace_root()).arg("scenarios/s5.toml");
+        sets.iter().for_each(|s| {
+            cmd.args(["--set", s]);
+        });
+        let out = cmd.arg("--out").arg(&out_dir).arg("--no-progress").output().unwrap();
+        let text = String::from_utf8_lossy(&out.stderr).to_string();
+        assert_eq!(out.status.code(), Some(2), "{sets:?}: {text}");
+        assert!(text.contains(expect), "{sets:?}: {text}");
+        assert!(!out_dir.join("runs").exists(), "{sets:?}: nothing may run");
+    };
+    refused(&["controller.funnel_x.stedy=0.1,0.2"], "does not set this key");
+    refused(&["controller.funnel_x.steady=0:1:0"], "allowed 1 to 1000");
+    refused(&["run.period_s=1e-7,1e-3"], "is refused");
+    refused(&["controller.law=1"], "only numbers");
+    refused(&[], "nothing to sweep");
+}
