@@ -158,3 +158,42 @@ pub fn read_columns(path: &Path) -> Result<BTreeMap<String, Vec<f64>>, String> {
     }
     Ok(columns)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::axes::Axis;
+
+    fn grid() -> Grid {
+        Grid::new(vec![Axis::parse("a.b=1,2,3").unwrap()]).unwrap()
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("sweep-table-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_half_written_last_line_is_dropped_and_its_point_runs_again() {
+        let dir = scratch("half");
+        let g = grid();
+        let head = line(&header(&g)).unwrap();
+        std::fs::write(dir.join(FILE_NAME), format!("{head}p0002,2,yes\np0001,1,n")).unwrap();
+        let table = SweepTable::resume(&dir, &g).unwrap();
+        assert!(table.has(1) && !table.has(0) && !table.has(2));
+        let text = std::fs::read_to_string(dir.join(FILE_NAME)).unwrap();
+        assert_eq!(text, format!("{head}p0002,2,yes\n"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_table_of_another_sweep_is_refused() {
+        let dir = scratch("other");
+        std::fs::write(dir.join(FILE_NAME), "point,x.y,holds\np0001,1,yes\n").unwrap();
+        let e = SweepTable::resume(&dir, &grid()).err().unwrap();
+        assert!(e.contains("another sweep"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
