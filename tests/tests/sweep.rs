@@ -91,6 +91,9 @@ fn a_3x3_sweep_matches_single_lockstep_runs_of_its_points() {
     assert_eq!((rows[1][1].as_str(), rows[1][2].as_str()), ("0.1", "0.05"));
     assert_eq!((rows[9][1].as_str(), rows[9][2].as_str()), ("1", "0.2"));
     assert!(dir.join("heatmap_holds.png").exists(), "two swept keys give heat maps");
+    // 2 s runs end before T: nothing is known after T, and the table says so.
+    let after_t = rows[0].iter().position(|h| h == "worst_q_err_after_t").unwrap();
+    assert!(rows[1..].iter().all(|r| r[after_t] == "NaN" && r[4] == "no"), "{rows:?}");
 
     for point in ["p0001", "p0009"] {
         let single = scratch_dir(&format!("sweep_single_{point}"));

@@ -164,8 +164,13 @@ impl PointResult {
         let all = |f: &dyn Fn(&crate::summary::JointSummary) -> Option<bool>| {
             !summary.joints.is_empty() && summary.joints.iter().all(|j| f(j) == Some(true))
         };
+        // NaN unless every joint has a value (a run that ended before T has none).
         let worst = |f: &dyn Fn(&crate::summary::JointSummary) -> Option<f64>| {
-            summary.joints.iter().map(|j| f(j).unwrap_or(f64::NAN)).fold(f64::NEG_INFINITY, f64::max)
+            let values: Option<Vec<f64>> = summary.joints.iter().map(f).collect();
+            match values {
+                Some(v) if !v.is_empty() => v.into_iter().fold(f64::NEG_INFINITY, f64::max),
+                _ => f64::NAN,
+            }
         };
         let q_held = all(&|j| j.q_inside_funnel_always);
         let x_held = all(&|j| j.x_inside_funnel_always);
