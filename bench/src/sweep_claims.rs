@@ -125,8 +125,13 @@ pub fn s5_claims(
     let mut per_measure = Vec::new();
     for (m, name) in OSCILLATION.iter().enumerate() {
         let v = col(name)?;
-        let count = (0..n).filter(|i| v[*i] > s1_values[m]).count();
-        (0..n).filter(|i| v[*i] > s1_values[m]).for_each(|i| severer[i] += 1);
+        let mut count = 0;
+        for (i, above) in severer.iter_mut().enumerate() {
+            if v[i] > s1_values[m] {
+                *above += 1;
+                count += 1;
+            }
+        }
         per_measure.push(format!("{name} {count} (S1 {})", short(s1_values[m])));
     }
     let everywhere = severer.iter().filter(|c| **c as usize == OSCILLATION.len()).count();

@@ -4,6 +4,7 @@
 use super::plan::Plan;
 use super::point_result::PointResult;
 use super::table::SweepTable;
+use crate::summary::LATENCY_NAMES;
 use pair_runtime::shutdown;
 use std::collections::VecDeque;
 use std::os::unix::process::CommandExt;
@@ -13,18 +14,12 @@ use std::time::{Duration, Instant};
 
 /// Files of a point's run folder that a finished direct sweep removes unless asked to keep
 /// them: the per-cycle records, which its row has been computed from (hundreds of MB a point
-/// at high rates). The summary and both processes' stats stay.
-const BULKY_FILES: [&str; 9] = [
-    "telemetry.csv",
-    "controller.csv",
-    "timing.csv",
-    "histograms.hlog",
-    "round_trip.hgrm",
-    "compute.hgrm",
-    "sensor_one_way.hgrm",
-    "torque_one_way.hgrm",
-    "wake_lateness.hgrm",
-];
+/// at high rates), and the histograms made from them. The summary and both processes' stats
+/// stay.
+fn bulky_files() -> impl Iterator<Item = String> {
+    let records = ["telemetry.csv", "controller.csv", "timing.csv", "histograms.hlog"].map(str::to_owned);
+    records.into_iter().chain(LATENCY_NAMES.iter().map(|n| format!("{n}.hgrm")))
+}
 
 /// How a sweep runs.
 #[derive(Debug, Clone, Copy)]
@@ -194,7 +189,7 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, String> {
                     ran += 1;
                     if !options.keep_runs {
                         let dir = plan.run_folder(i).join("pair0");
-                        BULKY_FILES.iter().for_each(|f| {
+                        bulky_files().for_each(|f| {
                             let _ = std::fs::remove_file(dir.join(f));
                         });
                     }

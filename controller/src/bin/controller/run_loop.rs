@@ -118,12 +118,15 @@ fn run_law<L: ControlLaw + Clone>(
         .map_err(ProcessError::Invalid)?;
     shutdown::install_handler();
 
-    // 2. Open the pair.
-    let endpoint = ControllerEndpoint::open_controller(pair, &options.names, &options.domain)?;
-
-    // 3. Preallocate the log, touching every page so the loop never page-faults on it, and with
-    //    a run folder start its writer and reserve the stats file's room.
+    // 2. Preallocate the log, touching every page so the loop never page-faults on it. Before
+    //    the pair is opened: the plant times the first answer from the moment the controller
+    //    appears, and a long run's log takes longer to touch than the stall timeout (4 M steps
+    //    at 100 kHz, about 2 GB: over 600 ms, measured).
     let (mut log, log_source) = record_log(args.log_capacity, LogRecord::default());
+
+    // 3. Open the pair: a second controller is refused here, before it creates any file. Then,
+    //    with a run folder, start the log's writer and reserve the stats file's room.
+    let endpoint = ControllerEndpoint::open_controller(pair, &options.names, &options.domain)?;
     let live = match options.live {
         Some(target) => {
             let source = ControllerLive { log: log_source.clone(), decimator: TimeDecimator::new(target.rate_hz) };

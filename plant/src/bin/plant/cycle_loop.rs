@@ -478,12 +478,7 @@ impl<'a> CycleLoop<'a> {
                         return Ok(Err(PlantEnding::ControllerGone));
                     }
                     let waited_ns = clock::monotonic_ns() - publish_ns;
-                    // The first answer may take up to the connect timeout: the controller
-                    // appears, then prepares its log (touching every page: about 2 GB and over
-                    // 600 ms for 4 M steps at 100 kHz, measured) before it answers.
-                    let limit_ns =
-                        if k == 0 { self.s.options.connect_timeout_ns } else { self.s.options.stall_timeout_ns };
-                    if waited_ns >= limit_ns {
+                    if waited_ns >= self.s.options.stall_timeout_ns {
                         console_line!(
                             "plant {}: controller stalled: its process is alive but has not answered cycle {k} for {} ms; stopping",
                             self.pair,
