@@ -130,8 +130,12 @@ pub struct StepCounters<const N: usize = 6> {
     pub x_clamps: [u64; N],
     /// Inputs rejected as non-finite.
     pub rejected_non_finite: u64,
-    /// Inputs rejected as not later than the previous one.
+    /// Inputs rejected as not later than the previous one, or as too far after it (including the
+    /// samples that confirmed a re-synchronisation before it took place).
     pub rejected_out_of_order: u64,
+    /// Times the clock was re-synchronised after a gap longer than
+    /// [`MAX_SAMPLE_INTERVAL_S`](crate::tracking::MAX_SAMPLE_INTERVAL_S) (a pause).
+    pub resyncs: u64,
     /// Steps whose torque hit the limit on at least one joint.
     pub saturated: u64,
 }
@@ -145,6 +149,7 @@ impl<const N: usize> Default for StepCounters<N> {
             x_clamps: [0; N],
             rejected_non_finite: 0,
             rejected_out_of_order: 0,
+            resyncs: 0,
             saturated: 0,
         }
     }

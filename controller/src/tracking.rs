@@ -7,9 +7,24 @@ use crate::reference::Reference;
 use crate::td::TrackingDifferentiator;
 use ipc_types::status;
 
-/// Longest accepted interval between two samples, s: 1000 periods at 1 kHz. A later sample is
-/// rejected as out of order, leaving the state as it was.
+/// Longest interval between two samples that the law integrates over, s: 1000 periods at 1 kHz.
+/// A later sample is rejected as out of order, leaving the state as it was, unless it begins a
+/// re-synchronisation (see [`RESYNC_SAMPLES`]).
 pub const MAX_SAMPLE_INTERVAL_S: f64 = 1.0;
+
+/// Consecutive samples, each later than the one before by at most [`MAX_SAMPLE_INTERVAL_S`], that
+/// re-synchronise the law's clock after a gap longer than that (a process paused by SIGSTOP, a
+/// host that stopped the machine): the first `RESYNC_SAMPLES − 1` of them are answered with the
+/// safe output (`REJECTED_OUT_OF_ORDER`), the last is a normal step, and the law goes on from it.
+///
+/// One sample stamped far in the future therefore never becomes the clock: the next real sample,
+/// in order with the accepted ones, is accepted and forgets it. Only a run of consistent samples
+/// does, which is what a real pause of any length produces. At the re-synchronisation the TD
+/// restarts, as at the law's start, at rest on the first sample after the gap and integrates the
+/// confirming samples; the funnels and the reference go on at the samples' time (their clock is
+/// time since the start, which a pause does not reset), so the law re-enters as the paper defines
+/// it at that time, with the branches fixed at the start.
+pub const RESYNC_SAMPLES: u32 = 3;
 
 /// Tracking errors of `N` joints at one accepted sample: what a law's funnel terms see.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,12 +84,29 @@ pub(crate) struct TrackingCore<const N: usize> {
     torque_limit_nm: [f64; N],
     /// (t0, t of the last accepted sample) once started.
     clock: Option<(f64, f64)>,
+    /// The samples after a gap that may re-synchronise the clock, and the TD they drive.
+    resync: Resync<N>,
     pub counters: StepCounters<N>,
+}
+
+/// A re-synchronisation in progress: the samples seen since a gap, and a TD restarted on the
+/// first of them, kept apart from the law's until [`RESYNC_SAMPLES`] of them agree.
+#[derive(Debug, Clone)]
+struct Resync<const N: usize> {
+    /// Consistent samples seen since the gap (0: none in progress).
+    seen: u32,
+    /// The time of the last of them, s.
+    t_last: f64,
+    /// The TD restarted on the first of them.
+    td: TrackingDifferentiator<N>,
+    /// Whether a sinh argument saturated in `td` since the restart.
+    saturated: bool,
 }
 
 impl<const N: usize> TrackingCore<N> {
     pub fn new(td: TrackingDifferentiator<N>, reference: Reference<N>, xi: f64, torque_limit_nm: [f64; N]) -> Self {
-        Self { td, reference, xi, torque_limit_nm, clock: None, counters: StepCounters::default() }
+        let resync = Resync { seen: 0, t_last: f64::NAN, td: td.clone(), saturated: false };
+        Self { td, reference, xi, torque_limit_nm, clock: None, resync, counters: StepCounters::default() }
     }
 
     fn errors_at(&self, t: f64, t0: f64, q: &[f64; N], status_bits: u32) -> TrackingErrors<N> {
@@ -95,6 +127,7 @@ impl<const N: usize> TrackingCore<N> {
             return Err(InitialConditionError::NonFiniteInput { time_s: t0 });
         }
         self.td.reset(q0);
+        self.resync.seen = 0;
         self.counters = StepCounters::default();
         Ok(self.errors_at(t0, t0, q0, 0))
     }
@@ -107,6 +140,7 @@ impl<const N: usize> TrackingCore<N> {
     /// Forgets the start.
     pub fn reset(&mut self) {
         self.clock = None;
+        self.resync.seen = 0;
     }
 
     /// Gates the sample and advances the TD; on rejection returns the safe output to send.
@@ -119,15 +153,48 @@ impl<const N: usize> TrackingCore<N> {
             self.counters.rejected_non_finite += 1;
             return Err(StepOutput::safe(status::REJECTED_NON_FINITE));
         }
-        // A time not after the previous one, or implausibly far after it, is out of order: one
-        // sample stamped far in the future would otherwise become the clock and every later real
-        // sample would be rejected (and the TD would integrate over the jump).
-        if t <= t_prev || t - t_prev > MAX_SAMPLE_INTERVAL_S {
+        // A time not after the previous one is out of order. One far after it is out of order too,
+        // unless it and the samples after it re-synchronise the clock (see RESYNC_SAMPLES): one
+        // sample stamped far in the future must not become the clock, or every later real sample
+        // would be rejected (and the TD would integrate over the jump).
+        if t <= t_prev {
             self.counters.rejected_out_of_order += 1;
             return Err(StepOutput::safe(status::REJECTED_OUT_OF_ORDER));
         }
+        if t - t_prev > MAX_SAMPLE_INTERVAL_S {
+            return self.after_gap(t0, t, q);
+        }
+        self.resync.seen = 0;
         let saturated = self.td.advance(t - t_prev, q);
         self.clock = Some((t0, t));
+        Ok(self.errors_at(t, t0, q, if saturated { status::TD_SATURATED } else { 0 }))
+    }
+
+    /// A sample more than [`MAX_SAMPLE_INTERVAL_S`] after the last accepted one: counts towards a
+    /// re-synchronisation if it follows the previous such sample in order, or begins one.
+    #[cold]
+    fn after_gap(&mut self, t0: f64, t: f64, q: &[f64; N]) -> Result<TrackingErrors<N>, StepOutput<N>> {
+        let r = &mut self.resync;
+        if r.seen > 0 && t > r.t_last && t - r.t_last <= MAX_SAMPLE_INTERVAL_S {
+            r.saturated |= r.td.advance(t - r.t_last, q);
+            r.seen += 1;
+        } else {
+            // The first sample after the gap, or one that does not follow the run in progress (a
+            // stray sample began it): restart on this one.
+            r.td.reset(q);
+            r.saturated = false;
+            r.seen = 1;
+        }
+        r.t_last = t;
+        if r.seen < RESYNC_SAMPLES {
+            self.counters.rejected_out_of_order += 1;
+            return Err(StepOutput::safe(status::REJECTED_OUT_OF_ORDER));
+        }
+        r.seen = 0;
+        std::mem::swap(&mut self.td, &mut r.td);
+        let saturated = r.saturated;
+        self.clock = Some((t0, t));
+        self.counters.resyncs += 1;
         Ok(self.errors_at(t, t0, q, if saturated { status::TD_SATURATED } else { 0 }))
     }
 

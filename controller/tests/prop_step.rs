@@ -12,7 +12,10 @@
 //!   clamp bits of joints that do not exist, or undefined bits); `TORQUE_SATURATED` is set iff a
 //!   torque sits at its limit (or was mapped to the safe output);
 //! * a rejected input leaves the state alone: a copy of the law fed only the accepted inputs gives
-//!   bit-identical outputs, and the rejection counters match the inputs.
+//!   bit-identical outputs, and the rejection counters match the inputs;
+//! * a time more than `MAX_SAMPLE_INTERVAL_S` after the last accepted one is rejected, unless it
+//!   completes `RESYNC_SAMPLES` consecutive in-order samples after such a gap: that one is a
+//!   normal step (the re-synchronisation, modelled here apart from the law's code).
 //!
 //! Runs under `cargo test` (no feature needed). `PROPTEST_CASES` overrides the case count.
 
@@ -28,6 +31,49 @@ const DEFINED_STEP_BITS: u32 = 0x3f
     | status::TORQUE_SATURATED
     | status::NOT_STARTED
     | status::TD_SATURATED;
+
+/// What the sample-order rule makes of a finite sample.
+#[derive(Debug, PartialEq)]
+enum Verdict {
+    Accept,
+    Reject,
+    Resync,
+}
+
+/// The sample-order rule, restated from its documentation (`controller::tracking`): in order
+/// within `MAX_SAMPLE_INTERVAL_S` is accepted; after a longer gap, `RESYNC_SAMPLES` consecutive
+/// in-order samples re-synchronise on the last of them.
+struct OrderModel {
+    t_prev: f64,
+    /// (samples seen since a gap, the last one's time).
+    run: Option<(u32, f64)>,
+}
+
+impl OrderModel {
+    fn judge(&mut self, t: f64) -> Verdict {
+        use controller::tracking::{MAX_SAMPLE_INTERVAL_S, RESYNC_SAMPLES};
+        if t <= self.t_prev {
+            return Verdict::Reject;
+        }
+        if t - self.t_prev <= MAX_SAMPLE_INTERVAL_S {
+            self.t_prev = t;
+            self.run = None;
+            return Verdict::Accept;
+        }
+        let seen = match self.run {
+            Some((n, last)) if t > last && t - last <= MAX_SAMPLE_INTERVAL_S => n + 1,
+            _ => 1,
+        };
+        if seen < RESYNC_SAMPLES {
+            self.run = Some((seen, t));
+            Verdict::Reject
+        } else {
+            self.t_prev = t;
+            self.run = None;
+            Verdict::Resync
+        }
+    }
+}
 
 /// S1's typed parameters with the given torque limits and TD sub-steps.
 fn params(torque_limit_nm: [f64; 6], substeps: u32) -> PtppcParams {
@@ -79,6 +125,9 @@ enum TimeInput {
     NextUp,
     /// Any value at all.
     Absolute(f64),
+    /// The previous sample's time (accepted or not) + dt: after a gap, runs of these
+    /// re-synchronise the clock.
+    FollowLast(f64),
 }
 
 /// How one joint's angle is chosen.
@@ -97,6 +146,7 @@ fn time_input() -> impl Strategy<Value = TimeInput> {
         1 => prop_oneof![1e-9..10.0f64, hostile_f64()].prop_map(TimeInput::Back),
         1 => Just(TimeInput::NextUp),
         2 => hostile_f64().prop_map(TimeInput::Absolute),
+        3 => prop_oneof![1e-4..2e-3f64, 0.5..3.0f64].prop_map(TimeInput::FollowLast),
     ]
 }
 
@@ -180,10 +230,14 @@ fn run_case(c: &Case) -> Result<(), TestCaseError> {
 
     // The shadow law sees only the accepted samples.
     let mut shadow = law.clone();
-    let mut t_prev = c.t0;
-    let (mut accepted, mut non_finite, mut out_of_order, mut mapped_to_safe) = (0u64, 0u64, 0u64, 0u64);
+    let mut order = OrderModel { t_prev: c.t0, run: None };
+    let (mut accepted, mut non_finite, mut out_of_order, mut mapped_to_safe, mut resyncs) =
+        (0u64, 0u64, 0u64, 0u64, 0u64);
+    let mut t_last = c.t0;
     for (k, (time, angles)) in c.samples.iter().enumerate() {
+        let t_prev = order.t_prev;
         let t = match *time {
+            TimeInput::FollowLast(dt) => t_last + dt,
             TimeInput::Advance(dt) => t_prev + dt,
             TimeInput::Repeat => t_prev,
             TimeInput::Back(dt) => t_prev - dt,
@@ -196,14 +250,19 @@ fn run_case(c: &Case) -> Result<(), TestCaseError> {
             AngleInput::Absolute(v) => v,
         });
         let out = law.step(t, &q);
+        if t.is_finite() {
+            t_last = t;
+        }
         check_bounded(&out, &c.torque_limit_nm)?;
-        if !t.is_finite() || q.iter().any(|v| !v.is_finite()) {
+        let finite = t.is_finite() && q.iter().all(|v| v.is_finite());
+        let verdict = if finite { order.judge(t) } else { Verdict::Reject };
+        if !finite {
             non_finite += 1;
             prop_assert!(
                 same_bits(&out, &StepOutput::safe(status::REJECTED_NON_FINITE)),
                 "sample {k} (t = {t}, q = {q:?}) is not finite: expected the safe output with REJECTED_NON_FINITE, got {out:?}"
             );
-        } else if t <= t_prev || t - t_prev > controller::tracking::MAX_SAMPLE_INTERVAL_S {
+        } else if verdict == Verdict::Reject {
             out_of_order += 1;
             prop_assert!(
                 same_bits(&out, &StepOutput::safe(status::REJECTED_OUT_OF_ORDER)),
@@ -211,7 +270,6 @@ fn run_case(c: &Case) -> Result<(), TestCaseError> {
             );
         } else {
             accepted += 1;
-            t_prev = t;
             let s = out.status.0;
             prop_assert_eq!(
                 s & (status::REJECTED_OUT_OF_ORDER | status::NOT_STARTED),
@@ -238,16 +296,24 @@ fn run_case(c: &Case) -> Result<(), TestCaseError> {
                     c.torque_limit_nm
                 );
             }
-            let shadow_out = shadow.step(t, &q);
-            prop_assert!(
-                same_bits(&out, &shadow_out),
-                "sample {k}: a law that also saw the rejected samples answered {out:?}, one that did not {shadow_out:?}"
-            );
+            if verdict == Verdict::Resync {
+                // The TD restarted on the samples after the gap, which the shadow never saw: it
+                // goes on from the re-synchronised law.
+                resyncs += 1;
+                shadow = law.clone();
+            } else {
+                let shadow_out = shadow.step(t, &q);
+                prop_assert!(
+                    same_bits(&out, &shadow_out),
+                    "sample {k}: a law that also saw the rejected samples answered {out:?}, one that did not {shadow_out:?}"
+                );
+            }
         }
     }
     let counters = law.counters();
     prop_assert_eq!(counters.steps, 1 + accepted);
     prop_assert_eq!(counters.rejected_out_of_order, out_of_order);
+    prop_assert_eq!(counters.resyncs, resyncs);
     prop_assert_eq!(counters.rejected_non_finite, non_finite + mapped_to_safe);
     Ok(())
 }

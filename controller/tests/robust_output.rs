@@ -96,3 +96,69 @@ fn one_sample_stamped_far_in_the_future_does_not_lock_out_the_real_ones() {
     assert!(!real.status.is_rejected(), "status {:#x}", real.status.0);
     assert!(law.diagnostics().velocity_estimate_rad_s.iter().all(|w| w.is_finite()));
 }
+
+/// S1's law started and stepped at 1 kHz over `[0, until_s]` on the reference's own angles.
+fn s1_run_until(until_s: f64) -> Box<dyn ControlLaw> {
+    let mut law = started_s1();
+    let mut t = 0.0;
+    while t < until_s {
+        t += 0.001;
+        assert!(!law.step(t, &[0.0; 6]).status.is_rejected());
+    }
+    law
+}
+
+#[test]
+fn a_pause_over_one_second_is_followed_by_control_again_within_three_samples() {
+    use controller::tracking::RESYNC_SAMPLES;
+    for pause_s in [1.5, 5.0, 3600.0] {
+        let mut law = s1_run_until(0.5);
+        let t_resume = 0.5 + pause_s;
+        for k in 0..100u32 {
+            let t = t_resume + f64::from(k) * 0.001;
+            let out = law.step(t, &[0.01; 6]);
+            if k + 1 < RESYNC_SAMPLES {
+                assert_eq!(out.status.0, status::REJECTED_OUT_OF_ORDER, "pause {pause_s} s, sample {k}");
+                assert_eq!(out.tau_nm, [0.0; 6]);
+            } else {
+                assert!(!out.status.is_rejected(), "pause {pause_s} s, sample {k}: status {:#x}", out.status.0);
+                assert!(out.tau_nm.iter().all(|v| v.is_finite()));
+                // The funnels go on at the samples' time: a pause does not restart them.
+                assert!((law.diagnostics().time_s - t).abs() < 1e-12, "{} vs {t}", law.diagnostics().time_s);
+            }
+        }
+        let c = law.counters();
+        assert_eq!(c.rejected_out_of_order, u64::from(RESYNC_SAMPLES - 1), "pause {pause_s} s");
+        assert_eq!(c.resyncs, 1);
+        assert!(law.diagnostics().velocity_estimate_rad_s.iter().all(|w| w.is_finite()));
+    }
+}
+
+#[test]
+fn a_stray_future_sample_during_a_pause_delays_the_resynchronisation_but_does_not_take_the_clock() {
+    let mut law = s1_run_until(0.1);
+    // The pause ends at t = 2.0; one stray sample stamped far ahead arrives among the real ones.
+    assert!(law.step(2.000, &[0.0; 6]).status.is_rejected());
+    assert!(law.step(1e9, &[0.0; 6]).status.is_rejected(), "the stray sample is not accepted");
+    // The real samples begin a new run: three in order re-synchronise on the third.
+    assert!(law.step(2.001, &[0.0; 6]).status.is_rejected());
+    assert!(law.step(2.002, &[0.0; 6]).status.is_rejected());
+    let out = law.step(2.003, &[0.0; 6]);
+    assert!(!out.status.is_rejected(), "status {:#x}", out.status.0);
+    assert!(!law.step(2.004, &[0.0; 6]).status.is_rejected());
+    assert_eq!(law.counters().resyncs, 1);
+}
+
+#[test]
+fn samples_in_order_after_a_stray_gap_sample_are_accepted_as_if_it_never_came() {
+    let mut law = s1_run_until(0.1);
+    let mut twin = s1_run_until(0.1);
+    assert!(law.step(5.0, &[0.0; 6]).status.is_rejected());
+    let (a, b) = (law.step(0.101, &[0.0; 6]), twin.step(0.101, &[0.0; 6]));
+    assert_eq!(a.tau_nm.map(f64::to_bits), b.tau_nm.map(f64::to_bits));
+    assert_eq!(a.status, b.status);
+    // The run that 5.0 began is forgotten: two more samples after it do not re-synchronise.
+    assert!(law.step(5.001, &[0.0; 6]).status.is_rejected());
+    assert!(law.step(5.002, &[0.0; 6]).status.is_rejected());
+    assert_eq!(law.counters().resyncs, 0);
+}

@@ -150,13 +150,18 @@ pub fn s1_params(torque_limit_nm: [f64; 6], substeps: u32) -> PtppcParams {
     }
 }
 
-/// A started law and the model of what it must answer: the last accepted time, and a copy of
-/// the law that sees only the accepted samples.
+/// A started law and the model of what it must answer: the last accepted time, the samples seen
+/// since a gap (the re-synchronisation rule of `controller::tracking`), and a copy of the law that
+/// sees only the accepted samples.
 pub struct StepChecker<L: ControlLaw + Clone> {
     law: L,
     shadow: L,
     limit: [f64; 6],
     t_prev: f64,
+    /// (samples seen since a gap longer than `MAX_SAMPLE_INTERVAL_S`, the last one's time).
+    since_gap: Option<(u32, f64)>,
+    /// Whether the last accepted sample re-synchronised the clock.
+    resynced: bool,
 }
 
 impl<L: ControlLaw + Clone> StepChecker<L> {
@@ -166,7 +171,7 @@ impl<L: ControlLaw + Clone> StepChecker<L> {
         assert_bounded(&first, &limit);
         assert!(!first.status.is_rejected(), "first output {:#x}", first.status.0);
         let shadow = law.clone();
-        Self { law, shadow, limit, t_prev: t0 }
+        Self { law, shadow, limit, t_prev: t0, since_gap: None, resynced: false }
     }
 
     /// The last accepted sample's time.
@@ -183,7 +188,7 @@ impl<L: ControlLaw + Clone> StepChecker<L> {
                 same_bits(&out, &StepOutput::safe(status::REJECTED_NON_FINITE)),
                 "(t = {t}, q = {q:?}) is not finite: expected the safe output with REJECTED_NON_FINITE, got {out:?}"
             );
-        } else if t <= self.t_prev || t - self.t_prev > controller::tracking::MAX_SAMPLE_INTERVAL_S {
+        } else if !self.in_order(t) {
             assert!(
                 same_bits(&out, &StepOutput::safe(status::REJECTED_OUT_OF_ORDER)),
                 "t = {t} is not after {}: expected the safe output with REJECTED_OUT_OF_ORDER, got {out:?}",
@@ -199,10 +204,39 @@ impl<L: ControlLaw + Clone> StepChecker<L> {
                 let at_limit = (0..6).any(|i| out.tau_nm[i].abs() == self.limit[i]);
                 assert_eq!(s & status::TORQUE_SATURATED != 0, at_limit, "TORQUE_SATURATED vs {:?}", out.tau_nm);
             }
-            let shadow = self.shadow.step(t, q);
-            assert!(same_bits(&out, &shadow), "the rejected samples changed the state: {out:?} vs {shadow:?}");
+            if self.resynced {
+                // The TD restarted on the samples after the gap: the shadow goes on from here.
+                self.shadow = self.law.clone();
+            } else {
+                let shadow = self.shadow.step(t, q);
+                assert!(same_bits(&out, &shadow), "the rejected samples changed the state: {out:?} vs {shadow:?}");
+            }
         }
         out
+    }
+
+    /// Whether the finite time `t` is accepted: in order within `MAX_SAMPLE_INTERVAL_S` of the
+    /// last accepted one, or the `RESYNC_SAMPLES`-th consecutive in-order sample after a longer
+    /// gap (then `resynced` is set). Updates the model.
+    fn in_order(&mut self, t: f64) -> bool {
+        use controller::tracking::{MAX_SAMPLE_INTERVAL_S, RESYNC_SAMPLES};
+        self.resynced = false;
+        if t <= self.t_prev {
+            return false;
+        }
+        if t - self.t_prev > MAX_SAMPLE_INTERVAL_S {
+            let seen = match self.since_gap {
+                Some((n, last)) if t > last && t - last <= MAX_SAMPLE_INTERVAL_S => n + 1,
+                _ => 1,
+            };
+            if seen < RESYNC_SAMPLES {
+                self.since_gap = Some((seen, t));
+                return false;
+            }
+            self.resynced = true;
+        }
+        self.since_gap = None;
+        true
     }
 }
 
