@@ -1,6 +1,7 @@
 //! Shared pieces of the benchmarks and the launcher: latency histograms and their reports.
 
 pub mod claims;
+pub mod control_loss;
 pub mod figures;
 pub mod histogram;
 pub mod lockstep;

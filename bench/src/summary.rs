@@ -1,6 +1,7 @@
 //! The summary of one run: deadline misses, funnel clamps, latency percentiles and, per joint,
 //! how the errors behaved against their funnels. Written as `summary.json` and printed as a table.
 
+use crate::control_loss::{ControlLoss, control_loss};
 use crate::histogram::{LatencyHistogram, Percentiles, format_ns};
 use crate::run_folder::Columns;
 use controller::ControllerScenario;
@@ -103,11 +104,20 @@ pub struct Summary {
     pub version_mismatches: u64,
     /// Real-time cycles run with zero torque while the controller was stalled.
     pub stalled_cycles: u64,
+    /// Where the arm was not controlled after the start-up (zero torque instead of a law's
+    /// output: a stalled controller, or its safe output for samples it rejected). A run with any
+    /// such cycle says so in the table and `launch` exits 4.
+    #[serde(default)]
+    pub control_lost: ControlLoss,
     /// Whether the controller started (accepted a first sample); without it there are no funnel
     /// results.
     pub controller_started: bool,
     /// Why the "after T" fields are `None`, when they are.
     pub after_t_note: Option<String>,
+    /// The law's steps the funnel results cover: rows of `controller.csv` that are steps, not
+    /// the safe output answering a rejected sample (whose logged signals are the last step's).
+    #[serde(default)]
+    pub law_steps: u64,
     /// Funnel clamp events (joints × steps), q and x together.
     pub funnel_clamps: u64,
     /// Prescribed settling time T, s.
@@ -195,31 +205,43 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
     let delta = c.delta;
     let profile = DecayProfile::PrescribedTime { settling_time_s: t_settle, gamma: c.gamma };
     let branch = |side: &[bool], i: usize| side.get(i).copied().unwrap_or(true);
-    let t = log.column("t_s")?;
+    // The funnel results are about the law's steps: a row answering a rejected sample repeats
+    // the last step's signals and would make a stretch without control look like one with it.
+    let steps: Vec<usize> = {
+        let row_status = log.column("status")?;
+        (0..log.len()).filter(|&k| (row_status[k] as u32) & ipc_types::status::REJECTED_MASK == 0).collect()
+    };
+    let pick = |column: Vec<f64>| -> Vec<f64> { steps.iter().map(|&k| column[k]).collect() };
+    let t = pick(log.column("t_s")?);
     let has_step_after_t = t.iter().any(|tk| *tk >= t_settle);
-    let after_t_note = match (log.is_empty(), has_step_after_t) {
+    let run_ended_s = plant.cycles as f64 * plant.period_s;
+    let after_t_note = match (steps.is_empty(), has_step_after_t) {
         (true, _) => Some("the controller logged no step, so nothing is known of the funnels".to_owned()),
+        (false, false) if run_ended_s < t_settle => Some(format!(
+            "the run ended at t = {run_ended_s:.3} s, before T = {t_settle} s: nothing is known of the steady-state regions"
+        )),
         (false, false) => Some(format!(
-            "the run ended at t = {:.3} s, before T = {t_settle} s: nothing is known of the steady-state regions",
+            "the law's last step was at t = {:.3} s, before T = {t_settle} s (the run went on to t = {run_ended_s:.3} s without control): nothing is known of the steady-state regions",
             t.last().copied().unwrap_or(0.0)
         )),
         (false, true) => None,
     };
+    let control_lost = control_loss(&timing, plant.period_s)?;
     let mut joints = Vec::new();
     for i in 0..6 {
         let j = i + 1;
-        let q_err = log.column(&format!("q_err_{j}"))?;
-        let x = log.column(&format!("x_{j}"))?;
-        let alpha_q_logged = log.column(&format!("alpha_q_{j}"))?;
-        let alpha_x = log.column(&format!("alpha_x_{j}"))?;
-        let tau = log.column(&format!("tau_{j}"))?;
+        let q_err = pick(log.column(&format!("q_err_{j}"))?);
+        let x = pick(log.column(&format!("x_{j}"))?);
+        let alpha_q_logged = pick(log.column(&format!("alpha_q_{j}"))?);
+        let alpha_x = pick(log.column(&format!("alpha_x_{j}"))?);
+        let tau = pick(log.column(&format!("tau_{j}"))?);
         // A law without a q funnel (traditional PPC) is judged against the PTPPC's q funnel:
         // the "practical bound" of the paper's comparison.
         let q_funnel =
             PerformanceFunction { profile, initial: c.funnel_q.initial.0[i], steady: c.funnel_q.steady.0[i] };
         let (bound_q, bound_x) = (c.funnel_q.steady.0[i], c.funnel_x.steady.0[i]);
         let (qb, xb) = (branch(&ctrl.q_branch_non_negative, i), branch(&ctrl.x_branch_non_negative, i));
-        let logged = !log.is_empty();
+        let logged = !steps.is_empty();
         let after = logged && has_step_after_t;
         let mut js = JointSummary {
             joint: j,
@@ -245,7 +267,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
                 *w = w.max(v);
             }
         };
-        for k in 0..log.len() {
+        for k in 0..steps.len() {
             let alpha_q = if alpha_q_logged[k].is_finite() { alpha_q_logged[k] } else { q_funnel.value(t[k]) };
             and(&mut js.q_inside_funnel_always, inside(q_err[k], alpha_q, delta, qb));
             and(&mut js.x_inside_funnel_always, inside(x[k], alpha_x[k], delta, xb));
@@ -284,8 +306,10 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         lost_samples: ctrl.lost_samples,
         version_mismatches: ctrl.version_mismatches,
         stalled_cycles: plant.stalled_cycles,
+        control_lost,
         controller_started: ctrl.steps > 0,
         after_t_note,
+        law_steps: steps.len() as u64,
         funnel_clamps: ctrl.q_clamps.iter().chain(&ctrl.x_clamps).sum(),
         settling_time_s: t_settle,
         latency_ns: hist.iter().map(|(k, h)| ((*k).to_owned(), h.percentiles().into())).collect(),
@@ -325,8 +349,10 @@ pub fn write_histograms(dir: &Path, duration_s: f64) -> Result<(), String> {
 /// The summary as a human-readable table.
 pub fn format_table(s: &Summary) -> String {
     let mut out = String::new();
+    let lost =
+        if s.control_lost.any() { format!(" · CONTROL LOST {:.3} s", s.control_lost.seconds) } else { String::new() };
     out.push_str(&format!(
-        "pair {} · {} · {} · {} of {} cycles · deadline misses {} · plant overruns {} · funnel clamps {} · plant {}, controller {}\n",
+        "pair {} · {} · {} · {} of {} cycles · deadline misses {} · plant overruns {} · funnel clamps {}{lost} · plant {}, controller {}\n",
         s.pair,
         s.law,
         s.mode,
@@ -338,6 +364,12 @@ pub fn format_table(s: &Summary) -> String {
         s.plant_ending,
         s.controller_ending
     ));
+    if s.control_lost.any() {
+        out.push_str(&format!(
+            "  {}; the funnel results below cover the law's {} steps only\n",
+            s.control_lost, s.law_steps
+        ));
+    }
     out.push_str(&format!(
         "  plant: {} | controller: {} | wait: {}\n",
         s.plant_realtime, s.controller_realtime, s.wait

@@ -181,11 +181,12 @@ fn run_law<L: ControlLaw + Clone>(
     // 6. Report and write what was recorded.
     let counters = law.counters();
     console_line!(
-        "controller {pair}: {ending:?} after {} answers ({} steps, {} funnel clamps, {} rejected samples, {} skipped, {} lost, {} of another contract version)",
+        "controller {pair}: {ending:?} after {} answers ({} steps, {} funnel clamps, {} rejected samples, {} re-synchronisations after a pause, {} skipped, {} lost, {} of another contract version)",
         stats.answered,
         counters.steps,
         counters.funnel_clamps(),
         counters.rejected_non_finite + counters.rejected_out_of_order,
+        counters.resyncs,
         stats.skipped_samples,
         stats.lost_samples,
         stats.version_mismatches
@@ -387,6 +388,7 @@ fn controller_stats<L: ControlLaw>(
         x_clamps: counters.x_clamps.to_vec(),
         rejected_non_finite: counters.rejected_non_finite,
         rejected_out_of_order: counters.rejected_out_of_order,
+        resyncs: counters.resyncs,
         saturated_steps: counters.saturated,
         delta: d.delta,
         q_branch_non_negative: d.q_branch_non_negative.to_vec(),

@@ -152,6 +152,10 @@ pub struct ControllerStats {
     pub rejected_non_finite: u64,
     /// Samples rejected as out of order.
     pub rejected_out_of_order: u64,
+    /// Re-synchronisations of the law's clock after a pause longer than its longest sample
+    /// interval (see `controller::tracking::RESYNC_SAMPLES`).
+    #[serde(default)]
+    pub resyncs: u64,
     /// Steps with a torque at its limit.
     pub saturated_steps: u64,
     /// The funnels' δ.

@@ -509,7 +509,10 @@ impl<'a> CycleLoop<'a> {
                 }
                 let clamped = cmd.status & (status::CLAMP_Q_MASK | status::CLAMP_X_MASK) != 0;
                 self.stats.funnel_clamp_cycles += u64::from(clamped);
-                self.stats.safe_output_cycles += u64::from(cmd.status & status::REJECTED_MASK != 0);
+                if cmd.status & status::REJECTED_MASK != 0 {
+                    self.stats.safe_output_cycles += 1;
+                    self.signals.note_safe_output(k);
+                }
                 record.controller_receive_ns = cmd.receive_time_ns;
                 record.controller_send_ns = cmd.send_time_ns;
                 record.torque_receive_ns = torque_receive_ns;

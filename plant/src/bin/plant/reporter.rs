@@ -28,6 +28,11 @@ pub struct LoopSignals {
     pub stall_began: AtomicBool,
     /// Set by the loop when a stalled controller answered again.
     pub stall_ended: AtomicBool,
+    /// Cycles whose applied command was the controller's safe output (zero torque for a sample
+    /// it rejected), and the latest such cycle.
+    pub safe_outputs: AtomicU64,
+    /// Cycle of the latest safe output.
+    pub last_safe_output_cycle: AtomicU64,
 }
 
 impl LoopSignals {
@@ -36,6 +41,14 @@ impl LoopSignals {
     pub fn note_miss(&self, cycle: u64) {
         self.last_miss_cycle.store(cycle, Ordering::Relaxed);
         self.misses.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// Records that the command applied at `cycle` was the controller's safe output. Real-time
+    /// safe: two relaxed atomic stores.
+    #[inline]
+    pub fn note_safe_output(&self, cycle: u64) {
+        self.last_safe_output_cycle.store(cycle, Ordering::Relaxed);
+        self.safe_outputs.fetch_add(1, Ordering::Relaxed);
     }
 }
 
@@ -53,6 +66,7 @@ pub fn spawn(
             // Started by the loop thread, it would inherit its SCHED_FIFO priority.
             pair_runtime::realtime::run_in_background();
             let mut reported_misses = 0;
+            let mut reported_safe_outputs = 0;
             let mut ticks = 0u64;
             loop {
                 let finished = signals.finished.load(Ordering::Relaxed);
@@ -84,6 +98,15 @@ pub fn spawn(
                             misses - reported_misses
                         );
                         reported_misses = misses;
+                    }
+                    let safe_outputs = signals.safe_outputs.load(Ordering::Relaxed);
+                    if safe_outputs > reported_safe_outputs {
+                        pair_runtime::console_line!(
+                            "plant {pair}: warning: the controller answered with its safe output (zero torque: it rejected the sample), last at cycle {} ({} cycles since the last report, {safe_outputs} in all); the arm is not controlled in those cycles",
+                            signals.last_safe_output_cycle.load(Ordering::Relaxed),
+                            safe_outputs - reported_safe_outputs
+                        );
+                        reported_safe_outputs = safe_outputs;
                     }
                 }
                 if finished {
