@@ -29,7 +29,7 @@ pub(crate) fn did_you_mean(suggestion: Option<&str>) -> String {
 
 /// Why [`read_bounded_file`] refused or failed.
 #[derive(Debug)]
-pub(crate) enum BoundedReadError {
+pub enum BoundedReadError {
     /// The operating system's error (missing file, permissions, …) or text that is not UTF-8.
     Io(String),
     /// Not a regular file: what it is instead.
@@ -44,7 +44,16 @@ pub(crate) enum BoundedReadError {
 /// never block or exhaust memory) of at most `limit` bytes. It is read through a reader bounded to
 /// one byte more than the limit, so a file that grows after the check is refused too, and memory
 /// never exceeds the limit.
-pub(crate) fn read_bounded_file(path: &Path, limit: u64) -> Result<String, BoundedReadError> {
+///
+/// The plant's scenario readers use it with [`MAX_SCENARIO_FILE_BYTES`], the URDF loader with
+/// its own limit; other crates (the sweep) read scenario files with it so that every reader of
+/// a scenario refuses the same files.
+///
+/// # Errors
+///
+/// [`BoundedReadError::NotARegularFile`] or [`BoundedReadError::TooLarge`] when refused,
+/// [`BoundedReadError::Io`] when the file cannot be read or is not UTF-8.
+pub fn read_bounded_file(path: &Path, limit: u64) -> Result<String, BoundedReadError> {
     let io = |e: std::io::Error| BoundedReadError::Io(e.to_string());
     let check = |meta: &std::fs::Metadata| {
         if !meta.is_file() {

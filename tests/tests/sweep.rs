@@ -202,3 +202,200 @@ fn bad_sweeps_are_refused_before_any_point_runs() {
     refused(&["controller.law=1"], "only numbers");
     refused(&[], "nothing to sweep");
 }
+
+/// A copy of S5 in `dir` named `name`, its model the file `model` (absolute), with `edit`
+/// (`(from, to)`) applied to its text.
+fn scenario_copy(dir: &Path, name: &str, model: &Path, edit: Option<(&str, &str)>) -> PathBuf {
+    let mut text = std::fs::read_to_string(workspace_root().join("scenarios/s5.toml")).unwrap();
+    let relative = "model = \"../models/space_arm.urdf\"";
+    assert!(text.contains(relative), "S5 names its model as {relative}");
+    text = text.replace(relative, &format!("model = {:?}", model.display().to_string()));
+    if let Some((from, to)) = edit {
+        assert!(text.contains(from), "S5 has {from:?}");
+        text = text.replace(from, to);
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `sweep SCENARIO --set … --out OUT --no-progress --jobs 1`, from the workspace root.
+fn sweep_of(scenario: &Path, sets: &[&str], out: &Path) -> Command {
+    let mut cmd = Command::new(binary("bench", "sweep"));
+    binary("bench", "launch");
+    cmd.current_dir(workspace_root()).arg(scenario);
+    sets.iter().for_each(|s| {
+        cmd.args(["--set", s]);
+    });
+    cmd.arg("--out").arg(out).args(["--no-progress", "--jobs", "1"]);
+    cmd
+}
+
+/// Every file under `dir` but the run folders and `sweep.csv` (what only the running sweep
+/// writes as its points finish), with its bytes and modification time.
+fn plan_files(dir: &Path) -> Vec<(PathBuf, Vec<u8>, SystemTime)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap().flatten() {
+            let path = entry.path();
+            if path == dir.join("runs") || path == dir.join("sweep.csv") {
+                continue;
+            }
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                out.push((path.clone(), std::fs::read(&path).unwrap(), mtime(&path)));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn a_second_sweep_on_a_folder_is_refused_before_it_writes() {
+    let dir = scratch_dir("sweep_concurrent");
+    let model = workspace_root().join("models/space_arm.urdf");
+    let a = scenario_copy(&dir, "A.toml", &model, None);
+    let b = scenario_copy(&dir, "B.toml", &model, Some(("xi = 0.6 ", "xi = 0.65 ")));
+    let out = dir.join("sweep");
+    // Enough points that the first sweep is still running when the second starts.
+    let sets = ["controller.funnel_x.steady=0.05,0.1,0.15,0.2,0.25,0.3", "run.duration_s=3"];
+    let mut first = sweep_of(&a, &sets, &out).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let started = Instant::now();
+    // Its plan is written and its lock records it.
+    while !(out.join("sweep.json").exists() && out.join("commands.txt").exists())
+        || std::fs::read_to_string(out.join("sweep.lock")).map_or(true, |t| !t.ends_with('\n'))
+    {
+        assert!(first.try_wait().unwrap().is_none(), "the first sweep ended before its plan was seen");
+        assert!(started.elapsed() < Duration::from_secs(60), "the first sweep wrote no plan in 60 s");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let before = plan_files(&out);
+    let second = sweep_of(&b, &sets, &out).output().unwrap();
+    let still_running = first.try_wait().unwrap().is_none();
+    // Interrupted as Ctrl-C would (its launchers get the signal and their points are left out).
+    // SAFETY: kill(2) on our own child's pid, not yet reaped.
+    unsafe { libc::kill(first.id() as libc::pid_t, libc::SIGINT) };
+    first.wait().unwrap();
+    let text = String::from_utf8_lossy(&second.stderr).to_string();
+    assert!(still_running, "the first sweep ended before the second was refused; the test needs more points");
+    assert_eq!(second.status.code(), Some(2), "{text}");
+    assert!(text.contains(&format!("in use by the sweep with pid {}", first.id())), "{text}");
+    assert!(String::from_utf8_lossy(&second.stdout).trim().is_empty(), "the second sweep reported runs");
+    assert_eq!(plan_files(&out), before, "the second sweep changed the first one's plan");
+    let json = std::fs::read_to_string(out.join("sweep.json")).unwrap();
+    assert!(json.contains("A.toml") && !json.contains("B.toml"), "{json}");
+}
+
+#[test]
+fn a_resume_with_another_scenario_or_model_is_refused() {
+    let dir = scratch_dir("sweep_resume_other_scenario");
+    let model = dir.join("arm.urdf");
+    std::fs::copy(workspace_root().join("models/space_arm.urdf"), &model).unwrap();
+    let a = scenario_copy(&dir, "A.toml", &model, None);
+    let b = scenario_copy(&dir, "B.toml", &model, Some(("xi = 0.6 ", "xi = 0.65 ")));
+    let out = dir.join("sweep");
+    let sets = ["controller.funnel_x.steady=0.1", "run.duration_s=0.5"];
+    run_ok(&mut sweep_of(&a, &sets, &out), "the first sweep");
+    let table = std::fs::read(out.join("sweep.csv")).unwrap();
+    let refused = |cmd: &mut Command, expect: &[&str]| {
+        let done = cmd.output().unwrap();
+        let text = String::from_utf8_lossy(&done.stderr).to_string();
+        assert_eq!(done.status.code(), Some(2), "{text}");
+        expect.iter().for_each(|e| assert!(text.contains(e), "{e:?} not in: {text}"));
+        assert_eq!(std::fs::read(out.join("sweep.csv")).unwrap(), table, "the refused sweep changed sweep.csv");
+    };
+    refused(&mut sweep_of(&b, &sets, &out), &["made from scenario", "A.toml", "B.toml", "differs"]);
+    // The same content under another name is the same sweep.
+    let c = dir.join("C.toml");
+    std::fs::copy(&a, &c).unwrap();
+    let text = run_ok(&mut sweep_of(&c, &sets, &out), "the same scenario under another name");
+    assert!(text.contains("resumed: 1 of 1 points"), "{text}");
+    // The model edited (a comment only) since: another model.
+    let mut urdf = std::fs::read_to_string(&model).unwrap();
+    urdf.push_str("<!-- edited -->\n");
+    std::fs::write(&model, urdf).unwrap();
+    refused(&mut sweep_of(&a, &sets, &out), &["made with model", "arm.urdf", "differs"]);
+    // The sweep.json of the last sweep that ran there (C.toml, A's content), with its hashes.
+    let json = std::fs::read_to_string(out.join("sweep.json")).unwrap();
+    assert!(
+        json.contains("C.toml") && !json.contains("B.toml") && json.contains("\"scenario_hash\": \"fnv1a64:"),
+        "{json}"
+    );
+}
+
+#[test]
+fn a_scenario_that_is_dev_zero_or_a_fifo_is_refused_at_once() {
+    let dir = scratch_dir("sweep_unbounded_scenario");
+    let fifo = dir.join("scenario.fifo");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo(3) on a NUL-terminated path that outlives the call.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo {}", fifo.display());
+    for (scenario, kind) in [(Path::new("/dev/zero"), "a character device"), (fifo.as_path(), "a FIFO")] {
+        let out = dir.join(format!("out-{}", scenario.file_name().unwrap().to_string_lossy()));
+        let started = Instant::now();
+        let mut child = sweep_of(scenario, &["controller.xi=0.6,0.7"], &out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Before the fix /dev/zero was read until memory ran out and the FIFO blocked forever.
+        let status = loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                break status;
+            }
+            if started.elapsed() > Duration::from_secs(5) {
+                child.kill().unwrap();
+                child.wait().unwrap();
+                panic!("{}: the sweep was still reading after 5 s", scenario.display());
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut text).unwrap();
+        assert_eq!(status.code(), Some(2), "{text}");
+        assert!(text.contains(&format!("is {kind}")) && text.contains("not a regular file"), "{text}");
+        assert!(text.contains("at most 1048576 bytes"), "{text}");
+        assert!(!out.exists(), "{}: the refused sweep made its folder", scenario.display());
+    }
+}
+
+#[test]
+fn a_relative_launcher_is_written_absolute_and_runs_from_the_plan_folder() {
+    let dir = scratch_dir("sweep_relative_launcher");
+    let launch = binary("bench", "launch");
+    let bin_dir = launch.parent().unwrap();
+    let scenario = scenario_copy(&dir, "s.toml", &workspace_root().join("models/space_arm.urdf"), None);
+    let sets = ["controller.funnel_x.steady=0.1", "run.duration_s=0.5"];
+    // From the binaries' folder, the launcher given relative to it.
+    let sweep_here = |mode: &str, out: &Path, launcher: &str| {
+        let mut cmd = Command::new(binary("bench", "sweep"));
+        cmd.current_dir(bin_dir).arg(&scenario);
+        sets.iter().for_each(|s| {
+            cmd.args(["--set", s]);
+        });
+        cmd.arg(mode).arg(out).args(["--launcher", launcher]);
+        cmd
+    };
+    let planned = dir.join("plan");
+    run_ok(&mut sweep_here("--plan", &planned, "./launch"), "sweep --plan --launcher ./launch");
+    let commands = std::fs::read_to_string(planned.join("commands.txt")).unwrap();
+    let first_word = commands.split_whitespace().next().unwrap();
+    assert_eq!(Path::new(first_word), launch.canonicalize().unwrap(), "{commands}");
+    let mut shell = Command::new("sh");
+    run_ok(shell.current_dir(&planned).arg("commands.txt"), "sh commands.txt from the plan's folder");
+    assert!(planned.join("runs/p0001/pair0/summary.json").exists(), "the planned point did not run");
+    // The direct sweep runs its points from its folder too.
+    let direct = dir.join("direct");
+    let text = run_ok(&mut sweep_here("--out", &direct, "./launch"), "sweep --out --launcher ./launch");
+    assert!(text.contains("1 points run"), "{text}");
+    // A launcher that is not there is refused before anything is written.
+    let missing = dir.join("missing");
+    let done = sweep_here("--plan", &missing, "./no-such-launch").output().unwrap();
+    let text = String::from_utf8_lossy(&done.stderr).to_string();
+    assert_eq!(done.status.code(), Some(2), "{text}");
+    assert!(text.contains("the launcher ./no-such-launch cannot be found"), "{text}");
+    assert!(!missing.exists(), "the refused sweep made its folder");
+}

@@ -8,7 +8,10 @@
 //! sweep scenarios/s5.toml --set … --plan runs/s5-grid     # points and commands.txt only
 //! sweep --collect runs/s5-grid                            # after the commands ran elsewhere
 //! ```
-//! Run again with the same options, an interrupted sweep runs only the points it lacks.
+//! Run again with the same options, an interrupted sweep runs only the points it lacks: it
+//! resumes only when the `--set` options, the scenario's content and the model's content match
+//! what the folder's `sweep.json` records. The folder's `sweep.lock` is taken before anything in
+//! it is written; a second sweep in a live sweep's folder is refused, naming its pid.
 
 use bench::sweep::plan::Plan;
 use bench::sweep::point_scenario::BaseScenario;

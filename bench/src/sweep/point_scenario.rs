@@ -4,7 +4,9 @@
 
 use controller::ControllerScenario;
 use plant::config::PlantConfig;
+use plant::error::ScenarioFileError;
 use plant::run_config::RunConfig;
+use plant::scenario_file::{BoundedReadError, MAX_SCENARIO_FILE_BYTES, read_bounded_file};
 use std::path::{Path, PathBuf};
 
 /// The scenario a sweep starts from.
@@ -12,7 +14,39 @@ use std::path::{Path, PathBuf};
 pub struct BaseScenario {
     /// The file it was read from.
     pub path: PathBuf,
+    /// The hash of its bytes ([`content_hash`]): a resumed sweep must have been made from the
+    /// same content.
+    pub hash: String,
     table: toml::Table,
+}
+
+/// The hash a sweep records of its scenario's and its model's bytes: 64-bit FNV-1a, as
+/// `fnv1a64:<16 hex digits>`. It tells an edited or another file from the one a sweep folder
+/// was made from (no real hash crate is in the workspace; this one is not meant to resist a
+/// forger, only to notice a change).
+pub fn content_hash(bytes: &[u8]) -> String {
+    const OFFSET_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let hash = bytes.iter().fold(OFFSET_BASIS, |h, b| (h ^ u64::from(*b)).wrapping_mul(PRIME));
+    format!("fnv1a64:{hash:016x}")
+}
+
+/// Why a bounded read of `path` (a file of `what`, e.g. a scenario) failed, as a message.
+pub fn bounded_read_message(what: &str, path: &Path, limit: u64, e: BoundedReadError) -> String {
+    let shown = path.display().to_string();
+    match e {
+        BoundedReadError::Io(reason) => format!("cannot read {what} {shown}: {reason}"),
+        BoundedReadError::NotARegularFile(kind) if limit == MAX_SCENARIO_FILE_BYTES => {
+            ScenarioFileError::NotARegularFile { path: shown, kind }.to_string()
+        }
+        BoundedReadError::TooLarge(size) if limit == MAX_SCENARIO_FILE_BYTES => {
+            ScenarioFileError::TooLarge { path: shown, size, limit }.to_string()
+        }
+        BoundedReadError::NotARegularFile(kind) => {
+            format!("{what} {shown} is {kind}, not a regular file; allowed: a regular file of at most {limit} bytes")
+        }
+        BoundedReadError::TooLarge(size) => format!("{what} {shown} is {size} bytes; allowed: at most {limit} bytes"),
+    }
 }
 
 /// Sets `key` (a dotted path) in `table` to `value`. The key must already be in the file: a
@@ -75,11 +109,14 @@ pub fn numeric_keys(table: &toml::Table) -> Vec<String> {
 }
 
 impl BaseScenario {
-    /// Reads and parses `path`.
+    /// Reads and parses `path`: a regular file of at most [`MAX_SCENARIO_FILE_BYTES`], read
+    /// with the plant's bounded reader, so that `/dev/zero` or a FIFO is refused at once as
+    /// `launch` refuses it.
     pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let text = read_bounded_file(path, MAX_SCENARIO_FILE_BYTES)
+            .map_err(|e| bounded_read_message("scenario file", path, MAX_SCENARIO_FILE_BYTES, e))?;
         let table = text.parse().map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(Self { path: path.to_path_buf(), table })
+        Ok(Self { path: path.to_path_buf(), hash: content_hash(text.as_bytes()), table })
     }
 
     /// The model file the scenario names, resolved against the scenario's folder.
@@ -144,6 +181,14 @@ mod tests {
         assert_eq!(t["run"]["deadline_us"].as_integer(), Some(50));
         assert_eq!(t["controller"]["k"].as_array().unwrap().len(), 2);
         assert_eq!(t["controller"]["k"][1].as_float(), Some(3.0));
+    }
+
+    #[test]
+    fn the_content_hash_is_fnv1a_64() {
+        // The published FNV-1a 64 test vectors.
+        assert_eq!(content_hash(b""), "fnv1a64:cbf29ce484222325");
+        assert_eq!(content_hash(b"a"), "fnv1a64:af63dc4c8601ec8c");
+        assert_eq!(content_hash(b"foobar"), "fnv1a64:85944171f73967e8");
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Running a planned sweep here, `jobs` points at a time, and collecting the results of a
 //! sweep whose points were run elsewhere. Both end with the same `sweep.csv`.
 
+use super::lock::{FolderLock, LOCK_WAIT};
 use super::plan::Plan;
 use super::point_result::PointResult;
 use super::table::SweepTable;
@@ -93,59 +94,23 @@ fn result_of(plan: &Plan, i: usize) -> Result<PointResult, String> {
     PointResult::read(&plan.run_folder(i).join("pair0"), &scenario)
 }
 
-/// Takes `dir/sweep.lock` for this sweep and every process it starts. The lock is inherited
-/// (not closed on exec), so it stays taken until the last launcher, plant and controller of
-/// this sweep has ended: a second sweep started in the same folder by mistake is refused, and
-/// a sweep resumed right after a kill waits for the killed one's runs to end rather than
-/// deleting a folder one of them still writes. Waits up to `wait` for it.
-fn lock_folder(dir: &Path, wait: Duration) -> Result<std::fs::File, String> {
-    use std::os::fd::AsRawFd;
-    let path = dir.join("sweep.lock");
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let fd = file.as_raw_fd();
-    let until = Instant::now() + wait;
-    let mut said = false;
-    // SAFETY: flock(2) and fcntl(2) on a descriptor this function owns.
-    while unsafe { libc::flock(fd, libc::LOCK_EX | libc::LOCK_NB) } != 0 {
-        if Instant::now() >= until {
-            return Err(format!(
-                "{} is in use by another sweep (or the runs of one that was killed have not ended after {} s); wait for it or give another folder",
-                dir.display(),
-                wait.as_secs()
-            ));
-        }
-        if !said {
-            use std::io::Write;
-            let _ = writeln!(
-                std::io::stderr(),
-                "sweep: {} is in use by another sweep or its runs; waiting up to {} s",
-                dir.display(),
-                wait.as_secs()
-            );
-            said = true;
-        }
-        std::thread::sleep(Duration::from_millis(50));
+/// The folder's lock: the plan's if it holds it, else taken now into `slot`.
+fn held_lock<'a>(plan: &'a Plan, slot: &'a mut Option<FolderLock>) -> Result<&'a FolderLock, String> {
+    match &plan.lock {
+        Some(lock) => Ok(lock),
+        None => Ok(slot.insert(FolderLock::take(&plan.dir, LOCK_WAIT)?)),
     }
-    // SAFETY: as above; clearing FD_CLOEXEC lets the children inherit the lock.
-    unsafe {
-        let flags = libc::fcntl(fd, libc::F_GETFD);
-        libc::fcntl(fd, libc::F_SETFD, flags & !libc::FD_CLOEXEC);
-    }
-    Ok(file)
 }
 
-/// How long a sweep waits for the folder of another to be free.
-const LOCK_WAIT: Duration = Duration::from_secs(20);
-
-/// Runs every point of `plan` that `sweep.csv` does not hold yet.
+/// Runs every point of `plan` that `sweep.csv` does not hold yet, holding the folder's lock
+/// (the plan's, or taken now) and letting every process started inherit it: a second sweep
+/// started in the same folder by mistake is refused, and a sweep resumed right after a kill
+/// waits for the killed one's runs to end rather than deleting a folder one of them still
+/// writes.
 pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, String> {
     let started = Instant::now();
-    let _lock = lock_folder(&plan.dir, LOCK_WAIT)?;
+    let mut taken = None;
+    held_lock(plan, &mut taken)?.inherit()?;
     let grid = plan.grid();
     let mut table = SweepTable::resume(&plan.dir, grid)?;
     let already_done = table.len();
@@ -229,8 +194,11 @@ pub struct CollectReport {
     pub table: PathBuf,
 }
 
-/// Gathers the results of every point whose run folder holds a finished run into `sweep.csv`.
+/// Gathers the results of every point whose run folder holds a finished run into `sweep.csv`,
+/// holding the folder's lock while it writes.
 pub fn collect(plan: &Plan) -> Result<CollectReport, String> {
+    let mut taken = None;
+    held_lock(plan, &mut taken)?;
     let grid = plan.grid();
     let mut table = SweepTable::new(&plan.dir, grid);
     let mut missing = Vec::new();
