@@ -16,7 +16,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RunConfig {
-    /// Simulated duration, s (0 < d ≤ 86 400).
+    /// Simulated duration, s (one period ≤ d ≤ 86 400).
     pub duration_s: f64,
     /// Control period h, s (1e-5 ≤ h ≤ 1).
     pub period_s: f64,
@@ -61,6 +61,17 @@ pub enum RunConfigError {
         /// The allowed range.
         allowed: String,
     },
+    /// The duration is shorter than one control period: the run would have no cycle.
+    #[error(
+        "run.duration_s {duration_s} s is shorter than one control period ({period_s} s): allowed at least \
+         {period_s} s (at most 86400 s)"
+    )]
+    ShorterThanPeriod {
+        /// The duration found, s.
+        duration_s: f64,
+        /// The control period, s.
+        period_s: f64,
+    },
 }
 
 #[derive(Deserialize)]
@@ -104,8 +115,13 @@ impl RunConfig {
             return Err(RunConfigError::OutOfRange {
                 field: "duration_s",
                 value: self.duration_s,
-                allowed: "0 < value ≤ 86400 s".into(),
+                allowed: format!("{} to 86400 s (one control period at least)", self.period_s),
             });
+        }
+        // A run shorter than half a period rounds to 0 cycles, and one under a period is not a
+        // control run either.
+        if self.duration_s < self.period_s {
+            return Err(RunConfigError::ShorterThanPeriod { duration_s: self.duration_s, period_s: self.period_s });
         }
         let period_us = self.period_s * 1e6;
         if self.deadline_us == 0 || self.deadline_us as f64 > period_us {
@@ -145,6 +161,29 @@ mod tests {
     fn a_deadline_longer_than_the_period_is_refused_with_the_allowed_range() {
         let err = RunConfig::from_toml_str("[run]\ndeadline_us = 1500\n").unwrap_err();
         assert_eq!(err.to_string(), "run.deadline_us = 1500 is out of range: allowed 1 to the period (1000 µs)");
+    }
+
+    #[test]
+    fn a_duration_shorter_than_one_period_is_refused_with_the_minimum() {
+        for short in [0.0004, 1e-9, 0.0009999] {
+            let run = RunConfig { duration_s: short, ..RunConfig::default() };
+            let err = run.validate().unwrap_err();
+            assert_eq!(
+                err.to_string(),
+                format!(
+                    "run.duration_s {short} s is shorter than one control period (0.001 s): allowed at least 0.001 s \
+                     (at most 86400 s)"
+                )
+            );
+        }
+        let one_period = RunConfig { duration_s: 0.001, ..RunConfig::default() };
+        assert_eq!(one_period.validate(), Ok(()));
+        assert_eq!(one_period.cycles(), 1);
+        let err =
+            RunConfig::from_toml_str("[run]\nduration_s = 0.05\nperiod_s = 0.1\ndeadline_us = 500\n").unwrap_err();
+        assert!(err.to_string().contains("shorter than one control period (0.1 s): allowed at least 0.1 s"), "{err}");
+        let err = RunConfig { duration_s: 0.0, ..RunConfig::default() }.validate().unwrap_err();
+        assert!(err.to_string().contains("allowed 0.001 to 86400 s"), "{err}");
     }
 
     #[test]

@@ -13,6 +13,59 @@ use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::qos::CongestionControl;
 use zenoh::sample::{Sample, SampleKind};
 
+/// The longest key after `<key-prefix>/<pair>/`: the controller's liveliness token.
+const LONGEST_KEY_TAIL: &str = "alive/controller";
+
+/// zenoh's longest key expression on the wire, bytes: its length is a `u16`
+/// (`zenoh_protocol::core::ExprLen`), so a longer key cannot be declared to the other side.
+pub const ZENOH_MAX_KEY_LEN: usize = u16::MAX as usize;
+
+/// Longest `--key-prefix`: 65 400 bytes, so that the longest key,
+/// `<key-prefix>/<pair>/alive/controller` with a pair name of
+/// [`MAX_PAIR_LEN`](ipc_types::service::MAX_PAIR_LEN) characters, fits [`ZENOH_MAX_KEY_LEN`].
+pub const MAX_KEY_PREFIX_LEN: usize =
+    ZENOH_MAX_KEY_LEN - 1 - ipc_types::service::MAX_PAIR_LEN - 1 - LONGEST_KEY_TAIL.len();
+
+/// Characters a key prefix may not contain: zenoh's wildcards (`*`, `$*`) would make the keys
+/// match other pairs' traffic, and `#`, `?` are forbidden in key expressions.
+const RESERVED_KEY_CHARACTERS: [char; 4] = ['*', '$', '?', '#'];
+
+/// Checks `--key-prefix` against zenoh's key-expression rules as the bridge uses it (one
+/// concrete key, no wildcards): non-empty `/`-separated chunks (no leading, trailing or double
+/// `/`), none of `*`, `$`, `?`, `#`, no chunk starting with `@` (zenoh's verbatim chunks, such
+/// as its admin space `@/…`), at most [`MAX_KEY_PREFIX_LEN`] bytes. The error says what was
+/// wrong and what is allowed.
+pub fn check_key_prefix(prefix: &str) -> Result<(), String> {
+    const ALLOWED: &str = "allowed: non-empty chunks separated by single '/' (no leading or trailing '/'), \
+                           without '*', '$', '?', '#' and not starting with '@', e.g. space_arm or lab/arm";
+    if prefix.is_empty() {
+        return Err(format!("--key-prefix is empty; {ALLOWED}"));
+    }
+    if prefix.len() > MAX_KEY_PREFIX_LEN {
+        return Err(format!(
+            "--key-prefix has {} bytes; allowed at most {MAX_KEY_PREFIX_LEN} (zenoh keys hold at most \
+             {ZENOH_MAX_KEY_LEN} bytes, and PREFIX/PAIR/{LONGEST_KEY_TAIL} must fit)",
+            prefix.len()
+        ));
+    }
+    if let Some(c) = prefix.chars().find(|c| RESERVED_KEY_CHARACTERS.contains(c)) {
+        return Err(format!("--key-prefix {prefix:?} contains {c:?}; {ALLOWED}"));
+    }
+    if prefix.split('/').any(str::is_empty) {
+        return Err(format!(
+            "--key-prefix {prefix:?} has an empty chunk (a leading, trailing or double '/'); {ALLOWED}"
+        ));
+    }
+    if let Some(chunk) = prefix.split('/').find(|chunk| chunk.starts_with('@')) {
+        return Err(format!("--key-prefix {prefix:?} has the chunk {chunk:?}, which zenoh reserves ('@'); {ALLOWED}"));
+    }
+    // zenoh's own parser has the last word (the rules above are a subset of its own).
+    let longest = format!("{prefix}/{}/{LONGEST_KEY_TAIL}", "p".repeat(ipc_types::service::MAX_PAIR_LEN));
+    zenoh::key_expr::KeyExpr::try_from(longest.as_str())
+        .map_err(|e| format!("--key-prefix {prefix:?} makes keys zenoh refuses ({e}); {ALLOWED}"))?;
+    Ok(())
+}
+
 /// Which side of the pair this bridge stands in for, on its host.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Side {
@@ -162,5 +215,63 @@ impl Link {
         let payload = sample.payload().to_bytes();
         let attachment = sample.attachment().map(|a| a.to_bytes());
         Some(from_bytes::<T>(&payload, attachment.as_deref()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ipc_types::SensorSample;
+    use ipc_types::service::MAX_PAIR_LEN;
+
+    #[test]
+    fn key_prefixes_zenoh_would_refuse_or_read_as_wildcards_are_refused_saying_what_is_allowed() {
+        for bad in ["**", "*", "a/*", "a/$*b", "a$", "a?b", "a#b", "/a", "a/", "a//b", "", "@/admin", "a/@b"] {
+            let err = check_key_prefix(bad).unwrap_err();
+            assert!(err.contains("allowed"), "{bad:?}: {err}");
+        }
+        for good in ["space_arm", "lab/arm-1", "a@b", "x.y/z_w"] {
+            assert_eq!(check_key_prefix(good), Ok(()), "{good:?}");
+        }
+    }
+
+    #[test]
+    fn the_longest_key_prefix_fills_a_zenoh_key_and_one_more_byte_is_refused() {
+        assert_eq!(MAX_KEY_PREFIX_LEN, 65_400);
+        let longest = "k".repeat(MAX_KEY_PREFIX_LEN);
+        assert_eq!(check_key_prefix(&longest), Ok(()));
+        let key = format!("{longest}/{}/{LONGEST_KEY_TAIL}", "p".repeat(MAX_PAIR_LEN));
+        assert_eq!(key.len(), ZENOH_MAX_KEY_LEN);
+        let err = check_key_prefix(&format!("{longest}k")).unwrap_err();
+        assert!(err.contains("65401 bytes; allowed at most 65400"), "{err}");
+    }
+
+    /// A free TCP port on the loopback (free when asked; the test uses it at once).
+    fn free_port() -> u16 {
+        std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+    }
+
+    #[test]
+    fn two_links_with_the_longest_key_prefix_and_pair_name_see_each_other_and_carry_a_sample() {
+        let prefix = "k".repeat(MAX_KEY_PREFIX_LEN);
+        let pair = "p".repeat(MAX_PAIR_LEN);
+        let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+        let listen = LinkOptions { listen: vec![endpoint.clone()], ..LinkOptions::default() };
+        let connect = LinkOptions { connect: vec![endpoint], ..LinkOptions::default() };
+        let plant_side = Link::open(Side::Plant, &prefix, &pair, &listen).unwrap();
+        let controller_side = Link::open(Side::Controller, &prefix, &pair, &connect).unwrap();
+        let started = std::time::Instant::now();
+        while !(plant_side.remote_alive() && controller_side.remote_alive()) {
+            assert!(started.elapsed() < Duration::from_secs(20), "the liveliness tokens were never seen");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let sample =
+            SensorSample { contract_version: ipc_types::CONTRACT_VERSION, cycle: 7, ..SensorSample::default() };
+        // The subscriber may be declared to the other side a moment after the token: resend.
+        let received = (0..200).find_map(|_| {
+            plant_side.send(&sample).unwrap();
+            controller_side.receive::<SensorSample>(Duration::from_millis(50))
+        });
+        assert_eq!(received.expect("no sample came through").unwrap().cycle, 7);
     }
 }

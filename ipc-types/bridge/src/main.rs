@@ -49,7 +49,9 @@ pub struct Args {
     /// --connect and --scouting override its endpoints and scouting.
     #[arg(long)]
     pub zenoh_config: Option<PathBuf>,
-    /// Key-expression prefix on zenoh: keys are PREFIX/PAIR/sensor and PREFIX/PAIR/torque.
+    /// Key-expression prefix on zenoh: keys are PREFIX/PAIR/sensor and PREFIX/PAIR/torque
+    /// (non-empty '/'-separated chunks without '*', '$', '?', '#' or a leading '@'; at most
+    /// 65 400 bytes).
     #[arg(long, default_value = ipc_types::service::DEFAULT_PREFIX)]
     pub key_prefix: String,
     /// Seconds to wait for the other side's bridge and then for the local process.
@@ -76,6 +78,7 @@ impl Args {
                 "no zenoh endpoint: give --listen tcp/ADDR:PORT on one host and --connect tcp/ADDR:PORT on the other (or --zenoh-config FILE)".into(),
             );
         }
+        link::check_key_prefix(&self.key_prefix)?;
         if !(0.0..=3600.0).contains(&self.connect_timeout_s) {
             return Err(format!("--connect-timeout-s {} is out of range: allowed 0 to 3600 s", self.connect_timeout_s));
         }

@@ -14,8 +14,46 @@ use iceoryx2::prelude::{FileName, Path, SemanticString};
 use std::fmt;
 use std::os::unix::fs::MetadataExt;
 
-/// Longest domain name accepted (it becomes part of a path and of every shared-memory file name).
-pub const MAX_DOMAIN_LEN: usize = 64;
+/// Head and tail of a named domain's root directory: `/tmp/iceoryx2-<name>/`.
+const ROOT_HEAD: &str = "/tmp/iceoryx2-";
+const ROOT_TAIL: &str = "/";
+/// Head and tail of a named domain's file-name prefix: `iox2_<name>_`.
+const PREFIX_HEAD: &str = "iox2_";
+const PREFIX_TAIL: &str = "_";
+
+/// The longest path a Unix datagram socket can be bound to: `sun_path` of `sockaddr_un`
+/// (108 bytes on Linux). iceoryx2 refuses a longer one (`SocketNameTooLong`, reported as the
+/// listener's `ResourceCreationFailed`).
+pub const UNIX_SOCKET_PATH_MAX: usize =
+    std::mem::size_of::<libc::sockaddr_un>() - std::mem::size_of::<libc::sa_family_t>();
+
+/// Decimal digits of the longest listener id: iceoryx2 names a listener's socket after its
+/// `u128` id in decimal, and `u128::MAX` has 39 digits. (Ids in practice have about 30: the
+/// counter in their top 32 bits is small; the limit takes the worst case.)
+const LISTENER_ID_DIGITS_MAX: usize = 39;
+
+/// iceoryx2's suffix of an event listener's socket (`global.service.event_connection_suffix`).
+const EVENT_SOCKET_SUFFIX: &str = ".event";
+
+/// Longest domain name accepted: 21 characters.
+///
+/// Of every path iceoryx2 0.10 derives from the domain, the tightest is an event listener's
+/// socket, `<root><prefix><listener id><suffix>` =
+/// `/tmp/iceoryx2-<name>/iox2_<name>_<up to 39 digits>.event`, which must fit
+/// [`UNIX_SOCKET_PATH_MAX`]: 66 + 2 × len ≤ 108. The other paths are held to 255 bytes
+/// (`iceoryx2_pal_configuration::{FILENAME_LENGTH, PATH_LENGTH}`) and bind much later: the
+/// longest, a node's service tag `/tmp/iceoryx2-<name>/nodes/<node id>/iox2_<name>_<SHA-1 in
+/// base64url>.service_tag`, at about 74 characters. Names of 26 to 64 characters were once
+/// accepted and failed in both processes ("cannot create the listener …:
+/// ResourceCreationFailed").
+pub const MAX_DOMAIN_LEN: usize = (UNIX_SOCKET_PATH_MAX
+    - ROOT_HEAD.len()
+    - ROOT_TAIL.len()
+    - PREFIX_HEAD.len()
+    - PREFIX_TAIL.len()
+    - LISTENER_ID_DIGITS_MAX
+    - EVENT_SOCKET_SUFFIX.len())
+    / 2;
 
 /// The iceoryx2 domain a process joins.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -51,7 +89,18 @@ impl fmt::Display for DomainError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::InvalidName { name } => {
-                write!(f, "domain name {name:?} is not allowed: use 1 to {MAX_DOMAIN_LEN} letters, digits, '_' or '-'")
+                let length = if name.len() > MAX_DOMAIN_LEN {
+                    format!(
+                        " ({} characters is too long: iceoryx2 binds sockets under /tmp/iceoryx2-NAME/ whose paths must fit {UNIX_SOCKET_PATH_MAX} bytes)",
+                        name.chars().count()
+                    )
+                } else {
+                    String::new()
+                };
+                write!(
+                    f,
+                    "domain name {name:?} is not allowed{length}: use 1 to {MAX_DOMAIN_LEN} letters, digits, '_' or '-'"
+                )
             }
             Self::ForeignDirectory { path, owner, mode, uid, domain } => {
                 let which =
@@ -109,8 +158,8 @@ impl Domain {
         let mut config = Config::global_config().clone();
         if let Some(name) = &self.name {
             // The name was validated to path- and file-name-safe characters of bounded length.
-            let root = format!("/tmp/iceoryx2-{name}/");
-            let prefix = format!("iox2_{name}_");
+            let root = format!("{ROOT_HEAD}{name}{ROOT_TAIL}");
+            let prefix = format!("{PREFIX_HEAD}{name}{PREFIX_TAIL}");
             if let (Ok(root), Ok(prefix)) = (Path::new(root.as_bytes()), FileName::new(prefix.as_bytes())) {
                 config.global.set_root_path(&root);
                 config.global.prefix = prefix;
@@ -198,6 +247,34 @@ mod tests {
             let err = Domain::named(bad).unwrap_err();
             assert!(err.to_string().contains("letters, digits, '_' or '-'"), "{err}");
         }
+    }
+
+    /// The path of the socket iceoryx2 binds for a listener with the longest id in `config`.
+    fn longest_listener_socket(config: &Config) -> String {
+        format!(
+            "{}{}{}{}",
+            config.global.root_path(),
+            config.global.prefix,
+            u128::MAX,
+            config.global.service.event_connection_suffix
+        )
+    }
+
+    #[test]
+    fn the_longest_domain_name_fits_iceoryx2_s_listener_socket_path_and_one_more_does_not() {
+        assert_eq!(u128::MAX.to_string().len(), LISTENER_ID_DIGITS_MAX);
+        assert_eq!(Config::default().global.service.event_connection_suffix.to_string(), EVENT_SOCKET_SUFFIX);
+        assert_eq!(UNIX_SOCKET_PATH_MAX, 108);
+        assert_eq!(MAX_DOMAIN_LEN, 21);
+        let longest = "d".repeat(MAX_DOMAIN_LEN);
+        let socket = longest_listener_socket(&Domain::named(&longest).unwrap().config());
+        assert!(socket.len() <= UNIX_SOCKET_PATH_MAX, "{socket} has {} bytes", socket.len());
+        // One more character: the name is refused, and its socket path would not have fitted.
+        let one_more = "d".repeat(MAX_DOMAIN_LEN + 1);
+        let err = Domain::named(&one_more).unwrap_err().to_string();
+        assert!(err.contains("22 characters is too long") && err.contains("use 1 to 21 letters"), "{err}");
+        let socket = longest_listener_socket(&Domain { name: Some(one_more) }.config());
+        assert!(socket.len() > UNIX_SOCKET_PATH_MAX, "{socket} has {} bytes", socket.len());
     }
 
     #[test]

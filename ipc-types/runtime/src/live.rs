@@ -71,8 +71,50 @@ impl LiveArgs {
             .map_err(|e| format!("--live {url:?}: cannot resolve {host_port:?}: {e}; allowed udp://HOST:PORT"))?
             .next()
             .ok_or_else(|| format!("--live {url:?}: {host_port:?} resolves to no address"))?;
+        check_unicast(address).map_err(|why| format!("--live {url:?}: {why}; {ALLOWED_TARGET}"))?;
         Ok(Some(LiveTarget { address, rate_hz: self.live_rate_hz }))
     }
+}
+
+/// What a live target may be, for error messages.
+const ALLOWED_TARGET: &str =
+    "allowed udp://HOST:PORT with HOST one receiver's (unicast) address and PORT 1 to 65535, e.g. udp://127.0.0.1:9870";
+
+/// Whether `address` is one receiver the processes' sender can reach: not port 0 (no receiver
+/// listens there: every datagram is refused), not a broadcast, multicast or unspecified address
+/// (the sender has no `SO_BROADCAST` and sets no multicast route, so both processes would fail
+/// to open their stream after the launcher had started them).
+fn check_unicast(address: SocketAddr) -> Result<(), String> {
+    let ip = address.ip();
+    if address.port() == 0 {
+        return Err(format!("port 0 of {ip} is no receiver's port"));
+    }
+    if ip.is_multicast() {
+        return Err(format!("{ip} is a multicast address"));
+    }
+    if ip.is_unspecified() {
+        return Err(format!("{ip} names no host"));
+    }
+    if let std::net::IpAddr::V4(v4) = ip
+        && v4.is_broadcast()
+    {
+        return Err(format!("{ip} is the broadcast address"));
+    }
+    // A subnet's broadcast address (e.g. 192.168.1.255) is known only to the routing table: the
+    // kernel refuses to connect a socket without SO_BROADCAST to it (EACCES). The same socket
+    // the stream would open, so every other reason it would fail is caught here too.
+    connected_socket(address).map(drop).map_err(|e| match e.kind() {
+        std::io::ErrorKind::PermissionDenied => format!("{ip} is a broadcast address ({e})"),
+        _ => format!("cannot open a UDP socket to {address}: {e}"),
+    })
+}
+
+/// A UDP socket bound to an ephemeral port and connected to `address` (no datagram is sent).
+fn connected_socket(address: SocketAddr) -> std::io::Result<UdpSocket> {
+    let local: SocketAddr = if address.is_ipv4() { ([0, 0, 0, 0], 0).into() } else { ([0u16; 8], 0).into() };
+    let socket = UdpSocket::bind(local)?;
+    socket.connect(address)?;
+    Ok(socket)
 }
 
 /// Records a live stream can send: the number published so far, and the fields of those the
@@ -106,9 +148,7 @@ impl LiveStream {
     /// made, with a message naming the target.
     pub fn start(source: impl LiveSource, target: LiveTarget) -> Result<Self, String> {
         let fail = |e: std::io::Error| format!("--live {}: cannot open a UDP socket: {e}", target.address);
-        let local: SocketAddr = if target.address.is_ipv4() { ([0, 0, 0, 0], 0).into() } else { ([0u16; 8], 0).into() };
-        let socket = UdpSocket::bind(local).map_err(fail)?;
-        socket.connect(target.address).map_err(fail)?;
+        let socket = connected_socket(target.address).map_err(fail)?;
         socket.set_nonblocking(true).map_err(fail)?;
         let finish = Arc::new(AtomicBool::new(false));
         let thread = {
@@ -282,6 +322,29 @@ mod tests {
         assert!(args("udp://127.0.0.1:9870", 0.0).validate().unwrap_err().contains("allowed 0 < rate <= 1000"));
         assert!(args("udp://no-such-host.invalid:1", 10.0).validate().is_err());
         assert_eq!(LiveArgs::default().validate(), Ok(None));
+    }
+
+    #[test]
+    fn live_targets_that_are_no_single_receiver_are_refused_saying_what_is_allowed() {
+        let refusal = |live: &str| LiveArgs { live: Some(live.into()), live_rate_hz: 100.0 }.validate().unwrap_err();
+        for (live, why) in [
+            ("udp://127.0.0.1:0", "port 0 of 127.0.0.1"),
+            ("udp://[::1]:0", "port 0 of ::1"),
+            ("udp://255.255.255.255:9870", "255.255.255.255 is the broadcast address"),
+            ("udp://239.1.2.3:9870", "239.1.2.3 is a multicast address"),
+            ("udp://224.0.0.1:9870", "is a multicast address"),
+            ("udp://[ff02::1]:9870", "ff02::1 is a multicast address"),
+            ("udp://0.0.0.0:9870", "0.0.0.0 names no host"),
+            ("udp://[::]:9870", ":: names no host"),
+        ] {
+            let err = refusal(live);
+            assert!(
+                err.contains(why) && err.contains("allowed udp://HOST:PORT with HOST one receiver's"),
+                "{live}: {err}"
+            );
+        }
+        let ok = LiveArgs { live: Some("udp://127.0.0.1:9870".into()), live_rate_hz: 100.0 }.validate().unwrap();
+        assert_eq!(ok.map(|t| t.address), Some("127.0.0.1:9870".parse().unwrap()));
     }
 
     #[test]

@@ -3,6 +3,10 @@
 //!
 //! The handler only stores to an atomic (async-signal-safe); no thread is started. iceoryx2's own
 //! signal handling is disabled on our nodes so there is one owner of these signals.
+//!
+//! A SIGHUP that the process inherited as ignored (`nohup`, or a parent that set `SIG_IGN`) stays
+//! ignored: whoever started the run asked for it to outlive the terminal. Ignored signals stay
+//! ignored across `exec`, so the launcher's processes inherit the same choice.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -13,9 +17,14 @@ extern "C" fn on_signal(_: libc::c_int) {
 }
 
 /// Installs the handler for SIGINT, SIGTERM and SIGHUP (a hang-up of the terminal must not kill
-/// the pair before it has written its records). Idempotent.
+/// the pair before it has written its records), except for a SIGHUP this process inherited as
+/// ignored ([`sighup_ignored`]), which stays ignored. Idempotent.
 pub fn install_handler() {
+    let keep_sighup_ignored = sighup_ignored();
     for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+        if signal == libc::SIGHUP && keep_sighup_ignored {
+            continue;
+        }
         // SAFETY: a zeroed sigaction with an `extern "C"` handler that only touches an atomic is
         // a valid disposition; sigaction copies it.
         unsafe {
@@ -24,6 +33,16 @@ pub fn install_handler() {
             libc::sigemptyset(&mut action.sa_mask);
             libc::sigaction(signal, &action, std::ptr::null_mut());
         }
+    }
+}
+
+/// Whether SIGHUP is ignored (`SIG_IGN`) in this process now, as `nohup` leaves it. Queried
+/// without changing the disposition (a null new action).
+pub fn sighup_ignored() -> bool {
+    // SAFETY: a null new action only reads the current disposition into `current`.
+    unsafe {
+        let mut current: libc::sigaction = std::mem::zeroed();
+        libc::sigaction(libc::SIGHUP, std::ptr::null(), &mut current) == 0 && current.sa_sigaction == libc::SIG_IGN
     }
 }
 
@@ -36,4 +55,53 @@ pub fn requested() -> bool {
 /// Sets the flag as if a signal had arrived (for orderly stops initiated in-process).
 pub fn request() {
     REQUESTED.store(true, Ordering::Relaxed);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Runs `f` with SIGHUP's disposition set to `to`, then restores all three signals' (so
+    /// that Ctrl-C still ends the test binary).
+    fn with_sighup(to: libc::sighandler_t, f: impl FnOnce()) {
+        let signals = [libc::SIGINT, libc::SIGTERM, libc::SIGHUP];
+        // SAFETY: sigaction copies the actions; `saved` restores what was there.
+        unsafe {
+            let mut saved: [libc::sigaction; 3] = std::mem::zeroed();
+            for (signal, slot) in signals.iter().zip(saved.iter_mut()) {
+                libc::sigaction(*signal, std::ptr::null(), slot);
+            }
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = to;
+            libc::sigaction(libc::SIGHUP, &action, std::ptr::null_mut());
+            f();
+            for (signal, slot) in signals.iter().zip(saved.iter()) {
+                libc::sigaction(*signal, slot, std::ptr::null_mut());
+            }
+        }
+    }
+
+    fn sighup_disposition() -> libc::sighandler_t {
+        // SAFETY: a null new action only reads.
+        unsafe {
+            let mut current: libc::sigaction = std::mem::zeroed();
+            libc::sigaction(libc::SIGHUP, std::ptr::null(), &mut current);
+            current.sa_sigaction
+        }
+    }
+
+    // One test for both cases: signal dispositions are process-wide, so two tests would race.
+    #[test]
+    fn an_inherited_ignored_sighup_stays_ignored_and_a_default_one_is_handled() {
+        with_sighup(libc::SIG_IGN, || {
+            assert!(sighup_ignored());
+            install_handler();
+            assert_eq!(sighup_disposition(), libc::SIG_IGN, "nohup's SIG_IGN was replaced");
+        });
+        with_sighup(libc::SIG_DFL, || {
+            assert!(!sighup_ignored());
+            install_handler();
+            assert_eq!(sighup_disposition(), on_signal as *const () as libc::sighandler_t);
+        });
+    }
 }

@@ -179,13 +179,16 @@ struct Member {
     name: &'static str,
     child: Child,
     status: Option<ExitStatus>,
+    /// SIGKILL was sent: a killed process can take a while to be reaped (tearing down a large
+    /// locked log), and the polls in between must not kill and report it again.
+    killed: bool,
 }
 
 impl Member {
     /// Starts `cmd` as the pair's `name` and adds it to `members`.
     fn spawn<'a>(members: &'a mut Vec<Self>, name: &'static str, cmd: &mut Command) -> Result<&'a mut Child, String> {
         let child = cmd.spawn().map_err(|e| format!("cannot start the {name}: {e}"))?;
-        members.push(Self { name, child, status: None });
+        members.push(Self { name, child, status: None, killed: false });
         Ok(&mut members.last_mut().expect("just pushed").child)
     }
 }
@@ -208,6 +211,9 @@ impl RunningPair {
         options: PairOptions,
         progress: &indicatif::MultiProgress,
     ) -> Result<Self, String> {
+        // The processes would refuse these names only after the launcher had started them.
+        ipc_types::ServiceNames::new(&options.service.prefix, &options.pair)
+            .map_err(|e| format!("pair {}: {e}", options.pair))?;
         std::fs::create_dir_all(&options.run_dir)
             .map_err(|e| format!("cannot create run folder {}: {e}", options.run_dir.display()))?;
         let summary_path = options.run_dir.join("summary.json");
@@ -284,7 +290,8 @@ impl RunningPair {
             return true;
         }
         if self.first_exit.is_some_and(|t| t.elapsed() > GRACE) {
-            for m in self.members.iter_mut().filter(|m| m.status.is_none()) {
+            for m in self.members.iter_mut().filter(|m| m.status.is_none() && !m.killed) {
+                m.killed = true;
                 console_line!(
                     "launch: pair {}: the {} did not stop {} s after its peer; killing it",
                     self.options.pair,
