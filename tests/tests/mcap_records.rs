@@ -198,3 +198,74 @@ fn a_real_time_run_whose_controller_is_killed_still_gets_a_finished_run_mcap_of_
     assert!(line.contains(&format!("/controller/step {logged} ")), "controller.csv has {logged} rows: {line}");
     assert!(line.contains("time base clock_monotonic"), "{line}");
 }
+
+#[test]
+fn a_run_without_mcap_can_be_exported_afterwards() {
+    let _guard = serial();
+    let out = scratch_dir("mcap_exported_afterwards");
+    let run = launcher()
+        .args(["scenarios/s1.toml", "--lockstep", "--duration-s", "2", "--no-mcap", "--no-progress", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run the launcher");
+    assert!(run.status.success(), "launcher failed:\n{}", String::from_utf8_lossy(&run.stderr));
+    let dir = out.join("pair0");
+    assert!(!dir.join("run.mcap").exists(), "--no-mcap wrote run.mcap");
+
+    let export = launcher().arg("--export-mcap").arg(&dir).output().expect("run launch --export-mcap");
+    let stderr = String::from_utf8_lossy(&export.stderr);
+    assert_eq!(export.status.code(), Some(0), "{stderr}");
+    assert!(stderr.contains("wrote") && stderr.contains("lockstep mode"), "{stderr}");
+    assert!(!dir.join("run.mcap.partial").exists(), "the temporary file was left behind");
+    let line = check_mcap(&dir, false);
+    assert!(line.contains("/plant/state 2000") && line.contains("/controller/step 2000"), "{line}");
+    assert!(line.contains("time base simulated") && line.contains("5 attachment(s)"), "{line}");
+
+    // The pair's name comes from summary.json, as the launcher would have written it.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let pair = summary["pair"].as_str().expect("pair name");
+    assert!(stderr.contains(&format!("pair {pair},")), "{stderr}");
+
+    // A second export would replace the first: refused, and the file is left as it was.
+    let before = std::fs::read(dir.join("run.mcap")).unwrap();
+    let again = launcher().arg("--export-mcap").arg(&dir).output().expect("run launch --export-mcap");
+    let again_err = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(2), "{again_err}");
+    assert!(again_err.contains("already exists; remove it"), "{again_err}");
+    assert_eq!(std::fs::read(dir.join("run.mcap")).unwrap(), before);
+
+    // Another law than the run's: refused, naming both.
+    std::fs::remove_file(dir.join("run.mcap")).unwrap();
+    let wrong = launcher().arg("--export-mcap").arg(&dir).arg("scenarios/s5.toml").output().expect("run launch");
+    let wrong_err = String::from_utf8_lossy(&wrong.stderr);
+    assert_eq!(wrong.status.code(), Some(2), "{wrong_err}");
+    assert!(wrong_err.contains("traditional_ppc") && wrong_err.contains("ran ptppc"), "{wrong_err}");
+    assert!(!dir.join("run.mcap").exists(), "a refused export wrote run.mcap");
+}
+
+#[test]
+fn exporting_a_folder_that_is_not_a_run_folder_is_refused_with_exit_2() {
+    let _guard = serial();
+    let out = scratch_dir("mcap_export_refused");
+    let missing = out.join("no-such-run");
+    let refused = launcher().arg("--export-mcap").arg(&missing).output().expect("run launch --export-mcap");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("no-such-run") && stderr.contains("No such file or directory"), "{stderr}");
+
+    // A folder without the plant's records names what is missing, and nothing is written.
+    let empty = out.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    std::fs::write(empty.join("controller.csv"), "cycle\n").unwrap();
+    let refused = launcher().arg("--export-mcap").arg(&empty).output().expect("run launch --export-mcap");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("telemetry.csv, timing.csv, plant_stats.json missing"), "{stderr}");
+    assert!(!empty.join("run.mcap").exists());
+
+    // The options of a run do not go with it.
+    let mixed = launcher().arg("--export-mcap").arg(&empty).arg("--lockstep").output().expect("run launch");
+    assert_eq!(mixed.status.code(), Some(2), "{}", String::from_utf8_lossy(&mixed.stderr));
+    assert!(String::from_utf8_lossy(&mixed.stderr).contains("cannot be used with"));
+}

@@ -20,11 +20,14 @@ use controller::params::MAX_TD_SUBSTEPS;
 use controller::scenario_file::read_scenario_file;
 use controller::validation::ConfigError;
 use ipc_types::status;
-use numpy::{BorrowError, PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods, npyffi};
+use numpy::{
+    BorrowError, PyArray1, PyArrayDescr, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+    npyffi,
+};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyMapping, PyType};
+use pyo3::types::{PyBool, PyComplex, PyDict, PyFloat, PyMapping, PyType};
 use std::ffi::c_int;
 use std::path::PathBuf;
 
@@ -54,6 +57,9 @@ const STATUS_BITS: [(&str, u32); 11] = [
 
 /// The package's `Status` class, imported once.
 static STATUS_CLASS: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+/// `numpy.generic`, the base class of NumPy's scalars, imported once.
+static NUMPY_GENERIC: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 /// A value reachable only through `&mut`, so sharing a `&Exclusive<T>` between threads shares
 /// nothing: `Sync` for any `Send` value (the pattern of the unstable `std::sync::Exclusive`).
@@ -210,6 +216,7 @@ fn read_angles(q: &Bound<'_, PyAny>, what: &'static str, joints: usize, buf: &mu
         return copy_from_array(array, what, &mut buf[..joints]);
     }
     refuse_multidimensional(q, what, false)?;
+    refuse_unreal_dtype(q, what)?;
     let given = q.len()?;
     if given != joints {
         return Err(wrong_length(given));
@@ -219,7 +226,7 @@ fn read_angles(q: &Bound<'_, PyAny>, what: &'static str, joints: usize, buf: &mu
         if count == joints {
             return Err(wrong_length(count + 1));
         }
-        buf[count] = extract_number(&item?, &format!("{what}[{count}]"))?;
+        buf[count] = real_number(&item?, &format!("{what}[{count}]"))?;
         count += 1;
     }
     if count != joints {
@@ -228,20 +235,96 @@ fn read_angles(q: &Bound<'_, PyAny>, what: &'static str, joints: usize, buf: &mu
     Ok(())
 }
 
-/// A number (`float`, `int`, a NumPy scalar, anything with `__float__`), or a `TypeError` naming
-/// the argument.
-fn extract_number(value: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
+/// What a real-valued argument takes, for the messages.
+const REAL: &str = "a real number (float or int)";
+
+/// The NumPy kind (`b'f'` floating, `b'i'`/`b'u'` integer, `b'b'` bool, `b'c'` complex, `b'O'`
+/// object, …) of a NumPy array or scalar; `None` for anything else.
+fn numpy_kind(value: &Bound<'_, PyAny>) -> PyResult<Option<u8>> {
+    if let Ok(array) = value.cast::<PyUntypedArray>() {
+        return Ok(Some(array.dtype().kind()));
+    }
+    let generic = NUMPY_GENERIC.import(value.py(), "numpy", "generic")?;
+    if value.is_instance(generic)? {
+        let dtype = value.getattr("dtype")?;
+        return Ok(dtype.cast::<PyArrayDescr>().ok().map(|d| d.kind()));
+    }
+    Ok(None)
+}
+
+/// Whether a NumPy kind holds real numbers (an object array's items are checked one by one).
+fn real_kind(kind: u8) -> bool {
+    matches!(kind, b'f' | b'i' | b'u' | b'O')
+}
+
+/// Refuses a NumPy array whose dtype is not real numbers (complex, bool, strings, dates): NumPy
+/// would convert each item to a float anyway, dropping an imaginary part with only a warning.
+fn refuse_unreal_dtype(value: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
+    if let Ok(array) = value.cast::<PyUntypedArray>() {
+        let kind = array.dtype().kind();
+        if !real_kind(kind) {
+            return Err(PyTypeError::new_err(format!(
+                "{what} must hold real numbers (float or int); got {}",
+                describe_array(value)
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// A real number (`float`, `int`, a NumPy floating or integer scalar, anything else with
+/// `__float__`), or a `TypeError` naming the argument. A complex number or a bool is refused:
+/// Python and NumPy would take `True` as 1.0 and drop an imaginary part with only a warning.
+fn real_number(value: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
+    // float and its subclasses (numpy.float64): the step path's case, with no further check.
+    if let Ok(float) = value.cast::<PyFloat>() {
+        return Ok(float.value());
+    }
+    let refused = |kind: &str| PyTypeError::new_err(format!("{what} must be {REAL}, not {kind}"));
+    if value.is_instance_of::<PyBool>() {
+        return Err(refused("bool"));
+    }
+    // complex and its subclass numpy.complex128.
+    if value.is_instance_of::<PyComplex>() {
+        return Err(refused(&type_name(value)));
+    }
+    if let Some(kind) = numpy_kind(value)?
+        && !real_kind(kind)
+    {
+        return Err(refused(&match value.cast::<PyUntypedArray>() {
+            Ok(_) => describe_array(value),
+            Err(_) => type_name(value),
+        }));
+    }
     value.extract::<f64>().map_err(|e| PyTypeError::new_err(format!("{what}: {e}")))
+}
+
+/// An integer argument (`int`, a NumPy integer, anything with `__index__`), never a bool (an
+/// `int` subclass that Python would take as 0 or 1); `allowed` says what it takes.
+fn integer(value: &Bound<'_, PyAny>, what: &str, allowed: &str) -> PyResult<i64> {
+    if value.is_instance_of::<PyBool>() || numpy_kind(value)? == Some(b'b') {
+        return Err(PyTypeError::new_err(format!("{what} must be {allowed}, not bool")));
+    }
+    value
+        .extract::<i64>()
+        .map_err(|e| PyTypeError::new_err(format!("{what} must be {allowed}: {}", e.value(value.py()))))
+}
+
+/// The type of `value` as Python prints it, module included for other than builtins
+/// (`complex`, `numpy.complex64`).
+fn type_name(value: &Bound<'_, PyAny>) -> String {
+    value.get_type().fully_qualified_name().map(|n| n.to_string()).unwrap_or_else(|_| "another type".into())
 }
 
 /// A per-joint keyword value: a number (the same for every joint) or a sequence / one-dimensional
 /// array (one value per joint; the length is checked by [`dynamic::ptppc_from_spec`]).
 fn per_joint(value: &Bound<'_, PyAny>, name: &str, joints: usize) -> PyResult<Vec<f64>> {
     refuse_multidimensional(value, name, true)?;
+    refuse_unreal_dtype(value, name)?;
     match value.try_iter() {
         // Not iterable: a number for every joint (a 0-d array lands here too).
-        Err(_) => Ok(vec![extract_number(value, name)?; joints]),
-        Ok(items) => items.enumerate().map(|(i, item)| extract_number(&item?, &format!("{name}[{i}]"))).collect(),
+        Err(_) => Ok(vec![real_number(value, name)?; joints]),
+        Ok(items) => items.enumerate().map(|(i, item)| real_number(&item?, &format!("{name}[{i}]"))).collect(),
     }
 }
 
@@ -273,15 +356,22 @@ fn td_gains(value: Option<&Bound<'_, PyAny>>) -> PyResult<TdGains> {
                 "td_gains needs all of p0, p1, p2, s1, s2; {key} is missing"
             )));
         }
-        *slot = extract_number(&mapping.get_item(key)?, &format!("td_gains[{key:?}]"))?;
+        *slot = real_number(&mapping.get_item(key)?, &format!("td_gains[{key:?}]"))?;
     }
     let [p0, p1, p2, s1, s2] = gains;
     Ok(TdGains { p0, p1, p2, s1, s2 })
 }
 
+/// `joints` of the keyword constructor when it is not given (or None): the arm's.
+const DEFAULT_JOINTS: usize = 6;
+
 /// The joint count of the keyword constructor, refused as [`dynamic::ptppc_from_spec`] refuses it
 /// (checked first, so no per-joint value is ever broadcast to a huge length).
-fn joint_count(joints: i64) -> PyResult<usize> {
+fn joint_count(joints: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+    let joints = match joints {
+        None => return Ok(DEFAULT_JOINTS),
+        Some(joints) => integer(joints, "joints", &format!("an int from 1 to {MAX_JOINTS}"))?,
+    };
     usize::try_from(joints).ok().filter(|n| (1..=MAX_JOINTS).contains(n)).ok_or_else(|| {
         config_error(ConfigError::OutOfRange {
             field: "controller.joints".into(),
@@ -293,7 +383,11 @@ fn joint_count(joints: i64) -> PyResult<usize> {
 
 /// The TD sub-steps of the keyword constructor; a value outside `u32` is refused with the message
 /// the law's validation gives for any value out of range.
-fn substep_count(substeps: i64) -> PyResult<u32> {
+fn substep_count(substeps: Option<&Bound<'_, PyAny>>) -> PyResult<u32> {
+    let substeps = match substeps {
+        None => return Ok(1),
+        Some(substeps) => integer(substeps, "td_substeps", &format!("an int from 1 to {MAX_TD_SUBSTEPS}"))?,
+    };
     u32::try_from(substeps).map_err(|_| {
         config_error(ConfigError::OutOfRange {
             field: "controller.td.substeps".into(),
@@ -315,7 +409,7 @@ impl Ptppc {
     #[new]
     #[pyo3(signature = (
         *,
-        joints = 6,
+        joints = None,
         delta,
         gamma,
         xi,
@@ -328,15 +422,15 @@ impl Ptppc {
         funnel_x_steady,
         reference_q_rad,
         td_gains = None,
-        td_substeps = 1
+        td_substeps = None
     ))]
     #[allow(clippy::too_many_arguments)] // Python keyword arguments, one per parameter of the law.
     fn new(
-        joints: i64,
-        delta: f64,
-        gamma: f64,
-        xi: f64,
-        settling_time_s: f64,
+        joints: Option<&Bound<'_, PyAny>>,
+        delta: &Bound<'_, PyAny>,
+        gamma: &Bound<'_, PyAny>,
+        xi: &Bound<'_, PyAny>,
+        settling_time_s: &Bound<'_, PyAny>,
         k: &Bound<'_, PyAny>,
         torque_limit_nm: &Bound<'_, PyAny>,
         funnel_q_initial: &Bound<'_, PyAny>,
@@ -345,9 +439,13 @@ impl Ptppc {
         funnel_x_steady: &Bound<'_, PyAny>,
         reference_q_rad: &Bound<'_, PyAny>,
         td_gains: Option<&Bound<'_, PyAny>>,
-        td_substeps: i64,
+        td_substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let joints = joint_count(joints)?;
+        let delta = real_number(delta, "delta")?;
+        let gamma = real_number(gamma, "gamma")?;
+        let xi = real_number(xi, "xi")?;
+        let settling_time_s = real_number(settling_time_s, "settling_time_s")?;
         let k = per_joint(k, "k", joints)?;
         let torque_limit_nm = per_joint(torque_limit_nm, "torque_limit_nm", joints)?;
         let funnel_q_initial = per_joint(funnel_q_initial, "funnel_q_initial", joints)?;
@@ -396,9 +494,10 @@ impl Ptppc {
     fn start<'py>(
         &mut self,
         py: Python<'py>,
-        t0: f64,
+        t0: &Bound<'py, PyAny>,
         q0: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Py<PyAny>)> {
+        let t0 = real_number(t0, "t0")?;
         let mut angles = [0.0; MAX_JOINTS];
         read_angles(q0, "q0", self.joints, &mut angles)?;
         let mut tau = [0.0; MAX_JOINTS];
@@ -416,9 +515,10 @@ impl Ptppc {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        t: f64,
+        t: &Bound<'py, PyAny>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Py<PyAny>)> {
+        let t = real_number(t, "t")?;
         let mut angles = [0.0; MAX_JOINTS];
         read_angles(q, "q", self.joints, &mut angles)?;
         let mut tau = [0.0; MAX_JOINTS];
@@ -432,10 +532,11 @@ impl Ptppc {
     fn step_into(
         &mut self,
         py: Python<'_>,
-        t: f64,
+        t: &Bound<'_, PyAny>,
         q: &Bound<'_, PyAny>,
         tau_out: &Bound<'_, PyAny>,
     ) -> PyResult<Py<PyAny>> {
+        let t = real_number(t, "t")?;
         let out = tau_out.cast::<PyArray1<f64>>().map_err(|_| {
             PyTypeError::new_err(format!(
                 "tau_out must be a one-dimensional numpy array of float64; got {}",

@@ -18,6 +18,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, Iterator, List, Tuple
@@ -276,6 +277,24 @@ def test_out_of_order_time_not_started_and_reset() -> None:
     assert status == 0 and np.all(tau > 0) and law.steps == 1
 
 
+def test_resumes_after_a_one_and_a_half_second_gap() -> None:
+    # The caller's loop stalled for 1.5 s. After a gap over 1 s the law re-synchronises on 3
+    # consecutive in-order samples at most 1 s apart: the first 2 get the safe output, then it
+    # steps again (before, every later sample was rejected as out of order until reset).
+    law = s1_law()
+    q = np.zeros(JOINTS)
+    assert not law.step(0.001, q)[1].is_rejected
+    for k in range(100):
+        tau, status = law.step(1.5 + k * 0.001, q)
+        if k < 2:
+            assert status & Status.REJECTED_MASK == Status.REJECTED_OUT_OF_ORDER, (k, status)
+            assert tau.view(np.uint64).tolist() == [0] * JOINTS, k  # the safe output, +0.0
+        else:
+            assert not status.is_rejected, (k, status)
+            assert np.all(np.isfinite(tau)) and tau.any(), (k, tau)
+    assert (law.steps, law.rejections) == (2 + 98, 2)
+
+
 def bad_toml_cases() -> Dict[str, str]:
     s1 = S1.read_text()
     assert "delta = 0.9\n" in s1 and "xi = 0.6 " in s1
@@ -367,6 +386,66 @@ def test_angles_of_other_types_and_shapes() -> None:
     with pytest.raises(TypeError, match=r"^q\[2\]: "):
         law.step(0.002, [0.0, 0.0, "x", 0.0, 0.0, 0.0])  # type: ignore[list-item]
     assert law.steps == 1
+
+
+REAL = r"a real number \(float or int\)"
+REAL_ARRAY = r"must hold real numbers \(float or int\); got an array of dtype"
+
+
+def test_complex_q_is_refused() -> None:
+    # NumPy would convert each complex value to a float, dropping its imaginary part with only a
+    # ComplexWarning: the warning filter makes such a conversion fail the test.
+    law = s1_law()
+    complex_q: Any = np.zeros(JOINTS, dtype=np.complex128)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(TypeError, match=rf"^q {REAL_ARRAY} complex128 and shape \(6,\)$"):
+            law.step(0.001, complex_q)
+        with pytest.raises(TypeError, match=rf"^q {REAL_ARRAY} complex128"):
+            law.step_into(0.001, complex_q, np.zeros(JOINTS))
+        with pytest.raises(TypeError, match=rf"^q0 {REAL_ARRAY} complex64"):
+            Ptppc.from_scenario(S1).start(0.0, np.zeros(JOINTS, dtype=np.complex64))
+        listed: Any = [0.0, 0.5 + 0j, 0.0, 0.0, 0.0, 0.0]
+        with pytest.raises(TypeError, match=rf"^q\[1\] must be {REAL}, not complex$"):
+            law.step(0.001, listed)
+        listed[1] = np.complex64(0.5)
+        with pytest.raises(TypeError, match=rf"^q\[1\] must be {REAL}, not numpy.complex64$"):
+            law.step(0.001, listed)
+        complex_t: Any = np.complex128(0.001)
+        with pytest.raises(TypeError, match=rf"^t must be {REAL}, not numpy.complex128$"):
+            law.step(complex_t, np.zeros(JOINTS))
+        with pytest.raises(TypeError, match=rf"^k {REAL_ARRAY} complex128"):
+            Ptppc(**{**s1_keywords(), "k": np.full(JOINTS, 3.0 + 0j)})
+        with pytest.raises(TypeError, match=rf"^funnel_q_steady {REAL_ARRAY} complex128 and shape \(\)$"):
+            Ptppc(**{**s1_keywords(), "funnel_q_steady": np.array(0.01 + 0j)})
+        with pytest.raises(TypeError, match=rf"^delta must be {REAL}, not complex$"):
+            Ptppc(**{**s1_keywords(), "delta": 0.9 + 0j})
+    assert (law.steps, law.rejections) == (1, 0), "a refused call must not step the law"
+
+
+def test_bool_joints_is_refused() -> None:
+    # bool is an int subclass: joints=True was a 1-joint law.
+    for bad in (True, False, np.bool_(True)):
+        with pytest.raises(TypeError, match=r"^joints must be an int from 1 to 8, not bool$"):
+            Ptppc(**{**s1_keywords(), "joints": bad})
+    with pytest.raises(TypeError, match=r"^td_substeps must be an int from 1 to 1000, not bool$"):
+        Ptppc(**{**s1_keywords(), "td_substeps": True})
+    with pytest.raises(TypeError, match=r"^joints must be an int from 1 to 8: "):
+        Ptppc(**{**s1_keywords(), "joints": 6.0})
+    # Nor is a bool an angle or a time.
+    law = s1_law()
+    with pytest.raises(TypeError, match=rf"^q {REAL_ARRAY} bool"):
+        law.step(0.001, np.ones(JOINTS, dtype=bool))
+    flagged: Any = [True, 0.0, 0.0, 0.0, 0.0, 0.0]
+    with pytest.raises(TypeError, match=rf"^q\[0\] must be {REAL}, not bool$"):
+        law.step(0.001, flagged)
+    with pytest.raises(TypeError, match=rf"^t must be {REAL}, not bool$"):
+        law.step(True, np.zeros(JOINTS))
+    assert law.steps == 1
+    # Integers of NumPy still count, and ints where floats are meant.
+    law = Ptppc(**{**s1_keywords(), "joints": np.int64(6), "td_substeps": np.int32(2), "settling_time_s": 20})
+    assert law.joints == 6
+    assert not law.start(0, [0, 0, 0, 0, 0, 0])[1].is_rejected
 
 
 def test_step_into_writes_the_callers_array_only() -> None:

@@ -4,6 +4,7 @@
 //! `--remote-controller` / `--remote-plant` it runs one side of a pair across two hosts: this
 //! host's process and its `bridge`, and summarises what this side's files give.
 
+mod export;
 mod pair_process;
 
 use bench::summary::{format_host_side, format_table, summarize, summarize_host_side, write_histograms};
@@ -60,6 +61,14 @@ struct Cli {
     /// Do not write run.mcap (it takes about 0.7 s and 29 MB for S1's 40 s; batch runs may skip it).
     #[arg(long)]
     no_mcap: bool,
+    /// Run nothing: write RUN_DIR/run.mcap from that run folder's files (after --no-mcap, or a
+    /// launcher that was killed), with the scenario argument as the scenario the run used
+    /// (default scenarios/s1.toml), and --pair naming the pair if summary.json does not.
+    #[arg(long, value_name = "RUN_DIR", conflicts_with_all = [
+        "pairs", "lockstep", "out", "duration_s", "deadline_us", "wait", "spin_us", "no_rt", "no_fifo",
+        "no_mcap", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
+    ])]
+    export_mcap: Option<PathBuf>,
     /// Live stream of both processes' records to a UDP receiver (PlotJuggler's UDP JSON source).
     #[command(flatten)]
     live: LiveArgs,
@@ -98,6 +107,10 @@ fn pair_wait(cli: &Cli, hosts: &Hosts) -> WaitArgs {
     }
 }
 
+/// `launch`'s exit code for a run whose processes all ended well but in which the arm was not
+/// controlled for a stretch (the summary's `control_lost`).
+const CONTROL_LOST_EXIT: u8 = 4;
+
 fn main() -> ExitCode {
     let matches = <Cli as clap::CommandFactory>::command().get_matches();
     let mut cli = match <Cli as clap::FromArgMatches>::from_arg_matches(&matches) {
@@ -118,6 +131,9 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<ExitCode, String> {
+    if let Some(dir) = &cli.export_mcap {
+        return export::export_mcap(dir, cli.scenario.as_deref(), cli.pair.as_deref());
+    }
     // Validate everything before anything starts.
     let scenario_path = cli.scenario.clone().unwrap_or_else(|| PathBuf::from("scenarios/s1.toml"));
     if !scenario_path.exists() {
@@ -166,15 +182,22 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     if cli.no_progress {
         progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
+    let pair_name = |i: usize| match &cli.pair {
+        Some(name) => name.clone(),
+        None if hosts != Hosts::Local => ipc_types::service::DEFAULT_PAIR.to_owned(),
+        None => format!("{}-{}-{i}", sanitize(&stem), std::process::id()),
+    };
+    // Every pair's names are checked before the first pair starts: a scenario named at the
+    // length limit gives pair 10 a longer name than pair 0.
+    for i in 0..cli.pairs {
+        ipc_types::ServiceNames::new(&cli.service.prefix, &pair_name(i))
+            .map_err(|e| format!("pair {}: {e} (the pair is named after the scenario file)", pair_name(i)))?;
+    }
     let mut pairs = Vec::new();
     for i in 0..cli.pairs {
         let options = PairOptions {
             scenario: scenario_path.clone(),
-            pair: match &cli.pair {
-                Some(name) => name.clone(),
-                None if hosts != Hosts::Local => ipc_types::service::DEFAULT_PAIR.to_owned(),
-                None => format!("{}-{}-{i}", sanitize(&stem), std::process::id()),
-            },
+            pair: pair_name(i),
             service: cli.service.clone(),
             run_dir: out.join(format!("pair{i}")),
             lockstep: cli.lockstep,
@@ -228,6 +251,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     // Summarise each pair: print the table first, then write the files (on a full disk the
     // histograms may fail; summary.json has its room reserved since the pair started).
     let mut all_ok = true;
+    let mut control_lost = false;
     for pair in pairs {
         all_ok &= pair.exit_ok();
         let dir = pair.options.run_dir.clone();
@@ -240,6 +264,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             Ok(summary) => {
                 print_line(&format_table(&summary));
                 all_ok &= summary.incomplete_records.is_empty();
+                control_lost |= summary.control_lost.any();
                 if let Err(e) = pair.summary_file.write_json(&summary) {
                     all_ok = false;
                     console_line!("launch: pair {name}: cannot write {}/summary.json: {e}", dir.display());
@@ -270,7 +295,14 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         print_line(&format!("  run folder: {}", dir.display()));
     }
-    Ok(if all_ok && !shutdown::requested() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if !all_ok || shutdown::requested() {
+        ExitCode::from(1)
+    } else if control_lost {
+        // Every process ran to its end, but the arm went without control for a stretch.
+        ExitCode::from(CONTROL_LOST_EXIT)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 /// Which processes run here, from --remote-controller / --remote-plant, checked with --pair,
