@@ -122,7 +122,10 @@ mod tests {
         for (s, m, st) in rows {
             text.push_str(&format!("{s},{},0,{}\n", u8::from(*m), u8::from(*st)));
         }
-        let path = std::env::temp_dir().join(format!("control-loss-{}-{}.csv", std::process::id(), rows.len()));
+        // Tests run in parallel: every table gets a file of its own.
+        static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let path = std::env::temp_dir().join(format!("control-loss-{}-{n}.csv", std::process::id()));
         std::fs::write(&path, text).unwrap();
         let columns = Columns::read(&path).unwrap();
         let _ = std::fs::remove_file(&path);

@@ -3,6 +3,7 @@
 
 use crate::control_loss::{ControlLoss, control_loss};
 use crate::histogram::{LatencyHistogram, Percentiles, format_ns};
+use crate::miss_causes::{MissCauses, miss_causes};
 use crate::run_folder::Columns;
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
@@ -87,8 +88,16 @@ pub struct Summary {
     pub cycles_planned: u64,
     /// Control period h, s.
     pub period_s: f64,
-    /// Cycles whose torque did not arrive by the deadline (previous torque held).
+    /// Cycles whose torque did not arrive by the deadline (previous torque held), after the
+    /// start-up.
     pub deadline_misses: u64,
+    /// Why each of them missed: cause → count, summing to `deadline_misses` (see
+    /// [`crate::miss_causes`]).
+    #[serde(default)]
+    pub miss_causes: MissCauses,
+    /// Cycles before the controller's first answer: no torque was due yet, so they are not misses.
+    #[serde(default)]
+    pub startup_cycles: u64,
     /// Cycles on which the plant itself woke later than the deadline (its own overrun; the
     /// controller's deadline then runs from the actual wake-up).
     pub plant_overruns: u64,
@@ -146,6 +155,10 @@ pub struct Summary {
     /// them could publish (one publisher per direction), so nothing of theirs was answered or
     /// applied.
     pub strangers: Vec<Stranger>,
+    /// The machine's wake-up lateness on the pair's CPUs just before the run (`baseline.json`);
+    /// `None` without one (`--no-baseline`, lockstep).
+    #[serde(default)]
+    pub machine_baseline: Option<crate::machine_baseline::MachineBaseline>,
 }
 
 /// The latency samples of a run, ns, by name, from its `timing.csv`: wake lateness for every
@@ -155,8 +168,10 @@ pub fn latency_samples(timing: &Columns) -> Result<BTreeMap<&'static str, Vec<u6
     let (scheduled, wake, publish) = (col("scheduled_ns")?, col("wake_ns")?, col("publish_ns")?);
     let (c_recv, c_send, t_recv, missed) =
         (col("controller_receive_ns")?, col("controller_send_ns")?, col("torque_receive_ns")?, col("missed")?);
-    // A rejected command's stamps are not trusted (it may be of another layout).
+    // A rejected command's stamps are not trusted (it may be of another layout). A late answer's
+    // are data: its cycle missed, and its round trip belongs in the tail.
     let rejected = col("rejected").unwrap_or_else(|_| vec![0.0; timing.len()]);
+    let late = col("late").unwrap_or_else(|_| vec![0.0; timing.len()]);
     let mut out: BTreeMap<&'static str, Vec<u64>> = LATENCY_NAMES.iter().map(|n| (*n, Vec::new())).collect();
     let diff = |a: f64, b: f64| (a - b).max(0.0) as u64;
     let mut push = |name: &'static str, v: u64| out.get_mut(name).expect("named").push(v);
@@ -164,7 +179,7 @@ pub fn latency_samples(timing: &Columns) -> Result<BTreeMap<&'static str, Vec<u6
         if scheduled[i] > 0.0 {
             push("wake_lateness", diff(wake[i], scheduled[i]));
         }
-        if missed[i] != 0.0 || rejected[i] != 0.0 {
+        if (missed[i] != 0.0 && late[i] == 0.0) || rejected[i] != 0.0 {
             continue;
         }
         push("sensor_one_way", diff(c_recv[i], publish[i]));
@@ -227,6 +242,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         (false, true) => None,
     };
     let control_lost = control_loss(&timing, plant.period_s)?;
+    let (_, causes) = miss_causes(dir, &timing, plant.deadline_us * 1000)?;
     let mut joints = Vec::new();
     for i in 0..6 {
         let j = i + 1;
@@ -299,6 +315,8 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         cycles_planned: plant.cycles_planned,
         period_s: plant.period_s,
         deadline_misses: plant.deadline_misses,
+        miss_causes: causes,
+        startup_cycles: plant.startup_cycles,
         plant_overruns: plant.plant_overruns,
         late_answers: plant.late_answers,
         rejected_commands: plant.rejected_commands,
@@ -328,7 +346,16 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
             .map(|r| r.describe())
             .collect(),
         strangers: plant.strangers,
+        machine_baseline: crate::machine_baseline::read(dir).map_err(|e| e.to_string())?,
     })
+}
+
+/// Writes `misses.csv` into `dir`: every deadline miss of the run with its cause (see
+/// [`crate::miss_causes`]), for a deadline of `deadline_ns`.
+pub fn write_misses(dir: &Path, deadline_ns: u64) -> Result<(), String> {
+    let timing = Columns::read(&dir.join("timing.csv"))?;
+    let (misses, _) = miss_causes(dir, &timing, deadline_ns)?;
+    crate::miss_causes::write_misses_csv(dir, &misses).map_err(|e| format!("cannot write misses.csv: {e}"))
 }
 
 /// Writes the run's histograms (`<name>.hgrm` each, and `histograms.hlog`) into `dir`.
@@ -340,7 +367,9 @@ pub fn write_histograms(dir: &Path, duration_s: f64) -> Result<(), String> {
         h.write_hgrm(&mut out).map_err(|e| e.to_string())?;
         std::fs::write(dir.join(format!("{name}.hgrm")), out).map_err(|e| e.to_string())?;
     }
-    let named: Vec<(&str, &LatencyHistogram)> = hist.iter().map(|(k, v)| (*k, v)).collect();
+    let mut named: Vec<(&str, &LatencyHistogram)> = hist.iter().map(|(k, v)| (*k, v)).collect();
+    let baseline = crate::machine_baseline::read_histograms(dir).map_err(|e| e.to_string())?;
+    named.extend(baseline.iter().map(|(tag, h)| (tag.as_str(), h)));
     let mut out = Vec::new();
     crate::histogram::write_interval_log(&named, duration_s, &mut out).map_err(|e| e.to_string())?;
     std::fs::write(dir.join("histograms.hlog"), out).map_err(|e| e.to_string())
@@ -364,6 +393,15 @@ pub fn format_table(s: &Summary) -> String {
         s.plant_ending,
         s.controller_ending
     ));
+    if s.deadline_misses > 0 {
+        out.push_str(&format!("  {}\n", crate::miss_causes::format_line(s.deadline_misses, &s.miss_causes)));
+    }
+    if s.startup_cycles > 0 {
+        out.push_str(&format!(
+            "  start-up: {} cycle(s) before the controller's first answer (zero torque held; not deadline misses)\n",
+            s.startup_cycles
+        ));
+    }
     if s.control_lost.any() {
         out.push_str(&format!(
             "  {}; the funnel results below cover the law's {} steps only\n",
@@ -395,6 +433,9 @@ pub fn format_table(s: &Summary) -> String {
         100.0 * s.plant_cpu_fraction,
         100.0 * s.controller_cpu_fraction
     ));
+    if let Some(b) = &s.machine_baseline {
+        out.push_str(&format!("{}\n", crate::machine_baseline::format_line(b)));
+    }
     out.push_str(&format!(
         "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n",
         "latency", "count", "p50", "p99", "p99.9", "max"
@@ -436,9 +477,9 @@ pub fn format_table(s: &Summary) -> String {
             "  {:<6}{:>14}{:>10}{:>14}{:>10}{:>12}{:>12.3}  {held}\n",
             j.joint,
             after(j.worst_abs_q_err_after_t),
-            j.bound_q,
+            fit_column(j.bound_q, 10),
             after(j.worst_abs_x_after_t),
-            j.bound_x,
+            fit_column(j.bound_x, 10),
             j.settled_at_s.map_or("never".to_owned(), |t| format!("{t:.3} s")),
             j.max_abs_tau
         ));
@@ -459,6 +500,13 @@ pub fn format_table(s: &Summary) -> String {
         ));
     }
     out
+}
+
+/// `v` as written in the scenario when that fits a column of `width` (with a space before it),
+/// else in three significant digits: a bound such as 0.1/√2 must not run into the next column.
+fn fit_column(v: f64, width: usize) -> String {
+    let plain = v.to_string();
+    if plain.len() < width { plain } else { format!("{v:.2e}") }
 }
 
 /// What one host of a two-host pair (`launch --remote-controller` / `--remote-plant`) can say of
@@ -608,4 +656,18 @@ pub fn format_host_side(s: &HostSideSummary) -> String {
         out.push_str(&format!("  records incomplete: {}\n", s.incomplete_records.join("; ")));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fit_column;
+
+    #[test]
+    fn a_bound_with_many_digits_does_not_overflow_its_column() {
+        assert_eq!(fit_column(0.01, 10), "0.01");
+        assert_eq!(fit_column(0.1, 10), "0.1");
+        let long = fit_column(0.1 / 2f64.sqrt(), 10);
+        assert_eq!(long, "7.07e-2");
+        assert!(format!("{long:>10}{:>14}", "–").starts_with("   7.07e-2"), "a space stays between the columns");
+    }
 }

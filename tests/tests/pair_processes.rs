@@ -108,7 +108,15 @@ fn two_pairs_in_parallel_give_the_same_results_as_one_pair() {
     let one = scratch_dir("one_pair");
     let two = scratch_dir("two_pairs");
     launch(&[s1().to_str().unwrap(), "--lockstep", "--duration-s", "8"], &one);
-    launch(&[s1().to_str().unwrap(), "--lockstep", "--duration-s", "8", "--pairs", "2"], &two);
+    let output = launch(&[s1().to_str().unwrap(), "--lockstep", "--duration-s", "8", "--pairs", "2"], &two);
+    // Four loops on fewer than four CPUs share them: the launcher says so before the run.
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(
+        stderr.contains("warning: 2 pair(s) run 4 loops") && stderr.contains("loops share CPUs"),
+        cpus < 4,
+        "{stderr}"
+    );
     let reference = std::fs::read(one.join("pair0/telemetry.csv")).unwrap();
     let reference_ctrl = std::fs::read(one.join("pair0/controller.csv")).unwrap();
     assert_eq!(reference.iter().filter(|b| **b == b'\n').count(), 8001);
@@ -300,7 +308,9 @@ fn a_hang_up_of_the_terminal_writes_every_record_and_the_summary() {
         .env_remove("CARGO")
         .current_dir(workspace_root())
         .arg(s1())
-        .args(["--duration-s", "10", "--no-progress", "--out"])
+        // No machine baseline: its 2 s would leave less than the 1000 cycles asserted below
+        // before the hang-up 3 s in.
+        .args(["--duration-s", "10", "--no-progress", "--no-baseline", "--out"])
         .arg(&out)
         .process_group(0)
         .stdout(Stdio::piped())

@@ -68,6 +68,8 @@ fn deterministic(path: &Path) -> serde_json::Value {
         "controller_cpu_fraction",
         "plant_realtime",
         "controller_realtime",
+        // Its compute maximum is a time measured in the run.
+        "miss_causes",
     ] {
         assert!(o.remove(key).is_some(), "{} has no {key}", path.display());
     }

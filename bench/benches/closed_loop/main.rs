@@ -17,8 +17,16 @@
 //!    (`foreign_plant`), default strategy against event waits.
 //! 7. The live stream's cost: the pair with `--live` off, on with a receiver, and on with no
 //!    receiver, `--floor-seconds` each (`--only-live` runs this section alone).
+//! 8. The machine baseline: the launcher's probe against Debian's `cyclictest` (installed when
+//!    missing and root), same CPUs, priority and length, `--baseline-seconds N` each (default
+//!    10); `--only-baseline` runs this section alone (`baseline`).
+//! 9. A Python foreign plant (`python_plant`, `foreign_plant.py`): `controller run` in three
+//!    placements, default wait against event waits, `--foreign-seconds` each; `--only-python-plant`
+//!    runs this section alone, `--seconds N` each (default 20).
 
+mod baseline;
 mod foreign_plant;
+mod python_plant;
 mod raw_floor;
 mod rt_throttling;
 
@@ -81,6 +89,9 @@ fn main() {
     let seconds = arg("--seconds", 60);
     let foreign_seconds = arg("--foreign-seconds", 20);
     let root = workspace_root();
+    if flag("--only-baseline") {
+        return baseline::section(arg("--baseline-seconds", 10));
+    }
     if flag("--only-foreign") {
         return foreign_timing(&root, foreign_seconds);
     }
@@ -93,6 +104,9 @@ fn main() {
     assert!(built.success(), "building the release binaries failed");
     if flag("--only-live") {
         return live_cost(floor_seconds);
+    }
+    if flag("--only-python-plant") {
+        return python_plant::run(&root, arg("--seconds", 20));
     }
     let date = Command::new("date")
         .arg("-u")
@@ -232,6 +246,8 @@ fn main() {
 
     foreign_timing(&root, foreign_seconds);
     live_cost(floor_seconds);
+    baseline::section(arg("--baseline-seconds", 10));
+    python_plant::run(&root, foreign_seconds);
 }
 
 /// Section 7: RTT and misses with the live stream off, on (a receiver reading every datagram)

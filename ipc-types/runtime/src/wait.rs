@@ -3,8 +3,12 @@
 //!
 //! The policy ([`next_action`]) is a pure function of `now`, the expected arrival, the deadline
 //! and the learnt wake-up latency, so it is tested without a clock; the endpoint
-//! ([`crate::transport::Endpoint::wait_receive`]) carries the actions out.
+//! ([`crate::transport::Endpoint::wait_receive`]) carries the actions out. Which strategy the
+//! default becomes where the process runs is [`placement`]'s choice, made once at start.
 
+pub mod placement;
+
+pub use placement::{PlacedWait, Placement, SpinDropped, place};
 use std::fmt;
 
 /// Longest single sleep, ns: sleeps are sliced so that Ctrl-C is noticed within 50 ms.

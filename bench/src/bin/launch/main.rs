@@ -4,6 +4,7 @@
 //! `--remote-controller` / `--remote-plant` it runs one side of a pair across two hosts: this
 //! host's process and its `bridge`, and summarises what this side's files give.
 
+mod baseline;
 mod export;
 mod pair_process;
 
@@ -61,6 +62,13 @@ struct Cli {
     /// Do not write run.mcap (it takes about 0.7 s and 29 MB for S1's 40 s; batch runs may skip it).
     #[arg(long)]
     no_mcap: bool,
+    /// Do not measure the machine baseline (the wake-up lateness of a 1 ms timer on the pairs'
+    /// CPUs, with their placement and policy) before a real-time run.
+    #[arg(long)]
+    no_baseline: bool,
+    /// Length of the machine baseline, s (0.1-600).
+    #[arg(long, default_value_t = 2.0, value_parser = baseline::parse_seconds)]
+    baseline_s: f64,
     /// Run nothing: write RUN_DIR/run.mcap from that run folder's files (after --no-mcap, or a
     /// launcher that was killed), with the scenario argument as the scenario the run used
     /// (default scenarios/s1.toml), and --pair naming the pair if summary.json does not.
@@ -103,7 +111,7 @@ fn pair_wait(cli: &Cli, hosts: &Hosts) -> WaitArgs {
     if *hosts == Hosts::Local || cli.wait_given {
         cli.wait
     } else {
-        WaitArgs { wait: pair_runtime::wait::WaitKind::Event, ..cli.wait }
+        WaitArgs { wait: Some(pair_runtime::wait::WaitKind::Event), ..cli.wait }
     }
 }
 
@@ -178,6 +186,9 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
 
     // Start the pairs.
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(warning) = oversubscription_warning(cli.pairs, cpus, &hosts, &cli) {
+        console_line!("launch: warning: {warning}");
+    }
     let progress = indicatif::MultiProgress::new();
     if cli.no_progress {
         progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
@@ -193,6 +204,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         ipc_types::ServiceNames::new(&cli.service.prefix, &pair_name(i))
             .map_err(|e| format!("pair {}: {e} (the pair is named after the scenario file)", pair_name(i)))?;
     }
+    let machine_baseline = baseline::measure_before_start(&cli, &hosts, cpus)?;
     let mut pairs = Vec::new();
     for i in 0..cli.pairs {
         let options = PairOptions {
@@ -207,6 +219,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             no_fifo: cli.no_fifo,
             plant_cpu: (2 * i) % cpus,
             controller_cpu: (2 * i + 1) % cpus,
+            pairs: cli.pairs,
             duration_s: cli.duration_s,
             deadline_us: cli.deadline_us,
             cycles: run_config.cycles(),
@@ -216,6 +229,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         };
         pairs.push(RunningPair::start(&binaries, options, &progress)?);
     }
+    let baseline_written = baseline::write_after_start(machine_baseline.as_ref(), &pairs);
     console_line!(
         "launch: {} pair(s) of {} ({} s simulated, {} mode, iceoryx2 domain {domain}), writing to {}",
         cli.pairs,
@@ -250,7 +264,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
 
     // Summarise each pair: print the table first, then write the files (on a full disk the
     // histograms may fail; summary.json has its room reserved since the pair started).
-    let mut all_ok = true;
+    let mut all_ok = baseline_written;
     let mut control_lost = false;
     for pair in pairs {
         all_ok &= pair.exit_ok();
@@ -272,6 +286,20 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 if let Err(e) = write_histograms(&dir, run_config.duration_s) {
                     all_ok = false;
                     console_line!("launch: pair {name}: cannot write the histograms: {e}");
+                }
+                if !cli.lockstep
+                    && let Err(e) = bench::summary::write_misses(&dir, run_config.deadline_us * 1000)
+                {
+                    all_ok = false;
+                    console_line!("launch: pair {name}: cannot write misses.csv: {e}");
+                } else if !cli.lockstep {
+                    match bench::latency_plot::write_latency_png(&dir) {
+                        Ok(png) => print_line(&format!("  latency plot: {}", png.display())),
+                        Err(e) => {
+                            all_ok = false;
+                            console_line!("launch: pair {name}: cannot draw latency.png: {e}");
+                        }
+                    }
                 }
             }
             Err(e) => {
@@ -303,6 +331,27 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The warning for a placement that puts two loops on one CPU (each pair pins its plant to CPU
+/// 2i and its controller to CPU 2i + 1, modulo the CPUs there are), or `None` when every loop has
+/// a CPU of its own or nothing is pinned.
+fn oversubscription_warning(pairs: usize, cpus: usize, hosts: &Hosts, cli: &Cli) -> Option<String> {
+    let loops = if *hosts == Hosts::Local { 2 * pairs } else { 1 };
+    if cli.no_rt || loops <= cpus {
+        return None;
+    }
+    let policy = if cli.lockstep {
+        "in lockstep each spins its CPU, starving the other's peer"
+    } else if cli.no_fifo {
+        "they take turns on each CPU"
+    } else {
+        "at SCHED_FIFO they preempt each other"
+    };
+    Some(format!(
+        "{pairs} pair(s) run {loops} loops, but this machine offers {cpus} CPU(s): loops share CPUs ({policy}), so deadline misses will come from the placement, not the pair; for clean timing run at most {} pair(s) here",
+        (cpus / 2).max(1)
+    ))
 }
 
 /// Which processes run here, from --remote-controller / --remote-plant, checked with --pair,

@@ -124,6 +124,8 @@ pub struct PairOptions {
     pub plant_cpu: usize,
     /// CPU of the controller's loop.
     pub controller_cpu: usize,
+    /// Pairs the launcher runs side by side (their loops share CPUs beyond one pair per two).
+    pub pairs: usize,
     /// Duration override.
     pub duration_s: Option<f64>,
     /// Deadline override.
@@ -139,16 +141,28 @@ pub struct PairOptions {
 }
 
 impl PairOptions {
-    /// The options both processes of the pair take (`ProcessArgs`), pinned to `cpu`.
-    fn add_process_args(&self, cmd: &mut Command, cpu: usize) {
-        let wait = clap::ValueEnum::to_possible_value(&self.wait.wait).expect("every strategy has a name");
+    /// The options both processes of the pair take (`ProcessArgs`), pinned to `cpu`, with the
+    /// peer pinned to `peer_cpu`.
+    fn add_process_args(&self, cmd: &mut Command, cpu: usize, peer_cpu: usize) {
         cmd.arg("--scenario")
             .arg(&self.scenario)
             .args(["--pair", &self.pair, "--prefix", &self.service.prefix, "--domain", &self.service.domain])
-            .args(["--wait", wait.get_name(), "--spin-us", &self.wait.spin_us.to_string()])
             .args(["--cpu", &cpu.to_string()])
             .arg("--run-dir")
             .arg(&self.run_dir);
+        // A lockstep pair alternates, and the default's spin is the fastest way through it even
+        // unpinned (README, "Sweeps"); the controller cannot tell lockstep at start, so it is told.
+        let wait = if self.lockstep && !self.wait.given() {
+            WaitArgs { wait: Some(WaitArgs::DEFAULT_KIND), spin_us: Some(WaitArgs::DEFAULT_SPIN_US) }
+        } else {
+            self.wait
+        };
+        add_wait_args(cmd, &wait);
+        // Where the rest of the pair's loops are, for the default wait's placement.
+        if self.hosts == Hosts::Local {
+            let others = loops_on(cpu, self.pairs, available_cpus()).saturating_sub(1 + usize::from(peer_cpu == cpu));
+            cmd.args(["--peer-cpu", &peer_cpu.to_string(), "--other-loops-on-cpu", &others.to_string()]);
+        }
         if let Some(url) = &self.live.live {
             cmd.args(["--live", url, "--live-rate-hz", &self.live.live_rate_hz.to_string()]);
         }
@@ -161,17 +175,39 @@ impl PairOptions {
             Hosts::RemoteController(endpoint) => ("plant", "--listen", endpoint),
             Hosts::RemotePlant(endpoint) => ("controller", "--connect", endpoint),
         };
-        let wait = clap::ValueEnum::to_possible_value(&self.bridge_wait.wait).expect("every strategy has a name");
         let mut cmd = Command::new(&binaries.bridge);
         cmd.args(["--side", side, "--pair", &self.pair, "--prefix", &self.service.prefix])
             .args(["--domain", &self.service.domain])
-            .args(["--wait", wait.get_name(), "--spin-us", &self.bridge_wait.spin_us.to_string()])
             .args([flag, endpoint]);
+        add_wait_args(&mut cmd, &self.bridge_wait);
         if let Some(config) = &self.zenoh_config {
             cmd.arg("--zenoh-config").arg(config);
         }
         Some(cmd)
     }
+}
+
+/// `--wait` and `--spin-us` as far as `wait` gives them: an option left out stays the process's
+/// default, which adapts to where it runs.
+fn add_wait_args(cmd: &mut Command, wait: &WaitArgs) {
+    if let Some(kind) = wait.wait {
+        let name = clap::ValueEnum::to_possible_value(&kind).expect("every strategy has a name");
+        cmd.args(["--wait", name.get_name()]);
+    }
+    if let Some(spin_us) = wait.spin_us {
+        cmd.args(["--spin-us", &spin_us.to_string()]);
+    }
+}
+
+/// CPUs the launcher places loops on (as `main` counts them).
+fn available_cpus() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Loops pinned to `cpu` when `pairs` pairs run on `cpus` CPUs, pair i's plant on CPU 2i and its
+/// controller on CPU 2i + 1, modulo `cpus` (as `main` places them).
+fn loops_on(cpu: usize, pairs: usize, cpus: usize) -> usize {
+    (0..2 * pairs).filter(|slot| slot % cpus.max(1) == cpu).count()
 }
 
 /// One process of a running pair.
@@ -221,10 +257,10 @@ impl RunningPair {
             .map_err(|e| format!("cannot write {}: {e}", summary_path.display()))?;
         let mut controller = Command::new(&binaries.controller);
         controller.arg("run");
-        options.add_process_args(&mut controller, options.controller_cpu);
+        options.add_process_args(&mut controller, options.controller_cpu, options.plant_cpu);
         controller.args(["--log-capacity", &(options.cycles + 16).to_string()]);
         let mut plant = Command::new(&binaries.plant);
-        options.add_process_args(&mut plant, options.plant_cpu);
+        options.add_process_args(&mut plant, options.plant_cpu, options.controller_cpu);
         plant.arg("--progress").stdout(Stdio::piped());
         if options.lockstep {
             plant.arg("--lockstep");
@@ -315,5 +351,17 @@ impl RunningPair {
     /// Whether every process of the pair on this host exited with status 0.
     pub fn exit_ok(&self) -> bool {
         self.members.iter().all(|m| m.status.is_some_and(|s| s.success()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_pairs_on_two_cpus_put_two_loops_on_each_cpu() {
+        assert_eq!((loops_on(0, 1, 2), loops_on(1, 1, 2)), (1, 1));
+        assert_eq!((loops_on(0, 2, 2), loops_on(1, 2, 2)), (2, 2));
+        assert_eq!((loops_on(0, 1, 1), loops_on(3, 2, 4)), (2, 1));
     }
 }

@@ -1,6 +1,7 @@
 //! The `controller` command: the controller process of a plant/controller pair (`run`), and
 //! offline replay of recorded joint-angle logs (`replay`).
 
+mod answer_timing;
 mod live_fields;
 mod run_loop;
 

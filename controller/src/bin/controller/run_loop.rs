@@ -3,11 +3,14 @@
 //! refused) → loop { wait for a sample → step → send → log } → finish the log and write the
 //! stats.
 //!
-//! The loop allocates nothing (the log is preallocated and prefaulted, and a writer thread turns
-//! it into `controller.csv` while the loop runs), takes no lock shared with another thread, does
+//! Our loop allocates nothing (the logs are preallocated and prefaulted, and writer threads turn
+//! them into `controller.csv` and `controller_timing.csv` while the loop runs); iceoryx2 0.10's
+//! loan allocates one 48-byte `Rc` per send (`tests/tests/loop_allocations.rs`). It takes no
+//! lock shared with another thread, does
 //! no I/O but the iceoryx2 send and the event waits, and builds no `String`, not even on its
 //! error path (its errors are `Copy` enums).
 
+use crate::answer_timing::{self, AnswerTiming};
 use crate::live_fields::ControllerLive;
 use crate::{DEFAULT_CPU, RunArgs};
 use controller::config::LawParams;
@@ -113,7 +116,8 @@ fn run_law<L: ControlLaw + Clone>(
     if let Some(dir) = &args.process.run_dir {
         preflight::check_run_dir_writable(dir).map_err(ProcessError::Invalid)?;
     }
-    let log_bytes = (args.log_capacity as u64).saturating_mul(size_of::<LogRecord>() as u64);
+    let log_bytes =
+        (args.log_capacity as u64).saturating_mul((size_of::<LogRecord>() + size_of::<AnswerTiming>()) as u64);
     preflight::check_buffers_fit(log_bytes, &format!("the controller's log of {} steps", args.log_capacity))
         .map_err(ProcessError::Invalid)?;
     shutdown::install_handler();
@@ -123,6 +127,7 @@ fn run_law<L: ControlLaw + Clone>(
     //    appears, and a long run's log takes longer to touch than the stall timeout (4 M steps
     //    at 100 kHz, about 2 GB: over 600 ms, measured).
     let (mut log, log_source) = record_log(args.log_capacity, LogRecord::default());
+    let (mut timing, timing_source) = record_log(args.log_capacity, AnswerTiming::default());
 
     // 3. Open the pair: a second controller is refused here, before it creates any file. Then,
     //    with a run folder, start the log's writer and reserve the stats file's room.
@@ -147,8 +152,16 @@ fn run_law<L: ControlLaw + Clone>(
             };
             let stats =
                 ReservedFile::create(&dir.join("controller_stats.json"), STATS_FILE_ROOM).map_err(write_error)?;
-            let writer = RecordWriter::start(format!("controller {pair}"), file, log_source).map_err(write_error)?;
-            Some((writer, stats))
+            let timing_file = CsvRecordFile {
+                path: dir.join("controller_timing.csv"),
+                header: format!("{}\n", answer_timing::CSV_HEADER).into_bytes(),
+                format_row: answer_timing::write_csv_row,
+            };
+            let writers = vec![
+                RecordWriter::start(format!("controller {pair}"), file, log_source).map_err(write_error)?,
+                RecordWriter::start(format!("controller {pair}"), timing_file, timing_source).map_err(write_error)?,
+            ];
+            Some((writers, stats))
         }
         None => None,
     };
@@ -161,10 +174,12 @@ fn run_law<L: ControlLaw + Clone>(
     if let Some(warning) = rt.warning() {
         console_line!("controller {pair}: {warning}");
     }
+    // The default wait spins only where this process has a CPU to itself (`wait::placement`).
+    let wait = options.place_wait(false);
+    let options = &ValidatedProcessArgs { strategy: wait.effective, ..options.clone() };
     console_line!(
-        "controller {pair}: {} law, wait {}, {rt}, services {} and {}",
+        "controller {pair}: {} law, wait {wait}, {rt}, services {} and {}",
         law.name(),
-        options.strategy,
         options.names.sensor,
         options.names.torque
     );
@@ -172,7 +187,7 @@ fn run_law<L: ControlLaw + Clone>(
     // 5. The loop.
     let mut stats = RunStats::default();
     let loop_clock = clock::LoopClock::start();
-    let result = control_loop(pair, options, &endpoint, &mut law, &mut log, &mut stats);
+    let result = control_loop(pair, options, &endpoint, &mut law, (&mut log, &mut timing), &mut stats);
     (stats.loop_wall_s, stats.loop_cpu_s) = loop_clock.elapsed_s();
     // A failure mid-run still leaves every step before it on disk, with stats that say so (the
     // error itself is printed last, by `run`).
@@ -206,9 +221,9 @@ fn run_law<L: ControlLaw + Clone>(
             report.failed
         );
     }
-    if let (Some(dir), Some((writer, stats_file))) = (&args.process.run_dir, files) {
-        let records = vec![writer.finish()];
-        let summary = controller_stats(&law, &log, &stats, ending, rt.to_string(), options.strategy.name(), records);
+    if let (Some(dir), Some((writers, stats_file))) = (&args.process.run_dir, files) {
+        let records = writers.into_iter().map(RecordWriter::finish).collect();
+        let summary = controller_stats(&law, &log, &stats, ending, rt.to_string(), &wait.summary(), records);
         stats_file.write_json(&summary).map_err(|source| ProcessError::Write { dir: dir.clone(), source })?;
     }
     Ok(result?)
@@ -221,7 +236,7 @@ fn control_loop<L: ControlLaw + Clone>(
     options: &ValidatedProcessArgs,
     endpoint: &ControllerEndpoint,
     law: &mut L,
-    log: &mut RecordSink<LogRecord>,
+    (log, timing): (&mut RecordSink<LogRecord>, &mut RecordSink<AnswerTiming>),
     stats: &mut RunStats,
 ) -> Result<ControllerEnding, LoopError> {
     let connect_deadline = clock::monotonic_ns() + options.connect_timeout_ns;
@@ -296,10 +311,10 @@ fn control_loop<L: ControlLaw + Clone>(
         stats.skipped_samples += skipped_now;
         // Cycles between the last answered sample and this one that were neither answered nor
         // skipped here never arrived: the queue overflowed (safe overflow drops the oldest).
-        if let Some(last) = last_cycle {
-            stats.lost_samples += sample.cycle.saturating_sub(last + 1).saturating_sub(skipped_now);
-        }
+        let lost_now = last_cycle.map_or(0, |last| sample.cycle.saturating_sub(last + 1).saturating_sub(skipped_now));
+        stats.lost_samples += lost_now;
         let receive_ns = clock::monotonic_ns();
+        let wait_stall_ns = endpoint.last_wait_stall_ns();
         // A sample of another contract version cannot be read safely: drop it, count it, and
         // answer nothing (the plant sees a miss).
         if sample.contract_version != CONTRACT_VERSION {
@@ -325,8 +340,19 @@ fn control_loop<L: ControlLaw + Clone>(
         };
 
         // Answer.
-        endpoint.send(command(&sample, receive_ns, output))?;
+        let answer = command(&sample, receive_ns, output);
+        endpoint.send(answer)?;
         stats.answered += 1;
+        // The timing log has the law's log's capacity; when that is full, both stop (counted
+        // as `log_dropped`).
+        timing.push(AnswerTiming {
+            cycle: sample.cycle,
+            receive_ns,
+            send_ns: answer.send_time_ns,
+            skipped_before: skipped_now.min(u64::from(u32::MAX)) as u32,
+            lost_before: lost_now.min(u64::from(u32::MAX)) as u32,
+            wait_stall_ns,
+        });
         if !log.push(LogRecord { cycle: sample.cycle, diagnostics: *law.diagnostics(), output }) {
             stats.log_dropped += 1;
         }

@@ -3,7 +3,7 @@
 
 use crate::domain::{Domain, DomainError};
 use crate::live::{LiveArgs, LiveTarget};
-use crate::wait::{WaitKind, WaitStrategy};
+use crate::wait::{PlacedWait, Placement, WaitKind, WaitStrategy, place};
 use clap::Args;
 use ipc_types::{ServiceNameError, ServiceNames};
 use std::path::PathBuf;
@@ -29,21 +29,46 @@ impl ServiceArgs {
     }
 }
 
-/// How both processes wait for their next sample.
-#[derive(Args, Debug, Clone, Copy, PartialEq, Eq)]
+/// How both processes wait for their next sample. Either option given makes the strategy
+/// explicit, and it is then used as given; with neither, the default adapts to where the process
+/// runs ([`crate::wait::place`]).
+#[derive(Args, Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct WaitArgs {
-    /// How to wait for the peer's samples.
-    #[arg(long, value_enum, default_value_t = WaitKind::SpinThenSleep)]
-    pub wait: WaitKind,
-    /// Spin window of spin-then-sleep around the expected arrival, µs (0-100000).
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(0..=100_000))]
-    pub spin_us: u64,
+    /// How to wait for the peer's samples [default: spin-then-sleep where this process has a CPU
+    /// to itself (pinned, the peer known to be on another CPU, no other loop on this one), event
+    /// waits elsewhere].
+    #[arg(long, value_enum)]
+    pub wait: Option<WaitKind>,
+    /// Spin window of spin-then-sleep around the expected arrival, µs (0-100000) [default: 100].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=100_000))]
+    pub spin_us: Option<u64>,
 }
 
 impl WaitArgs {
-    /// The strategy these options name.
+    /// The strategy when `--wait` is not given.
+    pub const DEFAULT_KIND: WaitKind = WaitKind::SpinThenSleep;
+    /// The spin window when `--spin-us` is not given, µs.
+    pub const DEFAULT_SPIN_US: u64 = 100;
+
+    /// The strategy these options name (the default where none is given).
     pub fn strategy(&self) -> WaitStrategy {
-        WaitStrategy::new(self.wait, self.spin_us)
+        WaitStrategy::new(self.kind(), self.spin_us())
+    }
+
+    /// The strategy's kind, given or the default.
+    pub fn kind(&self) -> WaitKind {
+        self.wait.unwrap_or(Self::DEFAULT_KIND)
+    }
+
+    /// The spin window, given or the default, µs.
+    pub fn spin_us(&self) -> u64 {
+        self.spin_us.unwrap_or(Self::DEFAULT_SPIN_US)
+    }
+
+    /// Whether `--wait` or `--spin-us` was given: the strategy is then kept wherever the process
+    /// runs.
+    pub fn given(&self) -> bool {
+        self.wait.is_some() || self.spin_us.is_some()
     }
 }
 
@@ -65,6 +90,14 @@ pub struct ProcessArgs {
     /// CPU to pin the loop to (default: 0 for the plant, 1 for the controller).
     #[arg(long)]
     pub cpu: Option<usize>,
+    /// CPU the peer's loop is pinned to, if known (the launcher gives it): the default wait spins
+    /// only when the peer is known to run on another CPU.
+    #[arg(long)]
+    pub peer_cpu: Option<usize>,
+    /// Loops of other pairs pinned to this process's CPU (the launcher gives it): the default wait
+    /// does not spin beside them.
+    #[arg(long, default_value_t = 0)]
+    pub other_loops_on_cpu: usize,
     /// SCHED_FIFO priority of the loop (1-99).
     #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u8).range(1..=99))]
     pub priority: u8,
@@ -113,8 +146,14 @@ pub struct ValidatedProcessArgs {
     pub names: ServiceNames,
     /// The iceoryx2 domain, checked to be usable by this user.
     pub domain: Domain,
-    /// The wait strategy.
+    /// The wait strategy: as given, or the default until [`Self::place_wait`] adapts it.
     pub strategy: WaitStrategy,
+    /// Whether the strategy was given on the command line (it is then kept as given).
+    pub wait_given: bool,
+    /// The peer's CPU, if the launcher said.
+    pub peer_cpu: Option<usize>,
+    /// Other pairs' loops on this process's CPU, as the launcher said.
+    pub other_loops_on_cpu: usize,
     /// Connect timeout, ns.
     pub connect_timeout_ns: u64,
     /// Peer timeout, ns.
@@ -139,11 +178,25 @@ impl ProcessArgs {
             names,
             domain,
             strategy: self.wait.strategy(),
+            wait_given: self.wait.given(),
+            peer_cpu: self.peer_cpu,
+            other_loops_on_cpu: self.other_loops_on_cpu,
             connect_timeout_ns: (self.connect_timeout_s * 1e9) as u64,
             peer_timeout_ns: self.peer_timeout_ms * 1_000_000,
             stall_timeout_ns: self.stall_timeout_ms * 1_000_000,
             live: self.live.validate().map_err(OptionsError::Live)?,
         })
+    }
+}
+
+impl ValidatedProcessArgs {
+    /// The wait for where this process runs: observes the placement (call it after
+    /// [`crate::realtime::apply`], which may pin the thread) and adapts the default strategy to
+    /// it ([`crate::wait::place`]); `lockstep` is the plant's mode (a lockstep pair keeps its
+    /// spin). The caller runs its loop with the result's `effective` strategy.
+    pub fn place_wait(&self, lockstep: bool) -> PlacedWait {
+        let placement = Placement::observe(self.peer_cpu, self.other_loops_on_cpu, lockstep);
+        place(self.strategy, self.wait_given, &placement)
     }
 }
 
@@ -164,6 +217,8 @@ mod tests {
         let v = cli.process.validate().unwrap();
         assert_eq!(v.names.sensor, "space_arm/pair0/sensor");
         assert_eq!(v.strategy, WaitStrategy::SpinThenSleep { spin_ns: 100_000 });
+        assert!(!v.wait_given);
+        assert_eq!((v.peer_cpu, v.other_loops_on_cpu), (None, 0));
         assert_eq!(v.peer_timeout_ns, 200_000_000);
     }
 
@@ -174,9 +229,26 @@ mod tests {
     }
 
     #[test]
+    fn either_wait_option_given_makes_the_strategy_explicit_even_at_its_default_value() {
+        let parse = |extra: &[&str]| {
+            let mut words = vec!["x", "--scenario", "s"];
+            words.extend_from_slice(extra);
+            Cli::try_parse_from(words).unwrap().process.validate().unwrap()
+        };
+        for given in [&["--wait", "spin-then-sleep"][..], &["--spin-us", "100"], &["--wait", "event"]] {
+            assert!(parse(given).wait_given, "{given:?}");
+        }
+        let v = parse(&["--spin-us", "20", "--peer-cpu", "0", "--other-loops-on-cpu", "1"]);
+        assert_eq!(v.strategy, WaitStrategy::SpinThenSleep { spin_ns: 20_000 });
+        assert_eq!((v.peer_cpu, v.other_loops_on_cpu), (Some(0), 1));
+    }
+
+    #[test]
     fn out_of_range_numbers_are_refused_before_anything_starts() {
         assert!(Cli::try_parse_from(["x", "--scenario", "s", "--priority", "0"]).is_err());
         assert!(Cli::try_parse_from(["x", "--scenario", "s", "--peer-timeout-ms", "0"]).is_err());
+        assert!(Cli::try_parse_from(["x", "--scenario", "s", "--spin-us", "100001"]).is_err());
+        assert!(Cli::try_parse_from(["x", "--scenario", "s", "--peer-cpu", "-1"]).is_err());
         for bad in ["-1", "NaN", "1e9"] {
             let cli = Cli::try_parse_from(["x", "--scenario", "s", &format!("--connect-timeout-s={bad}")]).unwrap();
             let err = cli.process.validate().unwrap_err();

@@ -92,6 +92,10 @@ pub struct PlantStats {
     pub deadline_us: u64,
     /// Cycles with no answer by the deadline (the previous torque was held).
     pub deadline_misses: u64,
+    /// Cycles before the controller's first answer (the start-up): no torque was due yet, so
+    /// they are not deadline misses.
+    #[serde(default)]
+    pub startup_cycles: u64,
     /// Cycles on which the plant itself woke later than the deadline.
     pub plant_overruns: u64,
     /// Answers that arrived after their cycle's deadline (dropped).
@@ -227,6 +231,7 @@ mod tests {
             period_s: 1e-3,
             deadline_us: 500,
             deadline_misses: 1,
+            startup_cycles: 0,
             plant_overruns: 0,
             late_answers: 0,
             rejected_commands: 0,

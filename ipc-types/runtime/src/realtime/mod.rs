@@ -8,6 +8,7 @@
 //! open: under a finite `RLIMIT_MEMLOCK` only the pages mapped at that moment are locked (see
 //! [`memory_lock`]).
 
+pub mod baseline;
 pub mod memory_lock;
 
 pub use memory_lock::{LockRefusal, Locked};

@@ -113,6 +113,36 @@ pub fn open_event(
         .map_err(|source| OpenError::EventService { service: name.to_owned(), source })
 }
 
+/// The longest stretch a wait was kept from running: see [`Endpoint::last_wait_stall_ns`].
+#[derive(Debug, Clone, Copy)]
+struct StallMeter {
+    /// The last time the wait was seen running, ns.
+    last_ns: u64,
+    /// The longest gap so far, ns.
+    longest_ns: u64,
+}
+
+impl StallMeter {
+    fn start(now_ns: u64) -> Self {
+        Self { last_ns: now_ns, longest_ns: 0 }
+    }
+
+    /// The wait ran at `now_ns`: the time since it last ran was a stall.
+    #[inline]
+    fn running_at(&mut self, now_ns: u64) {
+        self.longest_ns = self.longest_ns.max(now_ns.saturating_sub(self.last_ns));
+        self.last_ns = now_ns;
+    }
+
+    /// A sleep planned until `until_ns` returned at `woke_ns`: the time asleep is not a stall,
+    /// the wake-up past its time is.
+    #[inline]
+    fn slept_until(&mut self, until_ns: u64, woke_ns: u64) {
+        self.longest_ns = self.longest_ns.max(woke_ns.saturating_sub(until_ns.max(self.last_ns)));
+        self.last_ns = woke_ns;
+    }
+}
+
 /// One process's end of a pair: receives `In`, sends `Out`.
 pub struct Endpoint<In: WirePayload, Out: WirePayload> {
     role: Role,
@@ -127,6 +157,8 @@ pub struct Endpoint<In: WirePayload, Out: WirePayload> {
     /// How late sleeps on the event wake up when no event comes (spin-then-sleep starts its
     /// spin that much earlier).
     wake_latency: std::cell::Cell<clock::WakeLatency>,
+    /// The longest time the last wait was kept from running, ns ([`Endpoint::last_wait_stall_ns`]).
+    last_wait_stall_ns: std::cell::Cell<u64>,
     /// A shared-memory slot loaned ahead of the next send ([`Endpoint::prepare_send`]).
     prepared: std::cell::Cell<Option<OutboxSlot<Out>>>,
 }
@@ -206,6 +238,7 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
             publisher,
             notifier,
             wake_latency: std::cell::Cell::new(clock::WakeLatency::default()),
+            last_wait_stall_ns: std::cell::Cell::new(0),
             prepared: std::cell::Cell::new(None),
         })
     }
@@ -337,16 +370,27 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
         mut on_spin: impl FnMut(),
     ) -> Result<Option<In>, ReceiveError> {
         let mut spinning = false;
+        // How long the wait was kept from running while it should have run, as
+        // `hwlatdetect`/`jitterdebugger` measure it: the gap between two clock reads of the spin
+        // (a preemption or a stopped vCPU), or a sleep's wake-up past its time.
+        let mut stall = StallMeter::start(clock::monotonic_ns());
         loop {
             if let Some(v) = self.try_receive()? {
+                self.last_wait_stall_ns.set(stall.longest_ns);
                 return Ok(Some(v));
             }
             if shutdown::requested() {
+                self.last_wait_stall_ns.set(stall.longest_ns);
                 return Ok(None);
             }
             let mut wake = self.wake_latency.get();
-            match next_action(strategy, clock::monotonic_ns(), expected_ns, deadline_ns, wake.estimate_ns()) {
-                WaitAction::GiveUp => return Ok(None),
+            let now = clock::monotonic_ns();
+            stall.running_at(now);
+            match next_action(strategy, now, expected_ns, deadline_ns, wake.estimate_ns()) {
+                WaitAction::GiveUp => {
+                    self.last_wait_stall_ns.set(stall.longest_ns);
+                    return Ok(None);
+                }
                 WaitAction::Spin => {
                     if !spinning {
                         spinning = true;
@@ -356,14 +400,24 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
                 }
                 WaitAction::SleepUntil { until_ns, before_spin_window } => {
                     self.sleep_on_event(until_ns)?;
+                    let woke_ns = clock::monotonic_ns();
+                    stall.slept_until(until_ns, woke_ns);
                     if before_spin_window {
                         // Woken early by an event counts as no oversleep.
-                        wake.observe(until_ns, clock::monotonic_ns());
+                        wake.observe(until_ns, woke_ns);
                         self.wake_latency.set(wake);
                     }
                 }
             }
         }
+    }
+
+    /// The longest time the last [`wait_receive`](Self::wait_receive) was kept from running
+    /// while it should have been running, ns: the largest gap between two consecutive clock reads
+    /// while it spun, or a sleep's wake-up past its planned time (a sleep woken by the event
+    /// counts as no stall). Tells "the machine stopped us for 4 ms" from "we were slow".
+    pub fn last_wait_stall_ns(&self) -> u64 {
+        self.last_wait_stall_ns.get()
     }
 
     /// Whether the peer has its ports on both services (publisher on our inbox, subscriber on
@@ -410,5 +464,32 @@ impl ControllerEndpoint {
     /// Opens the controller's end of pair `pair` in `domain`.
     pub fn open_controller(pair: &str, names: &ServiceNames, domain: &Domain) -> Result<Self, OpenError> {
         Self::open_role(Role::Controller, pair, names, domain)
+    }
+}
+
+#[cfg(test)]
+mod stall_meter_tests {
+    use super::StallMeter;
+
+    #[test]
+    fn a_gap_between_spins_is_a_stall_and_a_planned_sleep_is_not() {
+        let mut m = StallMeter::start(1_000);
+        m.running_at(1_200);
+        m.running_at(1_300);
+        assert_eq!(m.longest_ns, 200);
+        // Asleep from 1 300 until 50 000 as planned, woken at 50 100: 100 ns late.
+        m.slept_until(50_000, 50_100);
+        assert_eq!(m.longest_ns, 200);
+        // Stopped for 4 ms between two spins.
+        m.running_at(50_200);
+        m.running_at(4_050_200);
+        assert_eq!(m.longest_ns, 4_000_000);
+        // A sleep that woke 9 ms past its time.
+        m.slept_until(5_000_000, 14_000_000);
+        assert_eq!(m.longest_ns, 9_000_000);
+        // Woken early by the event: no stall.
+        let mut m = StallMeter::start(0);
+        m.slept_until(1_000_000, 10_000);
+        assert_eq!(m.longest_ns, 0);
     }
 }

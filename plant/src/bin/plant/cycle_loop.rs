@@ -6,13 +6,14 @@
 //!
 //! Simulated time is t_k = k·h in both modes, and a real-time run with no misses applies exactly
 //! the torques a lockstep run applies, so the two trajectories are identical bit for bit.
-//! The loop allocates nothing (records go to preallocated, prefaulted logs that writer threads
-//! turn into CSV files while it runs), shares only atomics with the reporter and the writers,
+//! Our loop allocates nothing (records go to preallocated, prefaulted logs that writer threads
+//! turn into CSV files while it runs; iceoryx2 0.10's loan allocates one 48-byte `Rc` per send,
+//! `tests/tests/loop_allocations.rs`), shares only atomics with the reporter and the writers,
 //! does no I/O but the iceoryx2 calls, and builds no `String`, not even on its error path.
 
 use crate::live_fields::PlantLive;
 use crate::reporter::{self, LoopSignals};
-use crate::timing_log::{self, CycleTiming};
+use crate::timing_log::{self, CycleTiming, PendingRows};
 use crate::{Args, DEFAULT_CPU};
 use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
 use pair_runtime::live::{LiveStream, LiveTarget, TimeDecimator};
@@ -25,7 +26,7 @@ use pair_runtime::realtime::{self, RtRequest};
 use pair_runtime::records::reserved::STATS_FILE_ROOM;
 use pair_runtime::records::{CsvRecordFile, RecordFileReport, RecordSink, RecordWriter, ReservedFile, record_log};
 use pair_runtime::transport::{OpenError, PeerState, PlantEndpoint, ReceiveError, SendError, Stranger, StrangerWatch};
-use pair_runtime::wait::WaitStrategy;
+use pair_runtime::wait::{PlacedWait, WaitStrategy};
 use pair_runtime::{clock, console_line, shutdown};
 use plant::Plant;
 use plant::config::PlantConfig;
@@ -106,6 +107,7 @@ enum LoopError {
 struct RunStats {
     cycles: u64,
     deadline_misses: u64,
+    startup_cycles: u64,
     plant_overruns: u64,
     late_answers: u64,
     rejected_commands: u64,
@@ -124,6 +126,8 @@ struct Setup {
     endpoint: PlantEndpoint,
     lockstep: bool,
     rt_description: String,
+    /// The wait asked for and the one in effect (`options.strategy`), once placed.
+    wait: PlacedWait,
 }
 
 /// Where the run's records go while it runs.
@@ -182,7 +186,8 @@ fn setup(args: &Args) -> Result<Setup, RunError> {
 
     // 2. Open the pair.
     let endpoint = PlantEndpoint::open_plant(&args.process.pair, &options.names, &options.domain)?;
-    Ok(Setup { options, run, plant, endpoint, lockstep: args.lockstep, rt_description: String::new() })
+    let wait = PlacedWait::kept(options.strategy);
+    Ok(Setup { options, run, plant, endpoint, lockstep: args.lockstep, rt_description: String::new(), wait })
 }
 
 /// Preallocates the records of `cycles` cycles and, with a run folder, starts their writers
@@ -250,6 +255,9 @@ fn apply_realtime(args: &Args, s: &mut Setup) {
         console_line!("plant {}: {warning}", args.process.pair);
     }
     s.rt_description = rt.to_string();
+    // The default wait spins only where this process has a CPU to itself (`wait::placement`).
+    s.wait = s.options.place_wait(args.lockstep);
+    s.options.strategy = s.wait.effective;
 }
 
 fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
@@ -275,7 +283,7 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
         if s.lockstep { "lockstep" } else { "real-time" },
         s.run.period_s * 1e3,
         s.run.deadline_us,
-        s.options.strategy,
+        s.wait,
         s.rt_description
     );
 
@@ -347,6 +355,13 @@ struct CycleLoop<'a> {
     unanswered_since_ns: Option<u64>,
     /// Whether the controller is alive but has not answered for longer than the stall timeout.
     stalled: bool,
+    /// Whether any answer came yet (in time or late): misses before the first are the start-up,
+    /// not deadline misses.
+    answered_once: bool,
+    /// The longest time this cycle's wait for its answer was kept from running, ns.
+    answer_stall_ns: u64,
+    /// The last cycles' timing rows, held back so that a late answer can join its cycle's row.
+    pending: PendingRows,
     wake: clock::WakeLatency,
 }
 
@@ -370,11 +385,23 @@ impl<'a> CycleLoop<'a> {
             consecutive_misses: 0,
             unanswered_since_ns: None,
             stalled: false,
+            answered_once: false,
+            answer_stall_ns: 0,
+            pending: PendingRows::new(),
             wake: clock::WakeLatency::default(),
         }
     }
 
     fn run(mut self, cycles: u64) -> Result<PlantEnding, LoopError> {
+        let result = self.run_cycles(cycles);
+        // However the loop ended, the rows held for late answers go to the log.
+        for row in self.pending.drain() {
+            self.timing.push(row);
+        }
+        result
+    }
+
+    fn run_cycles(&mut self, cycles: u64) -> Result<PlantEnding, LoopError> {
         let period_ns = self.s.run.period_ns();
         // The first wake-up is one period from now, leaving the controller time to get ready.
         let start_ns = clock::monotonic_ns() + period_ns;
@@ -458,17 +485,20 @@ impl<'a> CycleLoop<'a> {
         // NOTIFY_AFTER_NS late.
         let early = self.s.endpoint.wait_receive(WaitStrategy::BusyPoll, publish_ns, publish_ns + NOTIFY_AFTER_NS)?;
         let early_ns = clock::monotonic_ns();
+        self.answer_stall_ns = self.s.endpoint.last_wait_stall_ns();
         self.s.endpoint.notify()?;
         match early {
             Some(cmd) if cmd.cycle == k => return Ok(Ok(Answer::Command(cmd, early_ns))),
-            Some(_) => self.stats.late_answers += 1,
+            Some(late) => self.late_answer(&late, early_ns),
             None => {}
         }
         loop {
             let until = if lockstep { clock::monotonic_ns() + self.s.options.peer_timeout_ns } else { deadline_at };
-            match self.s.endpoint.wait_receive(self.s.options.strategy, publish_ns, until)? {
+            let received = self.s.endpoint.wait_receive(self.s.options.strategy, publish_ns, until)?;
+            self.answer_stall_ns = self.answer_stall_ns.max(self.s.endpoint.last_wait_stall_ns());
+            match received {
                 Some(cmd) if cmd.cycle == k => return Ok(Ok(Answer::Command(cmd, clock::monotonic_ns()))),
-                Some(_) => self.stats.late_answers += 1,
+                Some(late) => self.late_answer(&late, clock::monotonic_ns()),
                 None if shutdown::requested() => return Ok(Err(PlantEnding::Interrupted)),
                 None if !lockstep => return Ok(Ok(Answer::Missed)),
                 None => {
@@ -491,9 +521,30 @@ impl<'a> CycleLoop<'a> {
         }
     }
 
+    /// An answer to an earlier cycle, taken at `taken_ns`: counted, and its stamps kept in its
+    /// cycle's row while that row is held.
+    fn late_answer(&mut self, cmd: &TorqueCommand, taken_ns: u64) {
+        // The controller is up: the start-up ends with its first answer, late or not.
+        self.answered_once = true;
+        self.stats.late_answers += 1;
+        self.pending.add_late_answer(cmd.cycle, cmd.receive_time_ns, cmd.send_time_ns, taken_ns);
+    }
+
+    /// Hands the cycle's row to the window of held rows; the row that leaves it goes to the log.
+    fn keep_row(&mut self, record: CycleTiming) {
+        if let Some(row) = self.pending.hold(record) {
+            // The log holds every planned cycle, so a push cannot be refused.
+            self.timing.push(row);
+        }
+    }
+
     /// Applies τ_k, or holds τ_{k−1} on a miss or an unusable command, and records the cycle's
     /// stamps. `Err(ending)` ends the run.
     fn apply(&mut self, k: u64, answer: Answer, record: &mut CycleTiming) -> Result<(), PlantEnding> {
+        record.answer_wait_stall_ns = self.answer_stall_ns;
+        if matches!(answer, Answer::Command(..)) {
+            self.answered_once = true;
+        }
         match answer {
             Answer::Command(cmd, torque_receive_ns) if acceptable(&cmd) => {
                 if cmd.status & status::NOT_STARTED != 0 {
@@ -527,10 +578,17 @@ impl<'a> CycleLoop<'a> {
                         record.status = cmd.status;
                     }
                     Answer::Missed => {
-                        self.stats.deadline_misses += 1;
-                        self.signals.note_miss(k);
                         record.missed = true;
                         record.status = status::DEADLINE_MISSED;
+                        if self.answered_once {
+                            self.stats.deadline_misses += 1;
+                            self.signals
+                                .note_miss(k, record.wake_ns > record.scheduled_ns + self.s.run.deadline_us * 1000);
+                        } else {
+                            // The controller has not answered yet: the start-up, not a miss.
+                            self.stats.startup_cycles += 1;
+                            record.startup = true;
+                        }
                     }
                 }
                 self.consecutive_misses += 1;
@@ -556,12 +614,12 @@ impl<'a> CycleLoop<'a> {
                         self.consecutive_misses
                     );
                     self.s.endpoint.clean_up_dead_nodes();
-                    self.timing.push(*record);
+                    self.keep_row(*record);
                     return Err(PlantEnding::ControllerGone);
                 }
             }
         }
-        self.timing.push(*record);
+        self.keep_row(*record);
         Ok(())
     }
 
@@ -591,13 +649,14 @@ fn plant_stats(
         period_s: s.run.period_s,
         deadline_us: s.run.deadline_us,
         deadline_misses: stats.deadline_misses,
+        startup_cycles: stats.startup_cycles,
         plant_overruns: stats.plant_overruns,
         late_answers: stats.late_answers,
         rejected_commands: stats.rejected_commands,
         funnel_clamp_cycles: stats.funnel_clamp_cycles,
         safe_output_cycles: stats.safe_output_cycles,
         stalled_cycles: stats.stalled_cycles,
-        wait: s.options.strategy.name().to_owned(),
+        wait: s.wait.summary(),
         realtime: s.rt_description.clone(),
         loop_wall_s: stats.loop_wall_s,
         loop_cpu_s: stats.loop_cpu_s,

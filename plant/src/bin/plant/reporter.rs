@@ -22,6 +22,8 @@ pub struct LoopSignals {
     pub misses: AtomicU64,
     /// Cycle of the latest miss.
     pub last_miss_cycle: AtomicU64,
+    /// Of the misses, those in cycles on which the plant itself woke later than the deadline.
+    pub misses_plant_late: AtomicU64,
     /// Set when the loop has ended.
     pub finished: AtomicBool,
     /// Set by the loop when the controller stalled (alive, silent past the stall timeout).
@@ -36,11 +38,15 @@ pub struct LoopSignals {
 }
 
 impl LoopSignals {
-    /// Records a miss at `cycle`. Real-time safe: two relaxed atomic stores.
+    /// Records a miss at `cycle`, on which the plant itself woke late if `plant_late`.
+    /// Real-time safe: relaxed atomic stores.
     #[inline]
-    pub fn note_miss(&self, cycle: u64) {
+    pub fn note_miss(&self, cycle: u64, plant_late: bool) {
         self.last_miss_cycle.store(cycle, Ordering::Relaxed);
         self.misses.fetch_add(1, Ordering::Relaxed);
+        if plant_late {
+            self.misses_plant_late.fetch_add(1, Ordering::Relaxed);
+        }
     }
 
     /// Records that the command applied at `cycle` was the controller's safe output. Real-time
@@ -66,6 +72,7 @@ pub fn spawn(
             // Started by the loop thread, it would inherit its SCHED_FIFO priority.
             pair_runtime::realtime::run_in_background();
             let mut reported_misses = 0;
+            let mut reported_plant_late = 0;
             let mut reported_safe_outputs = 0;
             let mut ticks = 0u64;
             loop {
@@ -92,12 +99,21 @@ pub fn spawn(
                     }
                     let misses = signals.misses.load(Ordering::Relaxed);
                     if misses > reported_misses {
+                        // The plant knows its own lateness; the controller's side of each miss
+                        // is in its records, and the launcher's summary names every cause.
+                        let plant_late = signals.misses_plant_late.load(Ordering::Relaxed);
+                        let own = if plant_late > reported_plant_late {
+                            format!("; in {} of them the plant itself woke late", plant_late - reported_plant_late)
+                        } else {
+                            String::new()
+                        };
                         pair_runtime::console_line!(
-                            "plant {pair}: controller missed its deadline at cycle {} ({} misses since the last report, {misses} in all)",
+                            "plant {pair}: no torque by the deadline at cycle {} ({} misses since the last report, {misses} in all{own}; the summary names each one's cause)",
                             signals.last_miss_cycle.load(Ordering::Relaxed),
                             misses - reported_misses
                         );
                         reported_misses = misses;
+                        reported_plant_late = plant_late;
                     }
                     let safe_outputs = signals.safe_outputs.load(Ordering::Relaxed);
                     if safe_outputs > reported_safe_outputs {
