@@ -62,6 +62,22 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
     path
 }
 
+/// The pid of `parent`'s child process whose command name is `name` (a process the launcher
+/// started for the test), waiting up to 10 s for it to appear.
+pub fn child_named(parent: u32, name: &str) -> libc::pid_t {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    while std::time::Instant::now() < deadline {
+        let children = std::fs::read_to_string(format!("/proc/{parent}/task/{parent}/children")).unwrap_or_default();
+        for pid in children.split_whitespace() {
+            if std::fs::read_to_string(format!("/proc/{pid}/comm")).is_ok_and(|c| c.trim() == name) {
+                return pid.parse().expect("a pid");
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    panic!("no child process {name} of {parent}");
+}
+
 /// A fresh, empty scratch folder for one test, under the target directory.
 pub fn scratch_dir(test_name: &str) -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");

@@ -11,25 +11,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
-use tests::{binary, scratch_dir, workspace_root};
+use std::time::Duration;
+use tests::{binary, child_named, scratch_dir, workspace_root};
 
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
-
-/// The pid of `parent`'s child process whose command name is `name`, waiting up to 10 s for it.
-fn child_named(parent: u32, name: &str) -> libc::pid_t {
-    let deadline = Instant::now() + Duration::from_secs(10);
-    while Instant::now() < deadline {
-        let children = std::fs::read_to_string(format!("/proc/{parent}/task/{parent}/children")).unwrap_or_default();
-        for pid in children.split_whitespace() {
-            if std::fs::read_to_string(format!("/proc/{pid}/comm")).is_ok_and(|c| c.trim() == name) {
-                return pid.parse().expect("a pid");
-            }
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    panic!("no child process {name} of {parent}");
-}
 
 /// Starts the launcher on `scenario` in real time for `seconds`, writing to `out`.
 fn start(scenario: &Path, seconds: &str, out: &Path) -> Child {
