@@ -22,7 +22,8 @@ pub struct Stranger {
     pub pid: u32,
     /// Its iceoryx2 node name ("" for an unnamed node).
     pub node: String,
-    /// The pair's services it had opened when first seen.
+    /// Every pair service it was seen on, over all looks (a stranger that opens its
+    /// services one by one may be first seen between two of them).
     pub services: Vec<String>,
 }
 
@@ -61,7 +62,8 @@ impl StrangerWatch {
         })
     }
 
-    /// Looks once; returns the strangers seen for the first time (by process and node name).
+    /// Looks once; returns the strangers seen for the first time (by process and node name)
+    /// and adds the services a known stranger opened since to its entry in [`Self::seen`].
     pub fn scan(&mut self) -> Vec<Stranger> {
         let mut now: Vec<Stranger> = Vec::new();
         for (label, service, pattern) in &self.services {
@@ -79,13 +81,56 @@ impl StrangerWatch {
                 }
             }
         }
-        now.retain(|s| !self.seen.iter().any(|old| old.pid == s.pid && old.node == s.node));
-        self.seen.extend(now.iter().cloned());
-        now
+        let mut first_seen = Vec::new();
+        for stranger in now {
+            match self.seen.iter_mut().find(|old| old.pid == stranger.pid && old.node == stranger.node) {
+                Some(old) => {
+                    for service in stranger.services {
+                        if !old.services.contains(&service) {
+                            old.services.push(service);
+                        }
+                    }
+                }
+                None => first_seen.push(stranger),
+            }
+        }
+        self.seen.extend(first_seen.iter().cloned());
+        first_seen
     }
 
     /// Every stranger seen so far.
     pub fn seen(&self) -> &[Stranger] {
         &self.seen
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wire::Wire;
+
+    /// A stranger first seen on one service and later on another keeps one entry with both.
+    #[test]
+    fn a_stranger_seen_between_two_opens_is_recorded_on_both_services() {
+        let pair = format!("stranger-watch-{}", std::process::id());
+        let names = ServiceNames::new("space_arm", &pair).unwrap();
+        let domain = Domain::iceoryx2_default();
+        let mut watch = StrangerWatch::new(&pair, &names, &domain).unwrap();
+        let node = NodeBuilder::new().config(&domain.config()).create::<Svc>().unwrap();
+        let open = |n: &str| {
+            node.service_builder(&ServiceName::new(n).unwrap())
+                .publish_subscribe::<Wire<ipc_types::SensorSample>>()
+                .open_or_create()
+                .unwrap()
+        };
+        let _sensor = open(&names.sensor);
+        let first = watch.scan();
+        assert_eq!(first.len(), 1, "{first:?}");
+        assert_eq!(first[0].services, vec![names.sensor.clone()]);
+        let _torque = open(&names.torque);
+        assert!(watch.scan().is_empty(), "a known stranger is not reported twice");
+        assert_eq!(watch.seen().len(), 1);
+        assert_eq!(watch.seen()[0].services, vec![names.sensor.clone(), names.torque.clone()]);
+        assert_eq!(watch.seen()[0].pid, std::process::id());
     }
 }
