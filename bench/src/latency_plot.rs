@@ -11,7 +11,6 @@ use crate::summary::LATENCY_NAMES;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 /// File name of the picture in a run folder.
 pub const LATENCY_PNG: &str = "latency.png";
@@ -62,8 +61,8 @@ pub enum LatencyPlotError {
         reason: String,
     },
     /// DejaVu Sans could not be loaded.
-    #[error("{0}")]
-    Font(String),
+    #[error(transparent)]
+    Font(#[from] crate::font::FontError),
     /// Plotters could not draw or write the picture.
     #[error("cannot draw {}: {message}", path.display())]
     Draw {
@@ -294,8 +293,7 @@ fn max_value(points: &[PercentilePoint]) -> Option<f64> {
 
 /// Loads DejaVu Sans once per process (the font is kept for the process's life).
 fn font() -> Result<(), LatencyPlotError> {
-    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
-    FONT.get_or_init(crate::plots::load_font).clone().map_err(LatencyPlotError::Font)
+    Ok(crate::font::load_font()?)
 }
 
 /// Draws `dir/latency.png` from the run folder's histograms: round trip, compute, both one-way

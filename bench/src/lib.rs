@@ -1,18 +1,16 @@
-//! Shared pieces of the benchmarks and the launcher: latency histograms and their reports.
+//! Launching plant/controller pairs and benchmarking them: the run folder and its summary,
+//! latency histograms, the causes of deadline misses, the machine's own baseline, pictures of
+//! latency, the records export (`run.mcap`) and the helpers of the benchmarks.
 
-pub mod claims;
+pub mod child_process;
 pub mod control_loss;
-pub mod figures;
+pub mod font;
 pub mod histogram;
 pub mod latency_plot;
-pub mod lockstep;
 pub mod machine_baseline;
 pub mod mcap_export;
 pub mod miss_causes;
-pub mod plots;
 pub mod run_folder;
-pub mod sampled_data_rule;
+pub mod sibling_binaries;
 pub mod step_timing;
 pub mod summary;
-pub mod sweep;
-pub mod sweep_claims;

@@ -15,7 +15,7 @@
 //! `_rad` radians, `_nm` newton metres.
 //!
 //! This crate is the contract only: no transport, no dependency. The iceoryx2 transport, the
-//! wait strategies and the process runtime are the `pair-runtime` crate (`ipc-types/runtime`),
+//! wait strategies and the process runtime are the `pair-runtime` crate (`ipc-types/pair-runtime`),
 //! which registers these types with iceoryx2 under [`SENSOR_SAMPLE_TYPE_NAME`] and
 //! [`TORQUE_COMMAND_TYPE_NAME`] through [`WirePayload`].
 

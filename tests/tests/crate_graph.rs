@@ -1,15 +1,15 @@
 //! The README's crate graph is the one `cargo metadata` reports: every workspace crate, the
-//! workspace crates it depends on, and which of those only its process binary needs (optional
-//! dependencies behind its `process` feature).
+//! workspace crates it depends on, and which of those are optional (behind a feature such as
+//! `process` or `scenario`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
 use tests::workspace_root;
 
-/// crate → {(dependency, binary only)}.
+/// crate → {(dependency, optional)}.
 type Graph = BTreeMap<String, BTreeSet<(String, bool)>>;
 
-/// The graph as the README's `crate → dep, dep (binary)` block states it.
+/// The graph as the README's `crate → dep, dep (optional)` block states it.
 fn readme_graph() -> Graph {
     let readme = std::fs::read_to_string(workspace_root().join("README.md")).expect("README.md");
     let after = readme.split("`tests/tests/crate_graph.rs` checks it").nth(1).expect("the crate graph paragraph");
@@ -23,7 +23,7 @@ fn readme_graph() -> Graph {
                 .split(',')
                 .map(str::trim)
                 .filter(|d| !d.is_empty())
-                .map(|d| match d.strip_suffix("(binary)") {
+                .map(|d| match d.strip_suffix("(optional)") {
                     Some(dep) => (dep.trim().to_owned(), true),
                     None => (d.to_owned(), false),
                 })

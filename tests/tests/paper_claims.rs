@@ -23,7 +23,7 @@ fn the_claims_that_held_still_hold_for_s1_s2_s3_and_s5() {
     binary("controller", "controller");
     binary("bench", "launch");
     let out = scratch_dir("paper_claims");
-    let output = Command::new(binary("bench", "report"))
+    let output = Command::new(binary("paper", "report"))
         .env_remove("CARGO")
         .current_dir(workspace_root())
         .args(["--scenarios", "s1,s2,s3,s5", "--out"])
@@ -69,7 +69,7 @@ fn the_claims_that_held_still_hold_for_s1_s2_s3_and_s5() {
         // IHDR: width and height, big-endian, at bytes 16..24.
         let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
         let height = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
-        assert_eq!((width, height), bench::plots::FIGURE_SIZE, "{name}");
+        assert_eq!((width, height), paper::plots::FIGURE_SIZE, "{name}");
         // A blank 1200×900 PNG compresses to a few kB; a drawn figure with text is far larger.
         assert!(bytes.len() > 30_000, "{name} is only {} bytes", bytes.len());
         assert!(report.contains(name), "REPORT.md does not show {name}");

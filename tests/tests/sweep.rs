@@ -7,7 +7,7 @@
 //! that the debug build's three sweeps of 9 points take seconds; the rows' after-T columns are
 //! then NaN and `holds` is `no`, which is the same in every route and is what is compared.
 
-use bench::sweep::point_result::PointResult;
+use paper::sweep::point_result::PointResult;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
@@ -21,7 +21,7 @@ const SETS: [&str; 3] = [
 ];
 
 fn sweep_command(out: &Path) -> Command {
-    let mut cmd = Command::new(binary("bench", "sweep"));
+    let mut cmd = Command::new(binary("paper", "sweep"));
     binary("bench", "launch");
     cmd.current_dir(workspace_root()).arg("scenarios/s5.toml");
     for s in SETS {
@@ -110,7 +110,7 @@ fn a_3x3_sweep_matches_single_lockstep_runs_of_its_points() {
         // The row computed from the single run is the sweep's row.
         let scenario = controller::ControllerScenario::from_file(&dir.join(format!("points/{point}.toml"))).unwrap();
         let mut cells = PointResult::read(&single.join("pair0"), &scenario).unwrap().cells();
-        let run_time = bench::sweep::point_result::RESULT_COLUMNS.iter().position(|c| *c == "run_time_s").unwrap();
+        let run_time = paper::sweep::point_result::RESULT_COLUMNS.iter().position(|c| *c == "run_time_s").unwrap();
         cells.remove(run_time);
         let row = rows.iter().find(|r| r[0] == point).unwrap();
         assert_eq!(&row[1 + SETS.len()..], &cells[..], "{point}: sweep.csv against the single run");
@@ -162,7 +162,7 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     run_ok(&mut sweep_command(&direct), "the direct sweep");
     let planned = scratch_dir("sweep_plan");
     std::fs::remove_dir_all(&planned).unwrap();
-    let mut plan = Command::new(binary("bench", "sweep"));
+    let mut plan = Command::new(binary("paper", "sweep"));
     plan.current_dir(workspace_root()).arg("scenarios/s5.toml");
     SETS.iter().for_each(|s| {
         plan.args(["--set", s]);
@@ -176,7 +176,7 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
         .current_dir(&planned)
         .args(["-c", "while IFS= read -r line; do sh -c \"$line\" || exit 1; done < commands.txt"]);
     run_ok(&mut shell, "the commands");
-    let mut collect = Command::new(binary("bench", "sweep"));
+    let mut collect = Command::new(binary("paper", "sweep"));
     let text = run_ok(collect.arg("--collect").arg(&planned), "sweep --collect");
     assert!(text.contains("9 of 9 points collected"), "{text}");
     assert_eq!(without_run_time(&planned.join("sweep.csv")), without_run_time(&direct.join("sweep.csv")));
@@ -187,7 +187,7 @@ fn bad_sweeps_are_refused_before_any_point_runs() {
     let dir = scratch_dir("sweep_refused");
     let refused = |sets: &[&str], expect: &str| {
         let out_dir: PathBuf = dir.join(expect.replace(' ', "_"));
-        let mut cmd = Command::new(binary("bench", "sweep"));
+        let mut cmd = Command::new(binary("paper", "sweep"));
         cmd.current_dir(workspace_root()).arg("scenarios/s5.toml");
         sets.iter().for_each(|s| {
             cmd.args(["--set", s]);
@@ -223,7 +223,7 @@ fn scenario_copy(dir: &Path, name: &str, model: &Path, edit: Option<(&str, &str)
 
 /// `sweep SCENARIO --set … --out OUT --no-progress --jobs 1`, from the workspace root.
 fn sweep_of(scenario: &Path, sets: &[&str], out: &Path) -> Command {
-    let mut cmd = Command::new(binary("bench", "sweep"));
+    let mut cmd = Command::new(binary("paper", "sweep"));
     binary("bench", "launch");
     cmd.current_dir(workspace_root()).arg(scenario);
     sets.iter().for_each(|s| {
@@ -373,7 +373,7 @@ fn a_relative_launcher_is_written_absolute_and_runs_from_the_plan_folder() {
     let sets = ["controller.funnel_x.steady=0.1", "run.duration_s=0.5"];
     // From the binaries' folder, the launcher given relative to it.
     let sweep_here = |mode: &str, out: &Path, launcher: &str| {
-        let mut cmd = Command::new(binary("bench", "sweep"));
+        let mut cmd = Command::new(binary("paper", "sweep"));
         cmd.current_dir(bin_dir).arg(&scenario);
         sets.iter().for_each(|s| {
             cmd.args(["--set", s]);

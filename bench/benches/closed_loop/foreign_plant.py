@@ -3,7 +3,7 @@
 It plays the plant's side of a pair as a user's Python stack would: it declares the wire
 contract's two payloads with ctypes (same ``#[repr(C)]`` layout and iceoryx2 type names as
 ``ipc-types/src/lib.rs``), opens the pair's services with the pair's settings
-(``ipc-types/runtime/src/transport/mod.rs``), and then, on its own absolute 1 ms ticks: publishes
+(``ipc-types/pair-runtime/src/transport/mod.rs``), and then, on its own absolute 1 ms ticks: publishes
 the joint angles, notifies, waits at most 500 µs (polling the subscriber) for the answer to that
 cycle, and integrates a damped 6-joint model over the period with numpy (RK4, a few hundred
 µs). A cycle whose answer is not in hand 500 µs after its publish is a miss (a late answer still

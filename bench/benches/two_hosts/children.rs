@@ -1,7 +1,6 @@
 //! The benchmark's child processes: each started with the kernel told to send it SIGTERM when
 //! the benchmark dies (so none outlives a killed run), and killed on drop if still running.
 
-use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, ExitStatus};
 use std::time::{Duration, Instant};
 
@@ -14,17 +13,7 @@ pub struct Children {
 impl Children {
     /// Starts `command` as child `name`.
     pub fn spawn(&mut self, name: &str, mut command: Command) -> Result<(), String> {
-        // SAFETY: the hook runs in the forked child before exec and calls only prctl, which is
-        // async-signal-safe; it touches no memory of the parent.
-        unsafe {
-            command.pre_exec(|| {
-                // SIGTERM, not SIGKILL: every pair process and the bridge stop cleanly on it.
-                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong, 0, 0, 0) != 0 {
-                    return Err(std::io::Error::last_os_error());
-                }
-                Ok(())
-            });
-        }
+        bench::child_process::end_with_parent(&mut command);
         let child = command.spawn().map_err(|e| format!("cannot start {name}: {e}"))?;
         self.running.push((name.to_owned(), child));
         Ok(())

@@ -1,7 +1,7 @@
 //! The floor: a minimal two-process ping-pong on zenoh alone, none of this project's code.
 //! Payloads of the contract's sizes (80 bytes out, 88 back), the ping side on absolute 1 ms
 //! ticks as the plant is, as `closed_loop/raw_floor.rs` does for iceoryx2. The zenoh setup is the
-//! bridge's (`ipc-types/bridge/src/link.rs`): peer mode, explicit TCP endpoints, multicast
+//! bridge's (`ipc-types/pair-bridge/src/link.rs`): peer mode, explicit TCP endpoints, multicast
 //! scouting off, publishers with `express(true)` and `CongestionControl::Block`, FIFO subscribers
 //! read with `recv_timeout`. No attachment: the floor carries the payload alone.
 

@@ -181,7 +181,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             out.display()
         ));
     }
-    let binaries = pair_process::Binaries::next_to_this_executable(&hosts)?;
+    let binaries = pair_process::Binaries::next_to_this_executable(&hosts).map_err(|e| e.to_string())?;
     shutdown::install_handler();
 
     // Start the pairs.

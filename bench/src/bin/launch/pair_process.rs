@@ -64,37 +64,10 @@ pub struct Binaries {
 
 impl Binaries {
     /// The binaries built beside this launcher (same cargo profile), of the processes `hosts`
-    /// runs here. When started by `cargo run` they are first brought up to date with the same
-    /// cargo, so an edit to the controller, the plant or the bridge is never run stale.
-    pub fn next_to_this_executable(hosts: &Hosts) -> Result<Self, String> {
-        let exe = std::env::current_exe().map_err(|e| format!("cannot locate the launcher: {e}"))?;
-        let dir = exe.parent().unwrap_or(Path::new("."));
-        let needed = hosts.binaries();
-        if let Some(cargo) = std::env::var_os("CARGO") {
-            let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap_or(Path::new("."));
-            let mut build = Command::new(cargo);
-            build.current_dir(workspace).args(["build", "--quiet"]);
-            for (package, _) in &needed {
-                build.args(["-p", package]);
-            }
-            build.arg("--bins");
-            if dir.file_name().is_some_and(|p| p == "release") {
-                build.arg("--release");
-            }
-            let status = build.status().map_err(|e| format!("cannot run cargo to build the processes: {e}"))?;
-            if !status.success() {
-                return Err("building the process binaries failed (see above)".into());
-            }
-        }
-        for (_, name) in &needed {
-            let path = dir.join(name);
-            if !path.exists() {
-                return Err(format!(
-                    "cannot find the {name} binary at {}; build the workspace first (cargo build --release --workspace)",
-                    path.display()
-                ));
-            }
-        }
+    /// runs here; see [`bench::sibling_binaries`].
+    pub fn next_to_this_executable(hosts: &Hosts) -> Result<Self, bench::sibling_binaries::SiblingError> {
+        let paths = bench::sibling_binaries::beside_this_executable(&hosts.binaries())?;
+        let dir = paths.first().and_then(|p| p.parent()).map(Path::to_path_buf).unwrap_or_default();
         Ok(Self { plant: dir.join("plant"), controller: dir.join("controller"), bridge: dir.join("bridge") })
     }
 }

@@ -12,7 +12,7 @@
 //! inside their steady-state regions from T on.
 
 use bench::summary::Summary;
-use bench::{lockstep, sampled_data_rule};
+use paper::{lockstep, sampled_data_rule};
 use clap::Parser;
 use controller::ControllerScenario;
 use pair_runtime::process::stats::{ControllerStats, read_json};
@@ -157,7 +157,7 @@ fn run(cli: Cli) -> Result<(), String> {
     let h = 1.0 / rate;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let base: toml::Table = text.parse().map_err(|e| format!("{}: {e}", path.display()))?;
-    let launcher = lockstep::launcher()?;
+    let launcher = lockstep::launcher().map_err(|e| e.to_string())?;
     let c = &scenario.controller;
 
     // The rule's prediction from the model's joint inertias at the initial angles.

@@ -5,10 +5,9 @@ use super::lock::{FolderLock, LOCK_WAIT};
 use super::plan::Plan;
 use super::point_result::PointResult;
 use super::table::SweepTable;
-use crate::summary::LATENCY_NAMES;
+use bench::summary::LATENCY_NAMES;
 use pair_runtime::shutdown;
 use std::collections::VecDeque;
-use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -75,16 +74,7 @@ fn spawn(plan: &Plan, i: usize) -> Result<Child, String> {
     let mut cmd = Command::new(&plan.definition.launcher);
     cmd.current_dir(&plan.dir).args(plan.launch_args(i)).stdin(Stdio::null());
     cmd.stdout(log.try_clone().map_err(|e| e.to_string())?).stderr(log);
-    // SAFETY: the hook runs in the forked child before exec and calls only prctl, which is
-    // async-signal-safe.
-    unsafe {
-        cmd.pre_exec(|| {
-            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong, 0, 0, 0) != 0 {
-                return Err(std::io::Error::last_os_error());
-            }
-            Ok(())
-        });
-    }
+    bench::child_process::end_with_parent(&mut cmd);
     cmd.spawn().map_err(|e| format!("cannot start {}: {e}", plan.definition.launcher.display()))
 }
 

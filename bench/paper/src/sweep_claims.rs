@@ -34,7 +34,7 @@ pub fn sweep(
     jobs: usize,
 ) -> Result<(Plan, BTreeMap<String, Vec<f64>>), String> {
     let sets: Vec<String> = sets.iter().map(|s| (*s).to_owned()).collect();
-    let plan = Plan::create(dir, &BaseScenario::read(scenario)?, &sets, crate::lockstep::launcher()?)?;
+    let plan = Plan::create(dir, &BaseScenario::read(scenario)?, &sets, crate::lockstep::launcher().map_err(|e| e.to_string())?)?;
     let report = runner::run(&plan, runner::RunOptions { jobs, keep_runs: false, progress: true })?;
     if !report.failed.is_empty() || report.not_run > 0 {
         return Err(format!(

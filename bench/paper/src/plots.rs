@@ -9,22 +9,6 @@ use std::path::Path;
 /// Pixel size of every figure.
 pub const FIGURE_SIZE: (u32, u32) = (1200, 900);
 
-/// Where the font is looked for.
-pub const FONT_PATHS: [&str; 2] =
-    ["/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/TTF/DejaVuSans.ttf"];
-
-/// Registers DejaVu Sans as plotters' "sans-serif". Call once before drawing.
-pub fn load_font() -> Result<(), String> {
-    let path = FONT_PATHS.iter().find(|p| Path::new(p).exists()).ok_or_else(|| {
-        format!("no DejaVu Sans font at {}; install it (apt-get install fonts-dejavu-core)", FONT_PATHS.join(" or "))
-    })?;
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {path}: {e}"))?;
-    // The font must live as long as plotters may draw; one leak per process.
-    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-        .map_err(|_| format!("{path} is not a usable font"))
-}
-
 /// One curve of a panel.
 pub struct Curve {
     /// Legend text.

@@ -13,9 +13,9 @@
 //! what the folder's `sweep.json` records. The folder's `sweep.lock` is taken before anything in
 //! it is written; a second sweep in a live sweep's folder is refused, naming its pid.
 
-use bench::sweep::plan::Plan;
-use bench::sweep::point_scenario::BaseScenario;
-use bench::sweep::{plots, runner, table};
+use paper::sweep::plan::Plan;
+use paper::sweep::point_scenario::BaseScenario;
+use paper::sweep::{plots, runner, table};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -92,11 +92,11 @@ fn main() -> ExitCode {
 fn plan(cli: &Cli, dir: &std::path::Path) -> Result<Plan, String> {
     let path = cli.scenario.clone().ok_or("give the scenario file the sweep starts from (e.g. scenarios/s5.toml)")?;
     // The options are checked before the scenario is read.
-    bench::sweep::plan::grid_of(&cli.sets)?;
+    paper::sweep::plan::grid_of(&cli.sets)?;
     let base = BaseScenario::read(&path)?;
     let launcher = match &cli.launcher {
         Some(l) => l.clone(),
-        None => bench::lockstep::launcher()?,
+        None => paper::lockstep::launcher().map_err(|e| e.to_string())?,
     };
     Plan::create(dir, &base, &cli.sets, launcher)
 }

@@ -2,7 +2,7 @@
 //! Axes with a single value do not count; log-spaced axes are drawn on a log scale.
 
 use super::axes::{Axis, Grid};
-use crate::plots::load_font;
+use bench::font::load_font;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use std::collections::BTreeMap;
@@ -25,7 +25,7 @@ fn tick(v: f64) -> String {
 /// A heat map of `values` (one per point, first axis slowest) with `rows` along y and `cols`
 /// along x, coloured from the smallest to the largest finite value; NaN cells are grey.
 pub fn heat_map(path: &Path, title: &str, rows: &Axis, cols: &Axis, values: &[f64], label: &str) -> Result<(), String> {
-    load_font()?;
+    load_font().map_err(|e| e.to_string())?;
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let (ny, nx) = (rows.values.len(), cols.values.len());
     if values.len() != nx * ny {
@@ -97,7 +97,7 @@ pub fn heat_map(path: &Path, title: &str, rows: &Axis, cols: &Axis, values: &[f6
 
 /// A line of `values` (one per value of `axis`) against `axis`.
 pub fn line_plot(path: &Path, title: &str, axis: &Axis, values: &[f64], label: &str) -> Result<(), String> {
-    load_font()?;
+    load_font().map_err(|e| e.to_string())?;
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let points: Vec<(f64, f64)> = axis
         .values

@@ -2,7 +2,7 @@
 
 use crate::claims::RunFacts;
 use crate::plots::{Curve, Panel, draw_figure, draw_percentiles};
-use crate::run_folder::Columns;
+use bench::run_folder::Columns;
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
 use pair_runtime::process::stats::{ControllerStats, read_json};
@@ -176,7 +176,7 @@ pub struct Figure {
 
 /// Draws the figures of the scenarios present in `runs` into `out`; returns what was drawn.
 pub fn draw_all(out: &Path, runs: &[(String, FigureRun)]) -> Result<Vec<Figure>, String> {
-    crate::plots::load_font()?;
+    bench::font::load_font().map_err(|e| e.to_string())?;
     let mut drawn = Vec::new();
     let mut fig = |file: &str, caption: &str, y: &str, panels: Vec<Panel>, grid, t_mark| -> Result<(), String> {
         draw_figure(&out.join(file), caption, y, &panels, grid, t_mark)?;
@@ -246,7 +246,7 @@ pub fn draw_all(out: &Path, runs: &[(String, FigureRun)]) -> Result<Vec<Figure>,
             None,
         )?;
         let timing = Columns::read(&r.dir.join("timing.csv"))?;
-        let mut samples = crate::summary::latency_samples(&timing)?;
+        let mut samples = bench::summary::latency_samples(&timing)?;
         let sets: Vec<(&str, Vec<u64>)> = ["round_trip", "compute", "sensor_one_way", "torque_one_way"]
             .into_iter()
             .map(|name| (name, samples.remove(name).unwrap_or_default()))

@@ -1,8 +1,8 @@
 //! What one point's run gave, read from its run folder: whether the loop held, how hard it
 //! pushed, and how much it oscillated before T. One row of `sweep.csv` after the inputs.
 
-use crate::run_folder::Columns;
-use crate::summary::Summary;
+use bench::run_folder::Columns;
+use bench::summary::Summary;
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
 use pair_runtime::process::stats::{ControllerStats, read_json};
@@ -161,11 +161,11 @@ impl PointResult {
                 saturated_after += 1;
             }
         }
-        let all = |f: &dyn Fn(&crate::summary::JointSummary) -> Option<bool>| {
+        let all = |f: &dyn Fn(&bench::summary::JointSummary) -> Option<bool>| {
             !summary.joints.is_empty() && summary.joints.iter().all(|j| f(j) == Some(true))
         };
         // NaN unless every joint has a value (a run that ended before T has none).
-        let worst = |f: &dyn Fn(&crate::summary::JointSummary) -> Option<f64>| {
+        let worst = |f: &dyn Fn(&bench::summary::JointSummary) -> Option<f64>| {
             let values: Option<Vec<f64>> = summary.joints.iter().map(f).collect();
             match values {
                 Some(v) if !v.is_empty() => v.into_iter().fold(f64::NEG_INFINITY, f64::max),

@@ -3,14 +3,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The `launch` binary beside the running executable.
-pub fn launcher() -> Result<PathBuf, String> {
-    let path = std::env::current_exe().map_err(|e| e.to_string())?.with_file_name("launch");
-    if path.exists() {
-        Ok(path)
-    } else {
-        Err(format!("cannot find the launcher at {}; build the workspace first", path.display()))
-    }
+/// The `launch` binary beside the running executable, built first when started by cargo.
+pub fn launcher() -> Result<PathBuf, bench::sibling_binaries::SiblingError> {
+    let mut paths = bench::sibling_binaries::beside_this_executable(&[("bench", "launch")])?;
+    Ok(paths.remove(0))
 }
 
 /// Runs `scenario` in lockstep into `out` (one pair) and returns the pair's run folder.

@@ -3,8 +3,8 @@
 //! Each claim names the scenarios it compares, the measured values, and whether it holds. The
 //! report writes them as a table (`REPORT.md`) and as `claims.json`, which CI checks.
 
-use crate::run_folder::Columns;
-use crate::summary::{JointSummary, Summary};
+use bench::run_folder::Columns;
+use bench::summary::{JointSummary, Summary};
 use pair_runtime::process::stats::read_json;
 use serde::Serialize;
 use std::path::Path;
