@@ -12,6 +12,7 @@
 
 use bench::step_timing::{H, STEPS_PER_RUN, s1_like_trajectory};
 use controller::ControllerScenario;
+use ipc_types::JOINT_COUNT;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -149,10 +150,10 @@ fn main() {
         space_arm_controller::space_arm_controller_from_toml(toml.as_ptr(), &mut handle, std::ptr::null_mut(), 0)
     };
     assert_eq!(created, space_arm_controller::SpaceArmResult::Ok);
-    let mut tau = [0.0; 6];
+    let mut tau = [0.0; JOINT_COUNT];
     let abi = time_batches(
         &mut tau,
-        // SAFETY: a live handle and buffers of 6 doubles.
+        // SAFETY: a live handle and buffers of JOINT_COUNT doubles.
         |tau| unsafe {
             space_arm_controller::space_arm_controller_reset(handle);
             let mut status = 0;
@@ -160,9 +161,9 @@ fn main() {
                 handle,
                 0.0,
                 q[0].as_ptr(),
-                6,
+                JOINT_COUNT,
                 tau.as_mut_ptr(),
-                6,
+                JOINT_COUNT,
                 &mut status,
                 std::ptr::null_mut(),
                 0,
@@ -174,9 +175,9 @@ fn main() {
                 handle,
                 k as f64 * H,
                 q[k].as_ptr(),
-                6,
+                JOINT_COUNT,
                 tau.as_mut_ptr(),
-                6,
+                JOINT_COUNT,
             ));
         },
     );

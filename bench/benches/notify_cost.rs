@@ -1,6 +1,6 @@
 //! What an iceoryx2 event notification costs the sender, with the listener spinning and with it
 //! asleep in the kernel: the figure behind the plant's order "publish, poll briefly for the
-//! answer, then notify" (README, "Where the microseconds go").
+//! answer, then notify" (its figures: docs/performance.md, "Where the microseconds go").
 //!
 //! Run: `cargo bench -p bench --bench notify_cost`. Per case the sender publishes an 80-byte
 //! sample and notifies, once per millisecond, 3000 times, timing the publish and the notify apart.

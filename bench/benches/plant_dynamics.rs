@@ -2,10 +2,10 @@
 //!
 //! Every call is timed on its own (`Instant` before and after) into an HDR histogram in nanoseconds,
 //! then p50 / p99 / p99.9 / max are printed beside what Pinocchio 4.1 reaches on the same kind of model
-//! (12-DoF floating base) on this kind of machine (ABA 1.95 µs, CRBA 0.45 µs, RNEA 0.84 µs, p50;
-//! docs/model-and-limits.md#pinocchio-reference-timings). Those are anchors from an earlier run, not
-//! measured beside ours, so the ratio (ours / Pinocchio's at p50; the goal for ABA is ≤ 1.0) drifts
-//! with the host's load.
+//! (12-DoF floating base) on this kind of machine (docs/model-and-limits.md#pinocchio-reference-timings;
+//! our own figures are in docs/performance.md, "Plant dynamics"). Those are anchors from an earlier
+//! run, not measured beside ours, so the ratio (ours / Pinocchio's at p50; the goal for ABA is ≤ 1.0)
+//! drifts with the host's load.
 //!
 //! Inputs cycle through 1024 seeded random states so that no call sees the same numbers twice in a row.
 //! The clock's own cost (one `Instant::now()` pair) is measured and printed; it is included in every
@@ -18,6 +18,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use hdrhistogram::Histogram;
+use ipc_types::JOINT_COUNT;
 use plant::Plant;
 use plant::config::PlantConfig;
 use plant::dynamics::{aba, crba, rnea_bias};
@@ -93,10 +94,10 @@ fn report(name: &str, hist: &Histogram<u64>, reference_ns: Option<f64>) {
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let config = PlantConfig::default();
-    let model: ArmModel<6> = config.load_model(&root).expect("models/space_arm.urdf loads");
+    let model: ArmModel<JOINT_COUNT> = config.load_model(&root).expect("models/space_arm.urdf loads");
 
     let mut rng = XorShift(0x5eed_1234_abcd_0001);
-    let states: Vec<State<6>> = (0..INPUTS)
+    let states: Vec<State<JOINT_COUNT>> = (0..INPUTS)
         .map(|_| State {
             base_position: Vector3::from_fn(|_, _| rng.uniform(-1.0, 1.0)),
             base_orientation: UnitQuaternion::from_scaled_axis(Vector3::from_fn(|_, _| rng.uniform(-1.0, 1.0))),
@@ -105,7 +106,7 @@ fn main() {
             qd: JointVector::from_fn(|_, _| rng.uniform(-1.0, 1.0)),
         })
         .collect();
-    let forces: Vec<GeneralizedForce<6>> = (0..INPUTS)
+    let forces: Vec<GeneralizedForce<JOINT_COUNT>> = (0..INPUTS)
         .map(|_| GeneralizedForce {
             base: Vector6::from_fn(|_, _| rng.uniform(-1.0, 1.0)),
             joints: JointVector::from_fn(|_, _| rng.uniform(-10.0, 10.0)),
@@ -135,7 +136,7 @@ fn main() {
         let mut hist = new_histogram();
         for k in 0..(WARMUP + CALLS) {
             let s = plant.state();
-            let torque: [f64; 6] = std::array::from_fn(|j| -50.0 * (s.q[j] - q_ref[j]) - 100.0 * s.qd[j]);
+            let torque: [f64; JOINT_COUNT] = std::array::from_fn(|j| -50.0 * (s.q[j] - q_ref[j]) - 100.0 * s.qd[j]);
             let t_k = k as f64 * PERIOD_S;
             let start = Instant::now();
             let record = plant
@@ -152,7 +153,7 @@ fn main() {
     let step_default = step_hist(config.substeps);
     let step_10 = step_hist(10);
 
-    println!("plant dynamics, space arm (6 joints + floating base, 12 DoF), times in ns");
+    println!("plant dynamics, space arm ({JOINT_COUNT} joints + floating base), times in ns");
     println!(
         "clock overhead (empty timed call): p50 {} ns, included in every figure below",
         clock.value_at_quantile(0.5)

@@ -196,9 +196,9 @@ fn bridged(root: &Path, runs: &Path, seconds: u64, domains: &mut Domains) -> Res
             ));
         }
     }
-    let stats: PlantStats = read_json(&plant_dir.join("plant_stats.json"))?;
-    let timing = Columns::read(&plant_dir.join("timing.csv"))?;
-    let hist = latency_histograms(&timing)?;
+    let stats: PlantStats = read_json(&plant_dir.join("plant_stats.json")).map_err(|e| e.to_string())?;
+    let timing = Columns::read(&plant_dir.join("timing.csv")).map_err(|e| e.to_string())?;
+    let hist = latency_histograms(&timing).map_err(|e| e.to_string())?;
     let p = |name: &str| -> LatencyPercentiles { hist[name].percentiles().into() };
     Ok(Row {
         rtt: p("round_trip"),
@@ -223,7 +223,7 @@ fn local(root: &Path, runs: &Path, seconds: u64, domains: &mut Domains) -> Resul
     if !notes.is_empty() {
         return Err(notes.join("; "));
     }
-    let s: Summary = read_json(&out.join("pair0/summary.json"))?;
+    let s: Summary = read_json(&out.join("pair0/summary.json")).map_err(|e| e.to_string())?;
     let p = |name: &str| s.latency_ns[name];
     Ok(Row {
         rtt: p("round_trip"),

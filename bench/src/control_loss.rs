@@ -6,7 +6,7 @@
 //! The cycles before the controller's first answer are the start-up, not a loss of control: the
 //! plant holds zero torque until the law has started.
 
-use crate::run_folder::Columns;
+use crate::run_folder::{Columns, NoColumnError};
 use ipc_types::status;
 use serde::{Deserialize, Serialize};
 
@@ -60,8 +60,9 @@ impl std::fmt::Display for ControlLoss {
 }
 
 /// The control loss of a run from its `timing.csv` columns (`status`, `missed`, `rejected`,
-/// `stalled`), with the control period `period_s`. Cycle k's step starts at t = k·period.
-pub fn control_loss(timing: &Columns, period_s: f64) -> Result<ControlLoss, String> {
+/// `stalled`; `rejected` may be missing, as in an older file), with the control period `period_s`.
+/// Cycle k's step starts at t = k·period. The error names a column the file lacks.
+pub fn control_loss(timing: &Columns, period_s: f64) -> Result<ControlLoss, NoColumnError> {
     let (cmd_status, missed, stalled) = (timing.column("status")?, timing.column("missed")?, timing.column("stalled")?);
     let rejected = timing.column("rejected").unwrap_or_else(|_| vec![0.0; timing.len()]);
     let mut loss = ControlLoss::default();

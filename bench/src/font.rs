@@ -39,8 +39,7 @@ pub fn load_font() -> Result<(), FontError> {
 
 fn register() -> Result<(), FontError> {
     let path = *FONT_PATHS.iter().find(|p| Path::new(p).exists()).ok_or(FontError::Missing)?;
-    let bytes =
-        std::fs::read(path).map_err(|e| FontError::Read { path: path.to_owned(), message: e.to_string() })?;
+    let bytes = std::fs::read(path).map_err(|e| FontError::Read { path: path.to_owned(), message: e.to_string() })?;
     // The font must live as long as plotters may draw; one leak per process.
     let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
     plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)

@@ -127,17 +127,45 @@ pub fn format_ns(ns: u64) -> String {
     }
 }
 
+/// Why an interval log could not be read by [`read_interval_log`].
+#[derive(Debug, thiserror::Error)]
+pub enum ReadIntervalLogError {
+    /// A line is neither a comment, a header nor an interval.
+    #[error(
+        "interval log: the line at byte {offset} is not an HdrHistogram interval log line (comments, headers and `[Tag=…,]start,length,max,base64` intervals are)"
+    )]
+    Line {
+        /// Byte offset of the line in the log.
+        offset: usize,
+    },
+    /// An interval's histogram holds a character outside the base64 alphabet.
+    #[error("interval log: {character:?} is not base64 (allowed: A-Z, a-z, 0-9, '+', '/' and '=' padding)")]
+    Base64 {
+        /// The character.
+        character: char,
+    },
+    /// An interval's histogram is not a V2 (or V2-deflate) serialised histogram.
+    #[error("interval log: the histogram is not a V2 or V2-deflate histogram: {source}")]
+    Histogram {
+        /// What the deserializer said.
+        #[source]
+        source: hdrhistogram::serialization::DeserializeError,
+    },
+}
+
 /// Reads every tagged histogram of an interval log written by [`write_interval_log`] (or any
 /// HdrHistogram V2 interval log): `(tag, histogram)` in file order.
-pub fn read_interval_log(log: &[u8]) -> Result<Vec<(String, Histogram<u64>)>, String> {
+pub fn read_interval_log(log: &[u8]) -> Result<Vec<(String, Histogram<u64>)>, ReadIntervalLogError> {
     use hdrhistogram::serialization::Deserializer;
-    use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry};
+    use hdrhistogram::serialization::interval_log::{IntervalLogIterator, LogEntry, LogIteratorError};
     let mut out = Vec::new();
     for entry in IntervalLogIterator::new(log) {
-        if let LogEntry::Interval(interval) = entry.map_err(|e| format!("interval log: {e:?}"))? {
+        let entry = entry.map_err(|LogIteratorError::ParseError { offset }| ReadIntervalLogError::Line { offset })?;
+        if let LogEntry::Interval(interval) = entry {
             let bytes = base64_decode(interval.encoded_histogram())?;
-            let h: Histogram<u64> =
-                Deserializer::new().deserialize(&mut bytes.as_slice()).map_err(|e| format!("V2 histogram: {e:?}"))?;
+            let h: Histogram<u64> = Deserializer::new()
+                .deserialize(&mut bytes.as_slice())
+                .map_err(|source| ReadIntervalLogError::Histogram { source })?;
             out.push((interval.tag().map(|t| t.as_str().to_owned()).unwrap_or_default(), h));
         }
     }
@@ -145,12 +173,12 @@ pub fn read_interval_log(log: &[u8]) -> Result<Vec<(String, Histogram<u64>)>, St
 }
 
 /// Standard-alphabet base64, as interval logs encode histograms.
-fn base64_decode(s: &str) -> Result<Vec<u8>, String> {
+fn base64_decode(s: &str) -> Result<Vec<u8>, ReadIntervalLogError> {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = Vec::with_capacity(s.len() * 3 / 4);
     let (mut acc, mut bits) = (0u32, 0);
     for c in s.bytes().filter(|c| *c != b'=') {
-        let v = ALPHABET.iter().position(|a| *a == c).ok_or_else(|| format!("{:?} is not base64", c as char))?;
+        let v = ALPHABET.iter().position(|a| *a == c).ok_or(ReadIntervalLogError::Base64 { character: c as char })?;
         acc = (acc << 6) | v as u32;
         bits += 6;
         if bits >= 8 {
@@ -193,6 +221,14 @@ mod tests {
         assert_eq!(seen[0].0, "round_trip");
         assert_eq!(&seen[0].1, a.histogram());
         assert_eq!((seen[1].0.as_str(), &seen[1].1), ("compute", b.histogram()));
+    }
+
+    #[test]
+    fn a_log_that_is_not_an_interval_log_is_refused_with_what_was_wrong() {
+        let err = read_interval_log(b"not a log\n").unwrap_err();
+        assert!(matches!(err, ReadIntervalLogError::Line { offset: 0 }), "{err}");
+        let err = read_interval_log(b"Tag=a,0.000,1.000,1.0,HISTF*AA\n").unwrap_err();
+        assert!(matches!(err, ReadIntervalLogError::Base64 { character: '*' }), "{err}");
     }
 
     #[test]

@@ -176,10 +176,20 @@ pub fn curve_points(points: &[PercentilePoint], top: f64) -> Vec<(f64, f64)> {
     out
 }
 
+/// A row of `.hgrm` text that is not `value_us percentile total_count [1/(1-p)]` ([`parse_hgrm`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("line {line}: {reason}")]
+pub struct HgrmParseError {
+    /// 1-based line number.
+    pub line: usize,
+    /// What was wrong with the row, and what a row holds.
+    pub reason: String,
+}
+
 /// Parses HdrHistogram's `.hgrm` text (as [`crate::histogram::LatencyHistogram::write_hgrm`]
 /// writes it): the header line, then rows `value_us percentile total_count [1/(1-p)]`, then `#`
 /// lines. Errors carry the 1-based line number.
-pub fn parse_hgrm(text: &str) -> Result<Vec<PercentilePoint>, (usize, String)> {
+pub fn parse_hgrm(text: &str) -> Result<Vec<PercentilePoint>, HgrmParseError> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -187,19 +197,22 @@ pub fn parse_hgrm(text: &str) -> Result<Vec<PercentilePoint>, (usize, String)> {
             continue;
         }
         let mut fields = line.split_whitespace();
-        let mut number = |what: &str| -> Result<f64, (usize, String)> {
-            let field = fields.next().ok_or_else(|| (i + 1, format!("no {what} in {line:?}")))?;
+        let refused = |reason: String| HgrmParseError { line: i + 1, reason };
+        let mut number = |what: &str| -> Result<f64, HgrmParseError> {
+            let field = fields
+                .next()
+                .ok_or_else(|| refused(format!("no {what} in {line:?} (rows are: value percentile total_count)")))?;
             field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                (i + 1, format!("{what} {field:?} is not a number (rows are: value percentile total_count)"))
+                refused(format!("{what} {field:?} is not a number (rows are: value percentile total_count)"))
             })
         };
         let value_us = number("value")?;
         let percentile = number("percentile")?;
         if !(0.0..=1.0).contains(&percentile) {
-            return Err((i + 1, format!("percentile {percentile} is outside 0 to 1")));
+            return Err(refused(format!("percentile {percentile} is outside 0 to 1")));
         }
         if value_us < 0.0 {
-            return Err((i + 1, format!("value {value_us} is negative")));
+            return Err(refused(format!("value {value_us} is negative (latencies are 0 or more)")));
         }
         out.push(PercentilePoint { percentile, value_us });
     }
@@ -210,7 +223,11 @@ pub fn parse_hgrm(text: &str) -> Result<Vec<PercentilePoint>, (usize, String)> {
 pub fn read_hgrm(path: &Path) -> Result<Vec<PercentilePoint>, LatencyPlotError> {
     let text =
         std::fs::read_to_string(path).map_err(|source| LatencyPlotError::Read { path: path.to_path_buf(), source })?;
-    parse_hgrm(&text).map_err(|(line, reason)| LatencyPlotError::Parse { path: path.to_path_buf(), line, reason })
+    parse_hgrm(&text).map_err(|HgrmParseError { line, reason }| LatencyPlotError::Parse {
+        path: path.to_path_buf(),
+        line,
+        reason,
+    })
 }
 
 /// The run's latency distributions from `dir`: `(name, rows)` for each of [`LATENCY_NAMES`], in
@@ -529,10 +546,10 @@ mod tests {
     #[test]
     fn a_garbled_hgrm_row_is_refused_with_its_line_number() {
         let text = "       Value     Percentile TotalCount 1/(1-Percentile)\n\n      18.367 0.000000000000          1           1.00\n      abc 0.5 3\n";
-        let (line, reason) = parse_hgrm(text).unwrap_err();
+        let HgrmParseError { line, reason } = parse_hgrm(text).unwrap_err();
         assert_eq!(line, 4);
         assert!(reason.contains("\"abc\""), "{reason}");
-        assert_eq!(parse_hgrm("1.0 1.5 3\n").unwrap_err().0, 1, "a percentile above 1 is refused");
+        assert_eq!(parse_hgrm("1.0 1.5 3\n").unwrap_err().line, 1, "a percentile above 1 is refused");
     }
 
     #[test]

@@ -24,10 +24,22 @@
 //!    - `lost`: the sample never reached the controller (its queue overflowed, oldest first);
 //!    - `no_answer`: the controller answered nothing after k (it stopped, or is gone).
 
-use crate::run_folder::Columns;
+use crate::run_folder::{Columns, NoColumnError, ReadColumnsError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
+
+/// Why the misses of a run could not be explained by [`miss_causes`].
+#[derive(Debug, thiserror::Error)]
+pub enum MissCausesError {
+    /// `timing.csv` or `controller_timing.csv` lacks a column the causes are read from.
+    #[error(transparent)]
+    Column(#[from] NoColumnError),
+    /// `controller_timing.csv` is there but cannot be read (a missing one is no error: the
+    /// controller's causes are then unknown).
+    #[error(transparent)]
+    ControllerRecords(#[from] ReadColumnsError),
+}
 
 /// Why one missed cycle missed: see the [module](self) documentation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -129,7 +141,7 @@ struct Answers {
 }
 
 impl Answers {
-    fn read(dir: &Path) -> Result<Option<Self>, String> {
+    fn read(dir: &Path) -> Result<Option<Self>, MissCausesError> {
         let path = dir.join("controller_timing.csv");
         if !path.exists() {
             return Ok(None);
@@ -151,8 +163,8 @@ impl Answers {
 }
 
 /// Every missed cycle of the run in `dir` with its cause, and their counts, for a deadline of
-/// `deadline_ns`.
-pub fn miss_causes(dir: &Path, timing: &Columns, deadline_ns: u64) -> Result<(Vec<Miss>, MissCauses), String> {
+/// `deadline_ns`; `timing` is the run's `timing.csv`.
+pub fn miss_causes(dir: &Path, timing: &Columns, deadline_ns: u64) -> Result<(Vec<Miss>, MissCauses), MissCausesError> {
     let col = |n: &str| timing.column(n);
     let optional = |n: &str| timing.column(n).unwrap_or_else(|_| vec![0.0; timing.len()]);
     let (cycle, scheduled, wake, publish) = (col("cycle")?, col("scheduled_ns")?, col("wake_ns")?, col("publish_ns")?);

@@ -54,8 +54,7 @@ pub fn beside_this_executable(binaries: &[(&str, &str)]) -> Result<Vec<PathBuf>,
         if dir.file_name().is_some_and(|p| p == "release") {
             build.arg("--release");
         }
-        let status =
-            build.status().map_err(|source| SiblingError::Cargo { packages: packages.clone(), source })?;
+        let status = build.status().map_err(|source| SiblingError::Cargo { packages: packages.clone(), source })?;
         if !status.success() {
             return Err(SiblingError::BuildFailed { packages });
         }

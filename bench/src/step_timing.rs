@@ -3,6 +3,7 @@
 
 use crate::histogram::{LatencyHistogram, Percentiles};
 use controller::ControlLaw;
+use ipc_types::JOINT_COUNT;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -13,14 +14,14 @@ pub const H: f64 = 1e-3;
 
 /// An S1-like approach of every joint to its set-point, q = q_r (1 − e^(−t/3)): it stays inside
 /// both funnels, so every step takes the full path.
-pub fn s1_like_trajectory() -> Vec<[f64; 6]> {
+pub fn s1_like_trajectory() -> Vec<[f64; JOINT_COUNT]> {
     let target = [30.0f64, 30.0, 30.0, 10.0, 30.0, 15.0].map(f64::to_radians);
     (0..STEPS_PER_RUN).map(|k| target.map(|qr| qr * (1.0 - (-(k as f64 * H) / 3.0).exp()))).collect()
 }
 
 /// Times `calls` steps of `law` over `q` (restarting at its end), each by two `Instant::now()`
 /// reads; returns the percentiles and how many steps reported a funnel clamp.
-pub fn time_steps(law: &mut dyn ControlLaw, q: &[[f64; 6]], calls: usize) -> (Percentiles, u64) {
+pub fn time_steps(law: &mut dyn ControlLaw, q: &[[f64; JOINT_COUNT]], calls: usize) -> (Percentiles, u64) {
     let mut hist = LatencyHistogram::new();
     let mut clamps = 0;
     let mut done = 0;

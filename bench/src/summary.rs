@@ -3,15 +3,19 @@
 
 use crate::control_loss::{ControlLoss, control_loss};
 use crate::histogram::{LatencyHistogram, Percentiles, format_ns};
-use crate::miss_causes::{MissCauses, miss_causes};
-use crate::run_folder::Columns;
+use crate::machine_baseline::ReadBaselineError;
+use crate::miss_causes::{MissCauses, MissCausesError, miss_causes};
+use crate::run_folder::{Columns, NoColumnError, ReadColumnsError};
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
-use pair_runtime::process::stats::{ControllerEnding, ControllerStats, Mode, PlantEnding, PlantStats, read_json};
+use ipc_types::JOINT_COUNT;
+use pair_runtime::process::stats::{
+    ControllerEnding, ControllerStats, Mode, PlantEnding, PlantStats, StatsReadError, read_json,
+};
 use pair_runtime::transport::Stranger;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Names of the latency histograms, in report order.
 pub const LATENCY_NAMES: [&str; 5] = ["round_trip", "compute", "sensor_one_way", "torque_one_way", "wake_lateness"];
@@ -162,8 +166,9 @@ pub struct Summary {
 }
 
 /// The latency samples of a run, ns, by name, from its `timing.csv`: wake lateness for every
-/// real-time cycle, the four transport/compute latencies for every cycle that was answered.
-pub fn latency_samples(timing: &Columns) -> Result<BTreeMap<&'static str, Vec<u64>>, String> {
+/// real-time cycle, the four transport/compute latencies for every cycle that was answered. The
+/// error names a column the file lacks (`rejected` and `late` may be missing, as in older files).
+pub fn latency_samples(timing: &Columns) -> Result<BTreeMap<&'static str, Vec<u64>>, NoColumnError> {
     let col = |n: &str| timing.column(n);
     let (scheduled, wake, publish) = (col("scheduled_ns")?, col("wake_ns")?, col("publish_ns")?);
     let (c_recv, c_send, t_recv, missed) =
@@ -191,7 +196,7 @@ pub fn latency_samples(timing: &Columns) -> Result<BTreeMap<&'static str, Vec<u6
 }
 
 /// The latency histograms of a run, from its `timing.csv` (see [`latency_samples`]).
-pub fn latency_histograms(timing: &Columns) -> Result<BTreeMap<&'static str, LatencyHistogram>, String> {
+pub fn latency_histograms(timing: &Columns) -> Result<BTreeMap<&'static str, LatencyHistogram>, NoColumnError> {
     Ok(latency_samples(timing)?
         .into_iter()
         .map(|(name, samples)| {
@@ -207,104 +212,159 @@ fn inside(e: f64, alpha: f64, delta: f64, non_negative: bool) -> bool {
     if non_negative { e > -delta * alpha && e < alpha } else { e > -alpha && e < delta * alpha }
 }
 
-/// Builds the summary of the run in `dir` for `scenario`.
-pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Result<Summary, String> {
-    let plant: PlantStats = read_json(&dir.join("plant_stats.json"))?;
-    let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
-    let timing = Columns::read(&dir.join("timing.csv"))?;
-    let log = Columns::read(&dir.join("controller.csv"))?;
-    let hist = latency_histograms(&timing)?;
+/// Why a run's [`Summary`] could not be built by [`summarize`].
+#[derive(Debug, thiserror::Error)]
+pub enum SummarizeError {
+    /// `plant_stats.json` or `controller_stats.json` is missing, was never finished (its process
+    /// was killed) or is not the stats file of this version.
+    #[error(transparent)]
+    Stats(#[from] StatsReadError),
+    /// `timing.csv` or `controller.csv` cannot be read.
+    #[error(transparent)]
+    Records(#[from] ReadColumnsError),
+    /// `timing.csv` or `controller.csv` lacks a column the summary is made of.
+    #[error(transparent)]
+    Column(#[from] NoColumnError),
+    /// The deadline misses could not be explained.
+    #[error(transparent)]
+    MissCauses(#[from] MissCausesError),
+    /// `baseline.json` is there but cannot be read.
+    #[error(transparent)]
+    Baseline(#[from] ReadBaselineError),
+}
 
-    let c = &scenario.controller;
-    let t_settle = c.settling_time_s;
-    let delta = c.delta;
-    let profile = DecayProfile::PrescribedTime { settling_time_s: t_settle, gamma: c.gamma };
-    let branch = |side: &[bool], i: usize| side.get(i).copied().unwrap_or(true);
-    // The funnel results are about the law's steps: a row answering a rejected sample repeats
-    // the last step's signals and would make a stretch without control look like one with it.
-    let steps: Vec<usize> = {
+/// The rows of `controller.csv` that are the law's steps, and their times.
+struct LawSteps<'a> {
+    log: &'a Columns,
+    /// Indexes of the rows that are steps: not the safe output answering a rejected sample,
+    /// which repeats the last step's signals and would make a stretch without control look like
+    /// one with it.
+    rows: Vec<usize>,
+    /// Their sample times, s.
+    t: Vec<f64>,
+}
+
+impl<'a> LawSteps<'a> {
+    fn of(log: &'a Columns) -> Result<Self, NoColumnError> {
         let row_status = log.column("status")?;
-        (0..log.len()).filter(|&k| (row_status[k] as u32) & ipc_types::status::REJECTED_MASK == 0).collect()
-    };
-    let pick = |column: Vec<f64>| -> Vec<f64> { steps.iter().map(|&k| column[k]).collect() };
-    let t = pick(log.column("t_s")?);
-    let has_step_after_t = t.iter().any(|tk| *tk >= t_settle);
-    let run_ended_s = plant.cycles as f64 * plant.period_s;
-    let after_t_note = match (steps.is_empty(), has_step_after_t) {
+        let rows = (0..log.len()).filter(|&k| (row_status[k] as u32) & ipc_types::status::REJECTED_MASK == 0).collect();
+        let mut steps = Self { log, rows, t: Vec::new() };
+        steps.t = steps.column("t_s")?;
+        Ok(steps)
+    }
+
+    /// Column `name` at the steps.
+    fn column(&self, name: &str) -> Result<Vec<f64>, NoColumnError> {
+        let column = self.log.column(name)?;
+        Ok(self.rows.iter().map(|&k| column[k]).collect())
+    }
+
+    /// Whether a step was logged at or after `t_settle`.
+    fn any_after(&self, t_settle: f64) -> bool {
+        self.t.iter().any(|tk| *tk >= t_settle)
+    }
+}
+
+/// Why the "after T" results are unknown, when they are: no step, a run that ended before T, or
+/// a law whose last step came before T.
+fn after_t_note(steps: &LawSteps, t_settle: f64, run_ended_s: f64) -> Option<String> {
+    match (steps.rows.is_empty(), steps.any_after(t_settle)) {
         (true, _) => Some("the controller logged no step, so nothing is known of the funnels".to_owned()),
         (false, false) if run_ended_s < t_settle => Some(format!(
             "the run ended at t = {run_ended_s:.3} s, before T = {t_settle} s: nothing is known of the steady-state regions"
         )),
         (false, false) => Some(format!(
             "the law's last step was at t = {:.3} s, before T = {t_settle} s (the run went on to t = {run_ended_s:.3} s without control): nothing is known of the steady-state regions",
-            t.last().copied().unwrap_or(0.0)
+            steps.t.last().copied().unwrap_or(0.0)
         )),
         (false, true) => None,
+    }
+}
+
+/// How joint `i` (0-based) did over the law's `steps`.
+fn joint_summary(
+    i: usize,
+    steps: &LawSteps,
+    scenario: &ControllerScenario,
+    ctrl: &ControllerStats,
+) -> Result<JointSummary, NoColumnError> {
+    let c = &scenario.controller;
+    let (t_settle, delta, t) = (c.settling_time_s, c.delta, &steps.t);
+    let j = i + 1;
+    let q_err = steps.column(&format!("q_err_{j}"))?;
+    let x = steps.column(&format!("x_{j}"))?;
+    let alpha_q_logged = steps.column(&format!("alpha_q_{j}"))?;
+    let alpha_x = steps.column(&format!("alpha_x_{j}"))?;
+    let tau = steps.column(&format!("tau_{j}"))?;
+    // A law without a q funnel (traditional PPC) is judged against the PTPPC's q funnel: the
+    // "practical bound" of the paper's comparison.
+    let profile = DecayProfile::PrescribedTime { settling_time_s: t_settle, gamma: c.gamma };
+    let q_funnel = PerformanceFunction { profile, initial: c.funnel_q.initial.0[i], steady: c.funnel_q.steady.0[i] };
+    let (bound_q, bound_x) = (c.funnel_q.steady.0[i], c.funnel_x.steady.0[i]);
+    let branch = |side: &[bool]| side.get(i).copied().unwrap_or(true);
+    let (qb, xb) = (branch(&ctrl.q_branch_non_negative), branch(&ctrl.x_branch_non_negative));
+    let logged = !steps.rows.is_empty();
+    let after = logged && steps.any_after(t_settle);
+    let mut js = JointSummary {
+        joint: j,
+        worst_abs_q_err_after_t: after.then_some(0.0),
+        bound_q,
+        worst_abs_x_after_t: after.then_some(0.0),
+        bound_x,
+        settled_at_s: logged.then_some(0.0),
+        x_settled_at_s: logged.then_some(0.0),
+        max_abs_tau: tau.iter().fold(0.0, |m, v| m.max(v.abs())),
+        q_inside_funnel_always: logged.then_some(true),
+        x_inside_funnel_always: logged.then_some(true),
+        q_inside_steady_region_after_t: after.then_some(true),
+        x_inside_steady_region_after_t: after.then_some(true),
     };
+    let and = |flag: &mut Option<bool>, v: bool| {
+        if let Some(f) = flag {
+            *f &= v;
+        }
+    };
+    let max = |worst: &mut Option<f64>, v: f64| {
+        if let Some(w) = worst {
+            *w = w.max(v);
+        }
+    };
+    for k in 0..steps.rows.len() {
+        let alpha_q = if alpha_q_logged[k].is_finite() { alpha_q_logged[k] } else { q_funnel.value(t[k]) };
+        and(&mut js.q_inside_funnel_always, inside(q_err[k], alpha_q, delta, qb));
+        and(&mut js.x_inside_funnel_always, inside(x[k], alpha_x[k], delta, xb));
+        let q_steady = inside(q_err[k], bound_q, delta, qb);
+        let x_steady = inside(x[k], bound_x, delta, xb);
+        let next_t = t.get(k + 1).copied();
+        if !q_steady {
+            js.settled_at_s = next_t;
+        }
+        if !x_steady {
+            js.x_settled_at_s = next_t;
+        }
+        if t[k] >= t_settle {
+            max(&mut js.worst_abs_q_err_after_t, q_err[k].abs());
+            max(&mut js.worst_abs_x_after_t, x[k].abs());
+            and(&mut js.q_inside_steady_region_after_t, q_steady);
+            and(&mut js.x_inside_steady_region_after_t, x_steady);
+        }
+    }
+    Ok(js)
+}
+
+/// Builds the summary of the run in `dir` for `scenario`.
+pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Result<Summary, SummarizeError> {
+    let plant: PlantStats = read_json(&dir.join("plant_stats.json"))?;
+    let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
+    let timing = Columns::read(&dir.join("timing.csv"))?;
+    let log = Columns::read(&dir.join("controller.csv"))?;
+    let hist = latency_histograms(&timing)?;
+    let steps = LawSteps::of(&log)?;
+    let t_settle = scenario.controller.settling_time_s;
+    let after_t_note = after_t_note(&steps, t_settle, plant.cycles as f64 * plant.period_s);
     let control_lost = control_loss(&timing, plant.period_s)?;
     let (_, causes) = miss_causes(dir, &timing, plant.deadline_us * 1000)?;
-    let mut joints = Vec::new();
-    for i in 0..6 {
-        let j = i + 1;
-        let q_err = pick(log.column(&format!("q_err_{j}"))?);
-        let x = pick(log.column(&format!("x_{j}"))?);
-        let alpha_q_logged = pick(log.column(&format!("alpha_q_{j}"))?);
-        let alpha_x = pick(log.column(&format!("alpha_x_{j}"))?);
-        let tau = pick(log.column(&format!("tau_{j}"))?);
-        // A law without a q funnel (traditional PPC) is judged against the PTPPC's q funnel:
-        // the "practical bound" of the paper's comparison.
-        let q_funnel =
-            PerformanceFunction { profile, initial: c.funnel_q.initial.0[i], steady: c.funnel_q.steady.0[i] };
-        let (bound_q, bound_x) = (c.funnel_q.steady.0[i], c.funnel_x.steady.0[i]);
-        let (qb, xb) = (branch(&ctrl.q_branch_non_negative, i), branch(&ctrl.x_branch_non_negative, i));
-        let logged = !steps.is_empty();
-        let after = logged && has_step_after_t;
-        let mut js = JointSummary {
-            joint: j,
-            worst_abs_q_err_after_t: after.then_some(0.0),
-            bound_q,
-            worst_abs_x_after_t: after.then_some(0.0),
-            bound_x,
-            settled_at_s: logged.then_some(0.0),
-            x_settled_at_s: logged.then_some(0.0),
-            max_abs_tau: tau.iter().fold(0.0, |m, v| m.max(v.abs())),
-            q_inside_funnel_always: logged.then_some(true),
-            x_inside_funnel_always: logged.then_some(true),
-            q_inside_steady_region_after_t: after.then_some(true),
-            x_inside_steady_region_after_t: after.then_some(true),
-        };
-        let and = |flag: &mut Option<bool>, v: bool| {
-            if let Some(f) = flag {
-                *f &= v;
-            }
-        };
-        let max = |worst: &mut Option<f64>, v: f64| {
-            if let Some(w) = worst {
-                *w = w.max(v);
-            }
-        };
-        for k in 0..steps.len() {
-            let alpha_q = if alpha_q_logged[k].is_finite() { alpha_q_logged[k] } else { q_funnel.value(t[k]) };
-            and(&mut js.q_inside_funnel_always, inside(q_err[k], alpha_q, delta, qb));
-            and(&mut js.x_inside_funnel_always, inside(x[k], alpha_x[k], delta, xb));
-            let q_steady = inside(q_err[k], bound_q, delta, qb);
-            let x_steady = inside(x[k], bound_x, delta, xb);
-            let next_t = t.get(k + 1).copied();
-            if !q_steady {
-                js.settled_at_s = next_t;
-            }
-            if !x_steady {
-                js.x_settled_at_s = next_t;
-            }
-            if t[k] >= t_settle {
-                max(&mut js.worst_abs_q_err_after_t, q_err[k].abs());
-                max(&mut js.worst_abs_x_after_t, x[k].abs());
-                and(&mut js.q_inside_steady_region_after_t, q_steady);
-                and(&mut js.x_inside_steady_region_after_t, x_steady);
-            }
-        }
-        joints.push(js);
-    }
+    let joints = (0..JOINT_COUNT).map(|i| joint_summary(i, &steps, scenario, &ctrl)).collect::<Result<Vec<_>, _>>()?;
     Ok(Summary {
         pair: pair.to_owned(),
         mode: plant.mode,
@@ -327,7 +387,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
         control_lost,
         controller_started: ctrl.steps > 0,
         after_t_note,
-        law_steps: steps.len() as u64,
+        law_steps: steps.rows.len() as u64,
         funnel_clamps: ctrl.q_clamps.iter().chain(&ctrl.x_clamps).sum(),
         settling_time_s: t_settle,
         latency_ns: hist.iter().map(|(k, h)| ((*k).to_owned(), h.percentiles().into())).collect(),
@@ -346,37 +406,101 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
             .map(|r| r.describe())
             .collect(),
         strangers: plant.strangers,
-        machine_baseline: crate::machine_baseline::read(dir).map_err(|e| e.to_string())?,
+        machine_baseline: crate::machine_baseline::read(dir)?,
     })
+}
+
+/// Why `misses.csv` could not be written by [`write_misses`].
+#[derive(Debug, thiserror::Error)]
+pub enum WriteMissesError {
+    /// `timing.csv` cannot be read.
+    #[error(transparent)]
+    Timing(#[from] ReadColumnsError),
+    /// The misses could not be explained.
+    #[error(transparent)]
+    MissCauses(#[from] MissCausesError),
+    /// The file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
 /// Writes `misses.csv` into `dir`: every deadline miss of the run with its cause (see
 /// [`crate::miss_causes`]), for a deadline of `deadline_ns`.
-pub fn write_misses(dir: &Path, deadline_ns: u64) -> Result<(), String> {
+pub fn write_misses(dir: &Path, deadline_ns: u64) -> Result<(), WriteMissesError> {
     let timing = Columns::read(&dir.join("timing.csv"))?;
     let (misses, _) = miss_causes(dir, &timing, deadline_ns)?;
-    crate::miss_causes::write_misses_csv(dir, &misses).map_err(|e| format!("cannot write misses.csv: {e}"))
+    crate::miss_causes::write_misses_csv(dir, &misses)
+        .map_err(|source| WriteMissesError::Write { path: dir.join("misses.csv"), source })
+}
+
+/// Why the histograms could not be written by [`write_histograms`].
+#[derive(Debug, thiserror::Error)]
+pub enum WriteHistogramsError {
+    /// `timing.csv` cannot be read.
+    #[error(transparent)]
+    Timing(#[from] ReadColumnsError),
+    /// `timing.csv` lacks a column of the latencies.
+    #[error(transparent)]
+    Column(#[from] NoColumnError),
+    /// `baseline.json` is there but cannot be read (its histograms go into `histograms.hlog`).
+    #[error(transparent)]
+    Baseline(#[from] ReadBaselineError),
+    /// A histogram file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
 /// Writes the run's histograms (`<name>.hgrm` each, and `histograms.hlog`) into `dir`.
-pub fn write_histograms(dir: &Path, duration_s: f64) -> Result<(), String> {
+pub fn write_histograms(dir: &Path, duration_s: f64) -> Result<(), WriteHistogramsError> {
+    let write = |path: PathBuf, fill: &dyn Fn(&mut Vec<u8>) -> std::io::Result<()>| {
+        let mut out = Vec::new();
+        fill(&mut out)
+            .and_then(|()| std::fs::write(&path, out))
+            .map_err(|source| WriteHistogramsError::Write { path, source })
+    };
     let timing = Columns::read(&dir.join("timing.csv"))?;
     let hist = latency_histograms(&timing)?;
     for (name, h) in &hist {
-        let mut out = Vec::new();
-        h.write_hgrm(&mut out).map_err(|e| e.to_string())?;
-        std::fs::write(dir.join(format!("{name}.hgrm")), out).map_err(|e| e.to_string())?;
+        write(dir.join(format!("{name}.hgrm")), &|out| h.write_hgrm(out))?;
     }
     let mut named: Vec<(&str, &LatencyHistogram)> = hist.iter().map(|(k, v)| (*k, v)).collect();
-    let baseline = crate::machine_baseline::read_histograms(dir).map_err(|e| e.to_string())?;
+    let baseline = crate::machine_baseline::read_histograms(dir)?;
     named.extend(baseline.iter().map(|(tag, h)| (tag.as_str(), h)));
-    let mut out = Vec::new();
-    crate::histogram::write_interval_log(&named, duration_s, &mut out).map_err(|e| e.to_string())?;
-    std::fs::write(dir.join("histograms.hlog"), out).map_err(|e| e.to_string())
+    write(dir.join("histograms.hlog"), &|out| crate::histogram::write_interval_log(&named, duration_s, out))
 }
 
 /// The summary as a human-readable table.
 pub fn format_table(s: &Summary) -> String {
+    let mut out = header_lines(s);
+    out.push_str(&latency_table(&s.latency_ns, |_| ""));
+    out.push_str(&format!(
+        "  {:<6}{:>14}{:>10}{:>14}{:>10}{:>12}{:>12}  {}\n",
+        "joint", "|q~| after T", "bound_q", "|x| after T", "bound_x", "settled at", "max|tau|", "funnels held"
+    ));
+    if !s.controller_started {
+        out.push_str("  the controller never started: no funnel results\n");
+        return out;
+    }
+    s.joints.iter().for_each(|j| out.push_str(&joint_row(j)));
+    out.push_str(&footnotes(s));
+    out
+}
+
+/// The table's lines above the latencies: the run, its misses, start-up, control, settings,
+/// records, strangers, loop speed and the machine baseline.
+fn header_lines(s: &Summary) -> String {
     let mut out = String::new();
     let lost =
         if s.control_lost.any() { format!(" · CONTROL LOST {:.3} s", s.control_lost.seconds) } else { String::new() };
@@ -436,54 +560,55 @@ pub fn format_table(s: &Summary) -> String {
     if let Some(b) = &s.machine_baseline {
         out.push_str(&format!("{}\n", crate::machine_baseline::format_line(b)));
     }
-    out.push_str(&format!(
-        "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n",
-        "latency", "count", "p50", "p99", "p99.9", "max"
-    ));
+    out
+}
+
+/// The latency table: its header, then one row per latency of [`LATENCY_NAMES`] that has
+/// samples, each followed by `note(name)`.
+fn latency_table(latency_ns: &BTreeMap<String, LatencyPercentiles>, note: impl Fn(&str) -> &'static str) -> String {
+    let mut out = format!("  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n", "latency", "count", "p50", "p99", "p99.9", "max");
     for name in LATENCY_NAMES {
-        if let Some(p) = s.latency_ns.get(name) {
-            if p.count == 0 {
-                continue;
-            }
+        if let Some(p) = latency_ns.get(name).filter(|p| p.count > 0) {
             out.push_str(&format!(
-                "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n",
+                "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}{}\n",
                 name.replace('_', " "),
                 p.count,
                 format_ns(p.p50),
                 format_ns(p.p99),
                 format_ns(p.p999),
-                format_ns(p.max)
+                format_ns(p.max),
+                note(name)
             ));
         }
     }
-    out.push_str(&format!(
-        "  {:<6}{:>14}{:>10}{:>14}{:>10}{:>12}{:>12}  {}\n",
-        "joint", "|q~| after T", "bound_q", "|x| after T", "bound_x", "settled at", "max|tau|", "funnels held"
-    ));
-    if !s.controller_started {
-        out.push_str("  the controller never started: no funnel results\n");
-        return out;
-    }
-    for j in &s.joints {
-        let held = match (j.q_inside_funnel_always, j.x_inside_funnel_always) {
-            (Some(true), Some(true)) => "q, x".to_owned(),
-            (Some(true), Some(false)) => "q only".to_owned(),
-            (Some(false), Some(true)) => "x only".to_owned(),
-            (Some(false), Some(false)) => "neither".to_owned(),
-            _ => "unknown".to_owned(),
-        };
-        let after = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |v| format!("{v:.2e}"));
-        out.push_str(&format!(
-            "  {:<6}{:>14}{:>10}{:>14}{:>10}{:>12}{:>12.3}  {held}\n",
-            j.joint,
-            after(j.worst_abs_q_err_after_t),
-            fit_column(j.bound_q, 10),
-            after(j.worst_abs_x_after_t),
-            fit_column(j.bound_x, 10),
-            j.settled_at_s.map_or("never".to_owned(), |t| format!("{t:.3} s")),
-            j.max_abs_tau
-        ));
-    }
+    out
+}
+
+/// One joint's row of the table.
+fn joint_row(j: &JointSummary) -> String {
+    let held = match (j.q_inside_funnel_always, j.x_inside_funnel_always) {
+        (Some(true), Some(true)) => "q, x",
+        (Some(true), Some(false)) => "q only",
+        (Some(false), Some(true)) => "x only",
+        (Some(false), Some(false)) => "neither",
+        _ => "unknown",
+    };
+    let after = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |v| format!("{v:.2e}"));
+    format!(
+        "  {:<6}{:>14}{:>10}{:>14}{:>10}{:>12}{:>12.3}  {held}\n",
+        j.joint,
+        after(j.worst_abs_q_err_after_t),
+        fit_column(j.bound_q, 10),
+        after(j.worst_abs_x_after_t),
+        fit_column(j.bound_x, 10),
+        j.settled_at_s.map_or("never".to_owned(), |t| format!("{t:.3} s")),
+        j.max_abs_tau
+    )
+}
+
+/// The lines below the joints: stalls, why the "after T" results are unknown, dropped samples.
+fn footnotes(s: &Summary) -> String {
+    let mut out = String::new();
     if s.stalled_cycles > 0 {
         out.push_str(&format!(
             "  stalled: {} cycles ran with zero torque while the controller was alive but silent\n",
@@ -567,9 +692,24 @@ pub struct ControllerSide {
     pub version_mismatches: u64,
 }
 
+/// Why a [`HostSideSummary`] could not be built by [`summarize_host_side`].
+#[derive(Debug, thiserror::Error)]
+pub enum HostSideError {
+    /// This side's stats file is missing, was never finished (its process was killed) or is not
+    /// the stats file of this version.
+    #[error(transparent)]
+    Stats(#[from] StatsReadError),
+    /// The plant's `timing.csv` cannot be read.
+    #[error(transparent)]
+    Records(#[from] ReadColumnsError),
+    /// The plant's `timing.csv` lacks a column of the latencies.
+    #[error(transparent)]
+    Column(#[from] NoColumnError),
+}
+
 /// The summary of the side of a two-host pair whose process ran in `dir`: the plant's if
 /// `plant_here`, else the controller's.
-pub fn summarize_host_side(dir: &Path, pair: &str, plant_here: bool) -> Result<HostSideSummary, String> {
+pub fn summarize_host_side(dir: &Path, pair: &str, plant_here: bool) -> Result<HostSideSummary, HostSideError> {
     let (plant, controller, records) = if plant_here {
         let stats: PlantStats = read_json(&dir.join("plant_stats.json"))?;
         let hist = latency_histograms(&Columns::read(&dir.join("timing.csv"))?)?;
@@ -622,24 +762,8 @@ pub fn format_host_side(s: &HostSideSummary) -> String {
             p.stalled_cycles,
             p.plant_ending
         ));
-        out.push_str(&format!(
-            "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}\n",
-            "latency", "count", "p50", "p99", "p99.9", "max"
-        ));
-        for name in LATENCY_NAMES {
-            if let Some(l) = p.latency_ns.get(name).filter(|l| l.count > 0) {
-                let clocks = if name.ends_with("one_way") { "  (two hosts' clocks)" } else { "" };
-                out.push_str(&format!(
-                    "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>10}{clocks}\n",
-                    name.replace('_', " "),
-                    l.count,
-                    format_ns(l.p50),
-                    format_ns(l.p99),
-                    format_ns(l.p999),
-                    format_ns(l.max)
-                ));
-            }
-        }
+        let clocks = |name: &str| if name.ends_with("one_way") { "  (two hosts' clocks)" } else { "" };
+        out.push_str(&latency_table(&p.latency_ns, clocks));
         out.push_str(
             "  one-way latencies subtract the controller host's monotonic clock from the plant host's: meaningful only on one machine\n",
         );

@@ -6,7 +6,7 @@
 //! outside those four (`[controller]`, `[reference]`, `[plant]`, `[run]`) is an error naming it and
 //! the nearest allowed one, and inside the tables read here unknown keys are errors, so neither a
 //! misspelt table nor a misspelt gain can silently fall back to a default. Files are read only if
-//! they are regular files of at most 1 MiB ([`crate::scenario_file`]). Per-joint values
+//! they are regular files of at most 1 MiB ([`read_scenario_text`], the `scenario-file` crate). Per-joint values
 //! take a number (all joints) or an array of six: scenario files are for the wire contract's
 //! [`JOINT_COUNT`] joints. See `scenarios/s1.toml` for a complete example.
 //!
@@ -42,10 +42,10 @@ use crate::performance::DecayProfile;
 use crate::ppc::TraditionalPpc;
 use crate::ptppc::Ptppc;
 use crate::reference::Reference;
-use crate::scenario_file::{check_top_level_tables, read_scenario_file};
 use crate::td::TdGains;
 use crate::validation::finite_each;
 use ipc_types::JOINT_COUNT;
+use scenario_file::{ScenarioReadError, check_top_level_tables};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -319,12 +319,22 @@ impl ReferenceConfig {
     }
 }
 
+/// Reads a scenario file's text as every reader of the controller does: a regular file of at
+/// most 1 MiB, refused before reading otherwise ([`ConfigError::Scenario`]); a file that cannot be
+/// read is [`ConfigError::Read`].
+pub fn read_scenario_text(path: &Path) -> Result<String, ConfigError> {
+    scenario_file::read_scenario_file(path).map_err(|e| match e {
+        ScenarioReadError::Refused(refused) => ConfigError::Scenario(refused),
+        ScenarioReadError::Io(message) => ConfigError::Read { path: path.display().to_string(), message },
+    })
+}
+
 impl ControllerScenario {
     /// Parses the `[controller]` and `[reference]` tables of a scenario's TOML text and validates
     /// them.
     ///
     /// A top-level table other than `[controller]`, `[reference]`, `[plant]` and `[run]` is
-    /// refused first ([`ConfigError::UnknownTable`]).
+    /// refused first ([`ConfigError::Scenario`]).
     pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
         check_top_level_tables(text)?;
         let scenario: Self = toml::from_str(text).map_err(|e| ConfigError::Parse { message: e.to_string() })?;
@@ -334,9 +344,9 @@ impl ControllerScenario {
     }
 
     /// Reads and validates a scenario file: a regular file of at most 1 MiB, refused before
-    /// reading otherwise ([`read_scenario_file`]).
+    /// reading otherwise ([`read_scenario_text`]).
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        Self::from_toml_str(&read_scenario_file(path)?)
+        Self::from_toml_str(&read_scenario_text(path)?)
     }
 
     /// Builds the configured law with its reference.

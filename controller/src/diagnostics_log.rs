@@ -7,11 +7,12 @@
 //! Plain `std::io` formatting: no CSV crate, so it is there without the `scenario` feature.
 
 use crate::law::{StepDiagnostics, StepOutput};
+use ipc_types::JOINT_COUNT;
 use std::io::{self, Write};
 
 /// One logged step of an `N`-joint law (default 6).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LogRecord<const N: usize = 6> {
+pub struct LogRecord<const N: usize = JOINT_COUNT> {
     /// Cycle index of the answered sample.
     pub cycle: u64,
     /// The law's diagnostics after the step.
@@ -68,7 +69,7 @@ mod tests {
     #[test]
     fn a_row_has_as_many_cells_as_the_header() {
         let mut buf = Vec::new();
-        write_csv(&[LogRecord::<6>::default()], &mut buf).unwrap();
+        write_csv(&[LogRecord::<JOINT_COUNT>::default()], &mut buf).unwrap();
         let text = String::from_utf8(buf).unwrap();
         let mut lines = text.lines();
         let header_cells = lines.next().unwrap().split(',').count();

@@ -2,6 +2,7 @@
 
 use crate::performance::{DecayProfile, PerformanceFunction, ProfileValue};
 use crate::transform::{Branch, ErrorTransform};
+use ipc_types::JOINT_COUNT;
 
 /// One joint's funnel evaluated at one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -20,7 +21,7 @@ pub struct FunnelSample {
 
 /// `N` funnels α_i(t) = φ(t)(α⁰_i − α^∞_i) + α^∞_i with one profile φ and one δ.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FunnelSet<const N: usize = 6> {
+pub struct FunnelSet<const N: usize = JOINT_COUNT> {
     /// Shared decay profile.
     pub profile: DecayProfile,
     /// α⁰ per joint.
@@ -90,7 +91,12 @@ mod tests {
     use super::*;
 
     fn s1_q() -> FunnelSet {
-        FunnelSet::new(DecayProfile::PrescribedTime { settling_time_s: 20.0, gamma: 0.8 }, [1.32; 6], [0.01; 6], 0.9)
+        FunnelSet::new(
+            DecayProfile::PrescribedTime { settling_time_s: 20.0, gamma: 0.8 },
+            [1.32; JOINT_COUNT],
+            [0.01; JOINT_COUNT],
+            0.9,
+        )
     }
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
@@ -119,8 +125,8 @@ mod tests {
     #[test]
     fn after_t_the_funnel_is_its_steady_width_and_h_is_zero() {
         let mut set = s1_q();
-        set.fix_branches(&[0.001; 6]);
-        let out = set.evaluate(set.profile.evaluate(30.0), &[0.005; 6]);
+        set.fix_branches(&[0.001; JOINT_COUNT]);
+        let out = set.evaluate(set.profile.evaluate(30.0), &[0.005; JOINT_COUNT]);
         // α = 0.01, θ = 0.5: R = 1.9/(1.4·0.5)/0.01 = 271.42857142857144.
         assert!(close(out[0].alpha, 0.01, 1e-15));
         assert!(close(out[0].r, 271.42857142857144, 1e-13));

@@ -1,7 +1,7 @@
 //! The interface every control law offers to the processes, replay and benchmarks, for an arm of
 //! `N` joints (default 6, the wire contract's [`ipc_types::JOINT_COUNT`]).
 
-use ipc_types::status;
+use ipc_types::{JOINT_COUNT, status};
 use thiserror::Error;
 
 /// Status bits of one step; the bit layout is the wire contract's ([`ipc_types::status`]).
@@ -51,7 +51,7 @@ const fn bit_index(joint: usize) -> u32 {
 
 /// Torques and status of one control step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepOutput<const N: usize = 6> {
+pub struct StepOutput<const N: usize = JOINT_COUNT> {
     /// Joint torques τ, N m; always finite.
     pub tau_nm: [f64; N],
     /// How the torque was obtained.
@@ -75,7 +75,7 @@ impl<const N: usize> Default for StepOutput<N> {
 
 /// Internal signals of the last accepted step, for logs, summaries and plots.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepDiagnostics<const N: usize = 6> {
+pub struct StepDiagnostics<const N: usize = JOINT_COUNT> {
     /// Time since start t − t0 (the funnels' clock), s.
     pub time_s: f64,
     /// Reference q_r(t), rad.
@@ -121,7 +121,7 @@ impl<const N: usize> Default for StepDiagnostics<N> {
 
 /// Counts of notable events since start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StepCounters<const N: usize = 6> {
+pub struct StepCounters<const N: usize = JOINT_COUNT> {
     /// Accepted steps (including the first).
     pub steps: u64,
     /// Steps on which joint i's θ_q was clamped into Ω.
@@ -204,7 +204,7 @@ pub enum InitialConditionError {
 /// Lifecycle: [`start`](Self::start) with the first sample (checks Theorem 1's initial
 /// conditions), then [`step`](Self::step) once per sample. `step` before a successful start
 /// returns the safe output with [`status::NOT_STARTED`].
-pub trait ControlLaw<const N: usize = 6>: Send {
+pub trait ControlLaw<const N: usize = JOINT_COUNT>: Send {
     /// Short name, e.g. `"ptppc"`.
     fn name(&self) -> &'static str;
 

@@ -54,8 +54,6 @@ pub mod ptppc;
 pub mod reference;
 #[cfg(feature = "scenario")]
 pub mod replay;
-#[cfg(feature = "scenario")]
-pub mod scenario_file;
 pub mod td;
 pub mod tracking;
 pub mod transform;
@@ -70,5 +68,8 @@ pub use params::{DEFAULT_TORQUE_LIMIT_NM, FunnelParams, PtppcParams, TdParams, T
 pub use ppc::{TraditionalPpc, TraditionalPpcTerms};
 pub use ptppc::{Ptppc, PtppcTerms};
 pub use reference::Reference;
+/// Why a scenario file was refused as a whole ([`ConfigError::Scenario`]).
+#[cfg(feature = "scenario")]
+pub use scenario_file::ScenarioFileError;
 pub use td::TdGains;
 pub use validation::ConfigError;

@@ -9,6 +9,7 @@ use crate::funnel::FunnelSet;
 use crate::performance::DecayProfile;
 use crate::td::TdGains;
 use crate::validation::{ConfigError, open_interval, positive, positive_each};
+use ipc_types::JOINT_COUNT;
 
 /// Default torque limit per joint, N m. The paper has none; its S1 torques stay below 15 N m.
 pub const DEFAULT_TORQUE_LIMIT_NM: f64 = 100.0;
@@ -18,7 +19,7 @@ pub const MAX_TD_SUBSTEPS: u32 = 1000;
 
 /// α⁰ and α^T (or α^∞) of one family of funnels, per joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FunnelParams<const N: usize = 6> {
+pub struct FunnelParams<const N: usize = JOINT_COUNT> {
     /// α⁰ per joint (rad for q, rad/s for x); must exceed `steady`.
     pub initial: [f64; N],
     /// α^T (or α^∞) per joint, the steady-state half-width; > 0.
@@ -55,7 +56,7 @@ impl<const N: usize> FunnelParams<N> {
 
 /// Tracking differentiator gains per joint, eq. (15), and the integration sub-steps.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TdParams<const N: usize = 6> {
+pub struct TdParams<const N: usize = JOINT_COUNT> {
     /// Gains per joint (all > 0).
     pub gains: [TdGains; N],
     /// Backward-Euler sub-steps per sample interval, 1 to [`MAX_TD_SUBSTEPS`].
@@ -96,7 +97,7 @@ impl<const N: usize> TdParams<N> {
 /// Parameters of the PTPPC, eqs. (20)–(29): funnels on q̃ and x narrowing to their steady widths at
 /// the prescribed time T.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PtppcParams<const N: usize = 6> {
+pub struct PtppcParams<const N: usize = JOINT_COUNT> {
     /// Overshoot index δ ∈ (0, 1).
     pub delta: f64,
     /// Decrease-rate index γ ∈ (0, 1) of eq. (6).
@@ -168,7 +169,7 @@ impl<const N: usize> PtppcParams<N> {
 /// Parameters of the traditional PPC of the paper's comparison: an exponential funnel, eq. (52),
 /// on x only.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TraditionalPpcParams<const N: usize = 6> {
+pub struct TraditionalPpcParams<const N: usize = JOINT_COUNT> {
     /// Overshoot index δ ∈ (0, 1).
     pub delta: f64,
     /// ξ of eq. (20), 1/s (> 0).
@@ -213,14 +214,14 @@ impl<const N: usize> TraditionalPpcParams<N> {
 mod tests {
     use super::*;
 
-    fn s1() -> PtppcParams<6> {
+    fn s1() -> PtppcParams<JOINT_COUNT> {
         PtppcParams {
             delta: 0.9,
             gamma: 0.8,
             xi: 0.6,
             k: [3.0, 25.0, 6.0, 8.0, 25.0, 5.0],
             settling_time_s: 20.0,
-            torque_limit_nm: [DEFAULT_TORQUE_LIMIT_NM; 6],
+            torque_limit_nm: [DEFAULT_TORQUE_LIMIT_NM; JOINT_COUNT],
             funnel_q: FunnelParams::uniform(1.32, 0.01),
             funnel_x: FunnelParams::uniform(1.72, 0.1),
             td: TdParams::default(),

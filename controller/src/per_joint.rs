@@ -1,17 +1,18 @@
 //! A configuration value given either once for all six joints or as an array of six.
 
+use ipc_types::JOINT_COUNT;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use std::fmt;
 
 /// Six per-joint numbers; in TOML either `k = 3.0` (all joints) or `k = [3, 25, 6, 8, 25, 5]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PerJoint(pub [f64; 6]);
+pub struct PerJoint(pub [f64; JOINT_COUNT]);
 
 impl PerJoint {
     /// The same value for every joint.
     pub const fn all(v: f64) -> Self {
-        Self([v; 6])
+        Self([v; JOINT_COUNT])
     }
 }
 
@@ -39,14 +40,14 @@ impl<'de> Deserialize<'de> for PerJoint {
             }
 
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PerJoint, A::Error> {
-                let mut out = [0.0; 6];
+                let mut out = [0.0; JOINT_COUNT];
                 for (i, slot) in out.iter_mut().enumerate() {
                     *slot = seq
                         .next_element::<f64>()?
                         .ok_or_else(|| de::Error::invalid_length(i, &"an array of exactly 6 numbers"))?;
                 }
                 if seq.next_element::<f64>()?.is_some() {
-                    return Err(de::Error::invalid_length(7, &"an array of exactly 6 numbers"));
+                    return Err(de::Error::invalid_length(JOINT_COUNT + 1, &"an array of exactly 6 numbers"));
                 }
                 Ok(PerJoint(out))
             }

@@ -18,10 +18,11 @@ use crate::td::TrackingDifferentiator;
 use crate::tracking::{TrackingCore, TrackingErrors, check_auxiliary_funnels};
 use crate::transform::Branch;
 use crate::validation::ConfigError;
+use ipc_types::JOINT_COUNT;
 
 /// Exponential-funnel PPC on x only, for `N` joints (default 6). Built by `TraditionalPpc::new`
 /// from [`TraditionalPpcParams`]; runs as a [`ControlLaw`](crate::ControlLaw).
-pub type TraditionalPpc<const N: usize = 6> = FunnelLaw<N, TraditionalPpcTerms<N>>;
+pub type TraditionalPpc<const N: usize = JOINT_COUNT> = FunnelLaw<N, TraditionalPpcTerms<N>>;
 
 /// The traditional PPC's funnel terms: τ = −k R_x η_x on an exponential funnel of x.
 #[derive(Debug, Clone)]

@@ -19,11 +19,12 @@ use crate::td::TrackingDifferentiator;
 use crate::tracking::{TrackingCore, TrackingErrors, check_angle_funnels, check_auxiliary_funnels};
 use crate::transform::Branch;
 use crate::validation::ConfigError;
+use ipc_types::JOINT_COUNT;
 
 /// The paper's controller for `N` joints (default 6): funnels on q̃ and x, both narrowing to their
 /// steady width at T. Built by `Ptppc::new` from [`PtppcParams`]; runs as a
 /// [`ControlLaw`](crate::ControlLaw).
-pub type Ptppc<const N: usize = 6> = FunnelLaw<N, PtppcTerms<N>>;
+pub type Ptppc<const N: usize = JOINT_COUNT> = FunnelLaw<N, PtppcTerms<N>>;
 
 /// The PTPPC's funnel terms: eq. (29) on funnels of q̃ and x.
 #[derive(Debug, Clone)]

@@ -1,10 +1,11 @@
 //! Joint-angle references q_r(t) and their velocities q̇_r(t).
 
 use crate::validation::{ConfigError, finite_each};
+use ipc_types::JOINT_COUNT;
 
 /// A reference trajectory for `N` joints (default 6); t is the scenario's simulated time, seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Reference<const N: usize = 6> {
+pub enum Reference<const N: usize = JOINT_COUNT> {
     /// Constant set-point q_r (rad), q̇_r = 0 (scenarios S1–S3, S5).
     SetPoint {
         /// Target joint angles, rad.
@@ -23,15 +24,15 @@ pub enum Reference<const N: usize = 6> {
     },
 }
 
-impl Reference<6> {
+impl Reference<JOINT_COUNT> {
     /// Eq. (51) as printed: q_r1 = −q_r2 = 0.436 sin(0.025π t + 0.5π) + 0.436, likewise 0.262
     /// for joints 3–4 and 0.175 for joints 5–6.
     pub fn paper_eq51() -> Self {
         let a = [0.436, -0.436, 0.262, -0.262, 0.175, -0.175];
         Self::Sinusoid {
             amplitude_rad: a,
-            angular_frequency_rad_s: [0.025 * std::f64::consts::PI; 6],
-            phase_rad: [0.5 * std::f64::consts::PI; 6],
+            angular_frequency_rad_s: [0.025 * std::f64::consts::PI; JOINT_COUNT],
+            phase_rad: [0.5 * std::f64::consts::PI; JOINT_COUNT],
             offset_rad: a,
         }
     }
@@ -80,7 +81,7 @@ mod tests {
         let r = Reference::paper_eq51();
         let (q0, qd0) = r.at(0.0);
         let expected = [0.872, -0.872, 0.524, -0.524, 0.35, -0.35];
-        for i in 0..6 {
+        for i in 0..JOINT_COUNT {
             assert!((q0[i] - expected[i]).abs() < 1e-12);
             assert!(qd0[i].abs() < 1e-12);
         }
@@ -89,7 +90,7 @@ mod tests {
             let (qp, _) = r.at(t + h);
             let (qm, _) = r.at(t - h);
             let (_, qd) = r.at(t);
-            for i in 0..6 {
+            for i in 0..JOINT_COUNT {
                 assert!(((qp[i] - qm[i]) / (2.0 * h) - qd[i]).abs() < 1e-9);
             }
         }

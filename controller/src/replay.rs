@@ -15,16 +15,17 @@
 //! file that was already there is left byte-identical.
 
 use crate::law::{ControlLaw, InitialConditionError};
+use ipc_types::JOINT_COUNT;
 use std::fs::{File, OpenOptions};
 use std::io::{BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// The input header the replay expects.
-pub const INPUT_HEADER: [&str; 7] = ["t", "q1", "q2", "q3", "q4", "q5", "q6"];
+pub const INPUT_HEADER: [&str; 1 + JOINT_COUNT] = ["t", "q1", "q2", "q3", "q4", "q5", "q6"];
 
 /// The output header the replay writes.
-pub const OUTPUT_HEADER: [&str; 8] = ["t", "tau1", "tau2", "tau3", "tau4", "tau5", "tau6", "status"];
+pub const OUTPUT_HEADER: [&str; 2 + JOINT_COUNT] = ["t", "tau1", "tau2", "tau3", "tau4", "tau5", "tau6", "status"];
 
 /// Why a replay stopped.
 #[derive(Debug, Error)]
@@ -110,17 +111,8 @@ pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) ->
 
     let mut summary = ReplaySummary::default();
     let mut record = csv::StringRecord::new();
-    let mut row = [0.0f64; 7];
-    let mut cells = [
-        String::new(),
-        String::new(),
-        String::new(),
-        String::new(),
-        String::new(),
-        String::new(),
-        String::new(),
-        String::new(),
-    ];
+    let mut row = [0.0f64; 1 + JOINT_COUNT];
+    let mut cells: [String; 2 + JOINT_COUNT] = std::array::from_fn(|_| String::new());
     loop {
         let line = reader.position().line();
         match reader.read_record(&mut record) {
@@ -128,10 +120,10 @@ pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) ->
             Ok(true) => {}
             Err(e) => return Err(ReplayError::Row { line, message: e.to_string() }),
         }
-        if record.len() != 7 {
+        if record.len() != INPUT_HEADER.len() {
             return Err(ReplayError::Row {
                 line,
-                message: format!("has {} cells; expected 7 (t and q1..q6)", record.len()),
+                message: format!("has {} cells; expected {} (t and q1..q6)", record.len(), INPUT_HEADER.len()),
             });
         }
         for (i, cell) in record.iter().enumerate() {
@@ -141,7 +133,7 @@ pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) ->
             })?;
         }
         let t = row[0];
-        let q: [f64; 6] = std::array::from_fn(|i| row[i + 1]);
+        let q: [f64; JOINT_COUNT] = std::array::from_fn(|i| row[i + 1]);
         let out = if summary.samples == 0 { law.start(t, &q)? } else { law.step(t, &q) };
         summary.samples += 1;
         summary.rejected += u64::from(out.status.is_rejected());
@@ -153,10 +145,10 @@ pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) ->
             c.clear();
         }
         let _ = write!(cells[0], "{t}");
-        for i in 0..6 {
+        for i in 0..JOINT_COUNT {
             let _ = write!(cells[i + 1], "{}", out.tau_nm[i]);
         }
-        let _ = write!(cells[7], "{}", out.status.0);
+        let _ = write!(cells[1 + JOINT_COUNT], "{}", out.status.0);
         writer.write_record(&cells).map_err(write_err)?;
     }
     writer.flush().map_err(write_err)?;
@@ -249,18 +241,34 @@ enum OutputTarget {
     Stream,
 }
 
-fn output_target(output: &Path) -> Result<OutputTarget, String> {
+/// Why an output path cannot be written ([`output_target`]); the message follows the path in
+/// [`ReplayError::Output`].
+#[derive(Debug, Error)]
+enum OutputTargetError {
+    /// The output is an existing folder.
+    #[error("it is a folder; allowed: a regular file or a new path")]
+    Folder,
+    /// The existing file's real path could not be resolved.
+    #[error("{0}")]
+    Unresolved(std::io::Error),
+    /// The path ends in `..` or is a root: it names no file.
+    #[error("it does not name a file")]
+    NoFileName,
+}
+
+/// How `output` is written: through a temporary file renamed over it, or directly.
+fn output_target(output: &Path) -> Result<OutputTarget, OutputTargetError> {
     match std::fs::metadata(output) {
-        Ok(meta) if meta.is_dir() => Err("it is a folder; allowed: a regular file or a new path".into()),
+        Ok(meta) if meta.is_dir() => Err(OutputTargetError::Folder),
         Ok(meta) if meta.is_file() => Ok(OutputTarget::Replace {
             // An existing symlink keeps pointing at the file it names, which is replaced.
-            final_path: std::fs::canonicalize(output).map_err(|e| e.to_string())?,
+            final_path: std::fs::canonicalize(output).map_err(OutputTargetError::Unresolved)?,
             permissions: Some(meta.permissions()),
         }),
         Ok(_) => Ok(OutputTarget::Stream),
         Err(_) => {
             if output.file_name().is_none() {
-                return Err("it does not name a file".into());
+                return Err(OutputTargetError::NoFileName);
             }
             Ok(OutputTarget::Replace { final_path: output.to_path_buf(), permissions: None })
         }
@@ -296,7 +304,7 @@ fn create_temp_beside(final_path: &Path) -> std::io::Result<(File, TempOutput)> 
 pub fn replay_file(law: &mut dyn ControlLaw, input: &Path, output: &Path) -> Result<ReplaySummary, ReplayError> {
     refuse_output_among_inputs(output, &[("--input", input)])?;
     let output_error = |message: String| ReplayError::Output { path: output.display().to_string(), message };
-    let target = output_target(output).map_err(output_error)?;
+    let target = output_target(output).map_err(|e| output_error(e.to_string()))?;
     let reader = File::open(input)
         .map_err(|e| ReplayError::OpenInput { path: input.display().to_string(), message: e.to_string() })?;
     let reader = BufReader::new(reader);

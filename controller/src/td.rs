@@ -24,6 +24,8 @@
 //! arguments are saturated at ±[`SINH_ARGUMENT_LIMIT`] so that nothing overflows for any finite
 //! input (g stays increasing with g′ ≥ 1), and the saturation is reported.
 
+use ipc_types::JOINT_COUNT;
+
 /// Largest |argument| passed to sinh/cosh (sinh(40) ≈ 1.2e17). Reached only for angle errors
 /// above 40/s1 rad or velocity estimates above 40·p0/s2 rad/s (4.4 rad, 80 rad/s with the paper's
 /// gains), far outside any physical motion of the arm.
@@ -258,7 +260,7 @@ pub fn backward_euler_step_all<const N: usize>(
 
 /// `N` joints' differentiators (default 6) integrated together at the controller's sample period.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TrackingDifferentiator<const N: usize = 6> {
+pub struct TrackingDifferentiator<const N: usize = JOINT_COUNT> {
     gains: [TdGains; N],
     substeps: u32,
     states: [TdState; N],
@@ -350,15 +352,15 @@ mod tests {
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
-        let gains = [TdGains::PAPER; 6];
+        let gains = [TdGains::PAPER; JOINT_COUNT];
         for _ in 0..1000 {
-            let mut states: [TdState; 6] =
+            let mut states: [TdState; JOINT_COUNT] =
                 std::array::from_fn(|_| TdState { position: next(), velocity: next() * 0.5 });
-            let q: [f64; 6] = std::array::from_fn(|j| states[j].position + next() * 0.05);
-            let expected: [TdState; 6] =
+            let q: [f64; JOINT_COUNT] = std::array::from_fn(|j| states[j].position + next() * 0.05);
+            let expected: [TdState; JOINT_COUNT] =
                 std::array::from_fn(|j| backward_euler_step(&gains[j], states[j], q[j], 1e-3).0);
             backward_euler_step_all(&gains, &mut states, &q, 1e-3);
-            for j in 0..6 {
+            for j in 0..JOINT_COUNT {
                 assert!(
                     (states[j].velocity - expected[j].velocity).abs() < 1e-11,
                     "{:?} vs {:?}",

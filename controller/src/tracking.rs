@@ -5,6 +5,7 @@ use crate::funnel::FunnelSet;
 use crate::law::{InitialConditionError, StepCounters, StepOutput, StepStatus};
 use crate::reference::Reference;
 use crate::td::TrackingDifferentiator;
+use ipc_types::JOINT_COUNT;
 use ipc_types::status;
 
 /// Longest interval between two samples that the law integrates over, s: 1000 periods at 1 kHz.
@@ -28,7 +29,7 @@ pub const RESYNC_SAMPLES: u32 = 3;
 
 /// Tracking errors of `N` joints at one accepted sample: what a law's funnel terms see.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackingErrors<const N: usize = 6> {
+pub struct TrackingErrors<const N: usize = JOINT_COUNT> {
     /// Time since start (the funnels' clock), s.
     pub since_start_s: f64,
     /// q_r(t), rad.

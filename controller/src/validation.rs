@@ -25,48 +25,11 @@ pub enum ConfigError {
         /// The parser's message, with line and column.
         message: String,
     },
-    /// The path is not a regular file (a directory, a FIFO, a device, …); it was not opened.
-    #[error(
-        "scenario file {path} is {kind}, not a regular file; allowed: a regular file of at most 1048576 bytes (1 MiB)"
-    )]
-    NotARegularFile {
-        /// The path given.
-        path: String,
-        /// What it is instead, e.g. `a directory`, `a FIFO (named pipe)`, `a character device`.
-        kind: &'static str,
-    },
-    /// The file is larger than the limit of 1 MiB (`scenario_file::MAX_SCENARIO_FILE_BYTES`).
-    #[error("scenario file {path} is {size} bytes; allowed: at most {limit} bytes (1 MiB)")]
-    TooLarge {
-        /// The path given.
-        path: String,
-        /// The size found, bytes (for a file that grew while being read: the bytes read, one more
-        /// than the limit).
-        size: u64,
-        /// The limit, bytes.
-        limit: u64,
-    },
-    /// A top-level table other than `[controller]`, `[reference]`, `[plant]` and `[run]`.
-    #[error(
-        "scenario file has an unknown top-level table `[{table}]`; allowed: `[controller]`, `[reference]`, `[plant]`, \
-         `[run]`{}",
-        did_you_mean(suggestion.as_deref())
-    )]
-    UnknownTable {
-        /// The table's name as written.
-        table: String,
-        /// The allowed table nearest to it (edit distance ≤ 2), if any.
-        suggestion: Option<String>,
-    },
-    /// A key at the top level, outside every table.
-    #[error(
-        "scenario file has the key `{key}` outside every table; allowed at the top level: the tables `[controller]`, \
-         `[reference]`, `[plant]`, `[run]`"
-    )]
-    TopLevelKey {
-        /// The key as written.
-        key: String,
-    },
+    /// The file is not a regular file of at most 1 MiB, or has a top-level table other than
+    /// the four (the scenario-file format's own checks, shared with the plant's readers).
+    #[cfg(feature = "scenario")]
+    #[error(transparent)]
+    Scenario(#[from] scenario_file::ScenarioFileError),
     /// A number lies outside its allowed range.
     #[error("{field} = {value} is out of range: allowed {allowed}")]
     OutOfRange {
@@ -96,12 +59,6 @@ pub enum ConfigError {
         /// What is needed instead.
         reason: String,
     },
-}
-
-/// `; did you mean `[name]`?` for a suggestion, nothing otherwise (the tail of
-/// [`ConfigError::UnknownTable`]'s message).
-fn did_you_mean(suggestion: Option<&str>) -> String {
-    suggestion.map(|s| format!("; did you mean `[{s}]`?")).unwrap_or_default()
 }
 
 /// Checks that `value` lies in the open interval (lo, hi).

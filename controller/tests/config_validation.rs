@@ -1,7 +1,7 @@
 //! Every validation rule refuses a bad value with a message naming the key, the value and what is
 //! allowed.
 
-use controller::{ConfigError, ControlLaw, ControllerScenario, InitialConditionError};
+use controller::{ConfigError, ControlLaw, ControllerScenario, InitialConditionError, ScenarioFileError};
 
 const S1: &str = include_str!("../../scenarios/s1.toml");
 
@@ -165,7 +165,7 @@ const RN_MESSAGE: &str = "scenario file has an unknown top-level table `[rn]`; a
 fn an_unknown_top_level_table_is_refused_naming_it_the_allowed_ones_and_the_nearest() {
     let (err, msg) = refused(&S1.replace("[run]", "[rn]"));
     assert!(
-        matches!(err, ConfigError::UnknownTable { ref table, ref suggestion } if table == "rn" && suggestion.as_deref() == Some("run")),
+        matches!(err, ConfigError::Scenario(ScenarioFileError::UnknownTable { ref table, ref suggestion }) if table == "rn" && suggestion.as_deref() == Some("run")),
         "{err:?}"
     );
     assert_eq!(msg, RN_MESSAGE);
@@ -213,7 +213,10 @@ fn a_scenario_file_larger_than_one_mib_is_refused_naming_the_path_the_size_and_t
     let over = dir.join("over.toml");
     std::fs::write(&over, s1_of_size((1 << 20) + 1)).unwrap();
     let err = ControllerScenario::from_file(&over).expect_err("1 MiB + 1 byte");
-    assert!(matches!(err, ConfigError::TooLarge { size: 1_048_577, limit: 1_048_576, .. }), "{err:?}");
+    assert!(
+        matches!(err, ConfigError::Scenario(ScenarioFileError::TooLarge { size: 1_048_577, limit: 1_048_576, .. })),
+        "{err:?}"
+    );
     assert_eq!(
         err.to_string(),
         format!("scenario file {} is 1048577 bytes; allowed: at most 1048576 bytes (1 MiB)", over.display())
@@ -243,7 +246,11 @@ fn a_scenario_path_that_is_not_a_regular_file_is_refused_before_reading() {
         (dir.clone(), "a directory"),
     ] {
         let err = from_file_within_10_s(&path).expect_err("not a regular file");
-        assert!(matches!(err, ConfigError::NotARegularFile { .. }), "{}: {err:?}", path.display());
+        assert!(
+            matches!(err, ConfigError::Scenario(ScenarioFileError::NotARegularFile { .. })),
+            "{}: {err:?}",
+            path.display()
+        );
         assert_eq!(
             err.to_string(),
             format!(

@@ -8,7 +8,7 @@ use serde::Deserialize;
 use crate::error::ScenarioFileError;
 use crate::error::{ModelLoadError, PlantConfigError};
 use crate::model::ArmModel;
-use crate::scenario_file::{ScenarioReadError, check_top_level_tables, read_scenario_file};
+use scenario_file::{ScenarioReadError, check_top_level_tables, read_scenario_file};
 
 /// Settings of the simulated plant, read from the `[plant]` table of a TOML file.
 ///
@@ -64,8 +64,9 @@ pub struct PlantConfig {
 /// PD driving the arm to the S1 set-point, base PD and disturbance on) the joint angles with 1, 2, 4 and 10
 /// sub-steps differ from a 40-sub-step reference by at most 5e-14 rad (round-off); the plant's own
 /// dynamics are slow (base PD ≤ 0.5 Hz, joint rates of a few rad/s, armature-dominated joints), and the
-/// stiff part of the loop (the controller's differentiator) lives in the controller. More sub-steps
-/// cost ≈ 9 µs each in release and buy nothing here; raise `substeps` for models with much faster motion.
+/// stiff part of the loop (the controller's differentiator) lives in the controller. Each more sub-step
+/// costs about one more plant step (`docs/performance.md`, "Plant dynamics") and buys nothing here; raise
+/// `substeps` for models with much faster motion.
 pub const DEFAULT_SUBSTEPS: u32 = 1;
 
 impl Default for PlantConfig {

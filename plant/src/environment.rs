@@ -108,6 +108,7 @@ impl<const N: usize> Disturbance<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::SPACE_ARM_JOINTS;
 
     #[test]
     fn the_pd_torque_opposes_a_small_rotation_with_the_proportional_gain() {
@@ -135,7 +136,7 @@ mod tests {
 
     #[test]
     fn the_disturbance_peaks_at_its_amplitude_with_evenly_spread_phases() {
-        let d = Disturbance::<6>::new(0.1, 0.1);
+        let d = Disturbance::<SPACE_ARM_JOINTS>::new(0.1, 0.1);
         let mut peak: f64 = 0.0;
         for k in 0..1000 {
             let (joints, base) = d.at(k as f64 * 0.01);

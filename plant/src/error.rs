@@ -118,54 +118,9 @@ pub enum ModelLoadError {
     },
 }
 
-/// Why a scenario file was refused as a whole, before its tables were read. The plant's and the
-/// run's readers ([`PlantConfigError::Scenario`], [`RunConfigError::Scenario`](crate::run_config::RunConfigError::Scenario))
-/// give these with the same messages as the controller's reader.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ScenarioFileError {
-    /// The path is not a regular file (a directory, a FIFO, a device, …); it was not opened.
-    #[error(
-        "scenario file {path} is {kind}, not a regular file; allowed: a regular file of at most 1048576 bytes (1 MiB)"
-    )]
-    NotARegularFile {
-        /// The path given.
-        path: String,
-        /// What it is instead, e.g. `a directory`, `a FIFO (named pipe)`, `a character device`.
-        kind: &'static str,
-    },
-    /// The file is larger than [`MAX_SCENARIO_FILE_BYTES`](crate::scenario_file::MAX_SCENARIO_FILE_BYTES).
-    #[error("scenario file {path} is {size} bytes; allowed: at most {limit} bytes (1 MiB)")]
-    TooLarge {
-        /// The path given.
-        path: String,
-        /// The size found, bytes (for a file that grew while being read: the bytes read, one more
-        /// than the limit).
-        size: u64,
-        /// The limit, bytes.
-        limit: u64,
-    },
-    /// A top-level table other than `[controller]`, `[reference]`, `[plant]` and `[run]`.
-    #[error(
-        "scenario file has an unknown top-level table `[{table}]`; allowed: `[controller]`, `[reference]`, `[plant]`, \
-         `[run]`{}",
-        crate::scenario_file::did_you_mean(suggestion.as_deref())
-    )]
-    UnknownTable {
-        /// The table's name as written.
-        table: String,
-        /// The allowed table nearest to it (edit distance ≤ 2), if any.
-        suggestion: Option<String>,
-    },
-    /// A key at the top level, outside every table.
-    #[error(
-        "scenario file has the key `{key}` outside every table; allowed at the top level: the tables `[controller]`, \
-         `[reference]`, `[plant]`, `[run]`"
-    )]
-    TopLevelKey {
-        /// The key as written.
-        key: String,
-    },
-}
+/// Why a scenario file was refused as a whole (the format's own error, shared with the
+/// controller's reader so both give the same messages).
+pub use scenario_file::ScenarioFileError;
 
 /// Why a plant configuration is not usable.
 #[derive(Debug, Clone, PartialEq, Error)]

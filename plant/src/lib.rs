@@ -22,7 +22,6 @@ pub mod math;
 pub mod model;
 mod plant;
 pub mod run_config;
-pub mod scenario_file;
 pub mod state;
 pub mod telemetry;
 mod urdf_loader;

@@ -7,7 +7,7 @@
 //! deadline_us = 500   # real time: how long after a cycle's wake-up the torque may arrive
 //! ```
 
-use crate::scenario_file::{ScenarioReadError, check_top_level_tables, read_scenario_file};
+use scenario_file::{ScenarioReadError, check_top_level_tables, read_scenario_file};
 use serde::Deserialize;
 use std::path::Path;
 use thiserror::Error;

@@ -95,13 +95,14 @@ fn write_number(out: &mut impl Write, v: f64) -> io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::SPACE_ARM_JOINTS;
 
     #[test]
     fn the_generic_header_equals_the_documented_constant_for_six_joints() {
         let mut buf = Vec::new();
-        TelemetryRecord::<6>::write_csv_header(&mut buf).expect("writing to a Vec cannot fail");
+        TelemetryRecord::<SPACE_ARM_JOINTS>::write_csv_header(&mut buf).expect("writing to a Vec cannot fail");
         assert_eq!(String::from_utf8(buf).expect("ASCII"), format!("{CSV_HEADER}\n"));
-        assert_eq!(CSV_HEADER.split(',').count(), TelemetryRecord::<6>::COLUMNS);
+        assert_eq!(CSV_HEADER.split(',').count(), TelemetryRecord::<SPACE_ARM_JOINTS>::COLUMNS);
     }
 
     #[test]

@@ -16,7 +16,7 @@ use crate::model::limits::{
     MAX_URDF_FILE_BYTES, MIN_MASS_KG,
 };
 use crate::model::{ArmModel, BaseKind, JointBody, ModelLoader};
-use crate::scenario_file::{BoundedReadError, read_bounded_file};
+use scenario_file::{BoundedReadError, read_bounded_file};
 
 /// The allowed range of a link's mass, in messages.
 const MASS_ALLOWED: &str = "1e-6 to 1e6 kg (0 only for a massless frame fixed to another link)";
@@ -236,12 +236,42 @@ fn link_mass(link: &urdf_rs::Link) -> Result<LinkMass, ModelLoadError> {
     Ok(LinkMass { mass, com, inertia_com })
 }
 
-/// Builds the model from a parsed robot; see [`ModelLoader::load_str`] for the rules.
+/// Builds the model from a parsed robot; see [`ModelLoader::load_str`] for the rules. Each step
+/// below refuses what it checks, in this order, so that a file breaking several rules is always
+/// refused for the same one.
 fn build_model<const N: usize>(
     robot: &urdf_rs::Robot,
     armature: &HashMap<String, String>,
     base_kind: BaseKind,
 ) -> Result<ArmModel<N>, ModelLoadError> {
+    let link_index = index_links(robot)?;
+    let masses = robot.links.iter().map(link_mass).collect::<Result<Vec<_>, _>>()?;
+    let tree = connect_joints(robot, &link_index)?;
+    let root = single_root(robot, &tree.parent_joint)?;
+    let chain = walk_bodies(robot, &link_index, &tree.child_joints, &masses, root)?;
+    check_all_reachable(robot, &chain.visited, root)?;
+    if chain.moving.len() != N {
+        return Err(ModelLoadError::JointCountMismatch {
+            expected: N,
+            found: chain.moving.len(),
+            joints: chain.moving.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
+        });
+    }
+    check_body_masses(robot, &chain.bodies, base_kind)?;
+    let joints = joint_bodies::<N>(&chain, armature)?;
+    let base_inertia = chain.bodies[0].1;
+    Ok(ArmModel::from_parts(
+        robot.name.clone(),
+        robot.links[root].name.clone(),
+        chain.moving.into_iter().map(|j| j.name).collect(),
+        base_kind,
+        base_inertia,
+        joints,
+    ))
+}
+
+/// Index of every link by name: at least one link, no name defined twice.
+fn index_links(robot: &urdf_rs::Robot) -> Result<HashMap<&str, usize>, ModelLoadError> {
     if robot.links.is_empty() {
         return Err(ModelLoadError::NoLinks);
     }
@@ -251,9 +281,20 @@ fn build_model<const N: usize>(
             return Err(ModelLoadError::UrdfParse { reason: format!("link name '{}' is defined twice", link.name) });
         }
     }
-    let masses = robot.links.iter().map(link_mass).collect::<Result<Vec<_>, _>>()?;
+    Ok(link_index)
+}
 
-    // Parent joint of every link, and child joints of every link.
+/// How the joints connect the links.
+struct LinkTree {
+    /// The joint each link is the child of, if any.
+    parent_joint: Vec<Option<usize>>,
+    /// The joints each link is the parent of.
+    child_joints: Vec<Vec<usize>>,
+}
+
+/// Checks every joint (unique name, allowed type, no mimic, origin in range, known links) and
+/// connects the links: each is the child of at most one joint.
+fn connect_joints(robot: &urdf_rs::Robot, link_index: &HashMap<&str, usize>) -> Result<LinkTree, ModelLoadError> {
     let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
     let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     let mut joint_names = HashMap::new();
@@ -261,24 +302,7 @@ fn build_model<const N: usize>(
         if joint_names.insert(joint.name.as_str(), j).is_some() {
             return Err(ModelLoadError::UrdfParse { reason: format!("joint name '{}' is used twice", joint.name) });
         }
-        match joint.joint_type {
-            JointType::Revolute | JointType::Continuous | JointType::Fixed => {}
-            ref other => {
-                return Err(ModelLoadError::UnsupportedJointType {
-                    joint: joint.name.clone(),
-                    joint_type: format!("{other:?}").to_lowercase(),
-                });
-            }
-        }
-        if joint.mimic.is_some() {
-            return Err(ModelLoadError::MimicJoint { joint: joint.name.clone() });
-        }
-        if !finite3(&joint.origin.xyz) || !finite3(&joint.origin.rpy) {
-            return Err(ModelLoadError::NonFinite { element: format!("joint '{}'", joint.name), field: "origin" });
-        }
-        let element = format!("joint '{}'", joint.name);
-        position_in_range(&element, "origin", &joint.origin.xyz.0)?;
-        angles_in_range(&element, "origin", &joint.origin.rpy.0)?;
+        check_joint(joint)?;
         let lookup = |name: &str| {
             link_index
                 .get(name)
@@ -298,7 +322,33 @@ fn build_model<const N: usize>(
         parent_joint[child] = Some(j);
         child_joints[parent].push(j);
     }
+    Ok(LinkTree { parent_joint, child_joints })
+}
 
+/// One joint on its own: an allowed type, no `<mimic>`, a finite origin within range.
+fn check_joint(joint: &urdf_rs::Joint) -> Result<(), ModelLoadError> {
+    match joint.joint_type {
+        JointType::Revolute | JointType::Continuous | JointType::Fixed => {}
+        ref other => {
+            return Err(ModelLoadError::UnsupportedJointType {
+                joint: joint.name.clone(),
+                joint_type: format!("{other:?}").to_lowercase(),
+            });
+        }
+    }
+    if joint.mimic.is_some() {
+        return Err(ModelLoadError::MimicJoint { joint: joint.name.clone() });
+    }
+    if !finite3(&joint.origin.xyz) || !finite3(&joint.origin.rpy) {
+        return Err(ModelLoadError::NonFinite { element: format!("joint '{}'", joint.name), field: "origin" });
+    }
+    let element = format!("joint '{}'", joint.name);
+    position_in_range(&element, "origin", &joint.origin.xyz.0)?;
+    angles_in_range(&element, "origin", &joint.origin.rpy.0)
+}
+
+/// The one link that is no joint's child.
+fn single_root(robot: &urdf_rs::Robot, parent_joint: &[Option<usize>]) -> Result<usize, ModelLoadError> {
     let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
     if roots.len() != 1 {
         let names: Vec<&str> = roots.iter().map(|&l| robot.links[l].name.as_str()).collect();
@@ -310,13 +360,33 @@ fn build_model<const N: usize>(
             },
         });
     }
+    Ok(roots[0])
+}
 
-    // Walk body by body from the root. Within a body, links hang on fixed joints; the walk keeps each
-    // link's pose in the body frame and sums the links' spatial inertias there.
+/// The serial chain found by [`walk_bodies`].
+struct Chain {
+    /// Links reached from the root.
+    visited: Vec<bool>,
+    /// Per body, from the base: its first link and its spatial inertia in its own frame.
+    bodies: Vec<(usize, Matrix6)>,
+    /// The moving joints, from the base out; joint `i` carries body `i + 1`.
+    moving: Vec<MovingJoint>,
+}
+
+/// Walks body by body from the root. Within a body, links hang on fixed joints; the walk keeps
+/// each link's pose in the body frame and sums the links' spatial inertias there. Each body has
+/// at most one moving child joint, which leads to the next body.
+fn walk_bodies(
+    robot: &urdf_rs::Robot,
+    link_index: &HashMap<&str, usize>,
+    child_joints: &[Vec<usize>],
+    masses: &[LinkMass],
+    root: usize,
+) -> Result<Chain, ModelLoadError> {
     let mut visited = vec![false; robot.links.len()];
-    let mut bodies: Vec<(usize, Matrix6)> = Vec::new(); // (first link, spatial inertia)
+    let mut bodies: Vec<(usize, Matrix6)> = Vec::new();
     let mut moving: Vec<MovingJoint> = Vec::new();
-    let mut body_root = roots[0];
+    let mut body_root = root;
     loop {
         let mut inertia = Matrix6::zeros();
         let mut next: Option<MovingJoint> = None;
@@ -339,22 +409,7 @@ fn build_model<const N: usize>(
                     stack.push((child, origin_rot, origin));
                     continue;
                 }
-                let axis = Vector3::from(joint.axis.xyz.0);
-                if !axis.iter().all(|v| v.is_finite()) {
-                    return Err(ModelLoadError::NonFinite {
-                        element: format!("joint '{}'", joint.name),
-                        field: "axis",
-                    });
-                }
-                let element = format!("joint '{}'", joint.name);
-                for (name, &v) in ["axis x", "axis y", "axis z"].iter().zip(axis.iter()) {
-                    let (lo, hi) = (-MAX_ABS_AXIS_COMPONENT, MAX_ABS_AXIS_COMPONENT);
-                    in_range(&element, name, v, lo, hi, "|x| <= 1e3 (a direction; it is normalised)")?;
-                }
-                let norm = axis.norm();
-                if norm <= 1e-9 {
-                    return Err(ModelLoadError::ZeroLengthAxis { joint: joint.name.clone() });
-                }
+                let found = moving_joint(joint, child, origin_rot, origin)?;
                 if let Some(other) = &next {
                     return Err(ModelLoadError::NotSerial {
                         reason: format!(
@@ -363,13 +418,7 @@ fn build_model<const N: usize>(
                         ),
                     });
                 }
-                next = Some(MovingJoint {
-                    name: joint.name.clone(),
-                    child,
-                    parent_rot: origin_rot,
-                    origin,
-                    axis: axis / norm,
-                });
+                next = Some(found);
             }
         }
         bodies.push((body_root, inertia));
@@ -378,30 +427,53 @@ fn build_model<const N: usize>(
                 body_root = joint.child;
                 moving.push(joint);
             }
-            None => break,
+            None => return Ok(Chain { visited, bodies, moving }),
         }
     }
+}
 
+/// A moving joint at `origin` with axes `parent_rot` in its parent body's frame: its axis
+/// finite, within range and not of zero length (it is normalised).
+fn moving_joint(
+    joint: &urdf_rs::Joint,
+    child: usize,
+    parent_rot: Matrix3,
+    origin: Vector3,
+) -> Result<MovingJoint, ModelLoadError> {
+    let axis = Vector3::from(joint.axis.xyz.0);
+    if !axis.iter().all(|v| v.is_finite()) {
+        return Err(ModelLoadError::NonFinite { element: format!("joint '{}'", joint.name), field: "axis" });
+    }
+    let element = format!("joint '{}'", joint.name);
+    for (name, &v) in ["axis x", "axis y", "axis z"].iter().zip(axis.iter()) {
+        let (lo, hi) = (-MAX_ABS_AXIS_COMPONENT, MAX_ABS_AXIS_COMPONENT);
+        in_range(&element, name, v, lo, hi, "|x| <= 1e3 (a direction; it is normalised)")?;
+    }
+    let norm = axis.norm();
+    if norm <= 1e-9 {
+        return Err(ModelLoadError::ZeroLengthAxis { joint: joint.name.clone() });
+    }
+    Ok(MovingJoint { name: joint.name.clone(), child, parent_rot, origin, axis: axis / norm })
+}
+
+/// Every link is reached from the root.
+fn check_all_reachable(robot: &urdf_rs::Robot, visited: &[bool], root: usize) -> Result<(), ModelLoadError> {
     let unreachable: Vec<&str> =
         (0..robot.links.len()).filter(|&l| !visited[l]).map(|l| robot.links[l].name.as_str()).collect();
-    if !unreachable.is_empty() {
-        return Err(ModelLoadError::NotSerial {
-            reason: format!(
-                "links not connected to the root '{}': {}",
-                robot.links[roots[0]].name,
-                unreachable.join(", ")
-            ),
-        });
+    if unreachable.is_empty() {
+        return Ok(());
     }
-    if moving.len() != N {
-        return Err(ModelLoadError::JointCountMismatch {
-            expected: N,
-            found: moving.len(),
-            joints: moving.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
-        });
-    }
+    Err(ModelLoadError::NotSerial {
+        reason: format!("links not connected to the root '{}': {}", robot.links[root].name, unreachable.join(", ")),
+    })
+}
 
-    // Bodies that move (and a floating base) must carry mass.
+/// Bodies that move (and a floating base) carry mass; no body is heavier than the limit.
+fn check_body_masses(
+    robot: &urdf_rs::Robot,
+    bodies: &[(usize, Matrix6)],
+    base_kind: BaseKind,
+) -> Result<(), ModelLoadError> {
     for (b, (first_link, inertia)) in bodies.iter().enumerate() {
         let needs_mass = b > 0 || base_kind == BaseKind::Floating;
         if needs_mass && inertia[(3, 3)] <= 0.0 {
@@ -415,9 +487,17 @@ fn build_model<const N: usize>(
             in_range(&element, "mass", inertia[(3, 3)], MIN_MASS_KG, MAX_MASS_KG, BODY_MASS_ALLOWED)?;
         }
     }
+    Ok(())
+}
 
+/// The chain's `N` moving joints with the bodies they carry and their armature (0 when absent;
+/// refused unless a finite number from 0 to 1e6 kg m²).
+fn joint_bodies<const N: usize>(
+    chain: &Chain,
+    armature: &HashMap<String, String>,
+) -> Result<[JointBody; N], ModelLoadError> {
     let mut joints = [JointBody::new(Matrix3::identity(), Vector3::zeros(), Vector3::z(), Matrix6::zeros(), 0.0); N];
-    for (i, joint) in moving.iter().enumerate() {
+    for (i, joint) in chain.moving.iter().enumerate() {
         let armature = match armature.get(&joint.name) {
             None => 0.0,
             Some(text) => match text.trim().parse::<f64>() {
@@ -427,16 +507,8 @@ fn build_model<const N: usize>(
                 }
             },
         };
-        let inertia = bodies[i + 1].1;
+        let inertia = chain.bodies[i + 1].1;
         joints[i] = JointBody::new(joint.parent_rot, joint.origin, joint.axis, inertia, armature);
     }
-    let base_inertia = bodies[0].1;
-    Ok(ArmModel::from_parts(
-        robot.name.clone(),
-        robot.links[roots[0]].name.clone(),
-        moving.into_iter().map(|j| j.name).collect(),
-        base_kind,
-        base_inertia,
-        joints,
-    ))
+    Ok(joints)
 }

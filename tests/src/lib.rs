@@ -26,7 +26,9 @@ fn newest_source_time() -> std::time::SystemTime {
     }
     let root = workspace_root();
     let mut newest = std::time::SystemTime::UNIX_EPOCH;
-    for krate in ["ipc-types", "ipc-types/pair-runtime", "ipc-types/pair-bridge", "controller", "plant", "bench", "bench/paper"] {
+    for krate in
+        ["ipc-types", "ipc-types/pair-runtime", "ipc-types/pair-bridge", "controller", "plant", "bench", "bench/paper"]
+    {
         walk(&root.join(krate).join("src"), &mut newest);
         walk(&root.join(krate).join("include"), &mut newest);
         if let Ok(modified) = std::fs::metadata(root.join(krate).join("Cargo.toml")).and_then(|m| m.modified()) {

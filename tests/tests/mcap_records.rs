@@ -187,7 +187,7 @@ fn a_real_time_run_whose_controller_is_killed_still_gets_a_finished_run_mcap_of_
         &run_dir.join("controller_stats.json"),
     )
     .unwrap_err();
-    assert!(err.contains("never finished"), "{err}");
+    assert!(err.to_string().contains("never finished"), "{err}");
     let telemetry = rows(&run_dir.join("telemetry.csv"));
     let logged = rows(&run_dir.join("controller.csv"));
     assert!(logged > 0 && logged < 10_000, "controller.csv has {logged} rows");

@@ -87,7 +87,7 @@ fn killing_the_plant_at_3_s_of_a_10_s_run_leaves_at_least_2_s_of_telemetry_that_
         &dir.join("plant_stats.json"),
     )
     .unwrap_err();
-    assert!(err.contains("its process never finished it"), "{err}");
+    assert!(err.to_string().contains("its process never finished it"), "{err}");
     // The controller saw its plant die and wrote everything it had logged.
     assert_eq!(controller.status.code(), Some(3), "{}", String::from_utf8_lossy(&controller.stderr));
     let stats: pair_runtime::process::stats::ControllerStats =

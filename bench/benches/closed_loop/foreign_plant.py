@@ -203,8 +203,8 @@ def main() -> int:
         notifier.notify()
         published = sample.publish_time_ns
         # Poll for the answer: `Listener.timed_wait` rounds a sub-millisecond timeout up to whole
-        # jiffies (4-8 ms measured on this VM), so sleeping on the torque event would overrun the
-        # tick whenever the answer is not there first.
+        # jiffies (milliseconds; docs/real-time.md, "Two iceoryx2 details"), so sleeping on the
+        # torque event would overrun the tick whenever the answer is not there first.
         got = None
         while got is None and time.monotonic_ns() - published <= ANSWER_WAIT_NS:
             received = subscriber.receive()

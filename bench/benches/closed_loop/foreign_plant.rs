@@ -4,6 +4,7 @@
 //! after each publish, and waiting 500 µs (polling) for each answer. It counts its own misses.
 
 use iceoryx2::prelude::*;
+use ipc_types::JOINT_COUNT;
 use std::time::{Duration, Instant};
 
 /// The contract's `SensorSample`, declared independently.
@@ -16,7 +17,7 @@ struct Sensor {
     cycle: u64,
     sim_time_s: f64,
     publish_time_ns: u64,
-    q_rad: [f64; 6],
+    q_rad: [f64; JOINT_COUNT],
 }
 
 /// The contract's `TorqueCommand`, declared independently.
@@ -30,7 +31,7 @@ struct Torque {
     sensor_publish_time_ns: u64,
     receive_time_ns: u64,
     send_time_ns: u64,
-    tau_nm: [f64; 6],
+    tau_nm: [f64; JOINT_COUNT],
 }
 
 const JITTER_NS: i64 = 200_000;
@@ -107,7 +108,7 @@ pub fn run(
             std::hint::spin_loop();
         }
         let flags = if k + 1 == cycles { 1 } else { 0 };
-        let q_rad = [0.0; 6];
+        let q_rad = [0.0; JOINT_COUNT];
         let sample = Sensor {
             contract_version: 1,
             flags,

@@ -119,34 +119,46 @@ fn main() {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
 
-    // 1. The floor.
+    let floor_p50 = floor(floor_seconds);
+    let default_run = wait_strategies(floor_seconds, floor_p50);
+    compute_in_the_loop(&root, &default_run);
+    lockstep_speed();
+    misses_per_configuration(seconds);
+    foreign_timing(&root, foreign_seconds);
+    live_cost(floor_seconds);
+    baseline::section(arg("--baseline-seconds", 10));
+    python_plant::run(&root, foreign_seconds);
+}
+
+/// Section 1, the floor: raw iceoryx2 ping-pong for `seconds`; returns its RTT p50, ns.
+fn floor(seconds: u64) -> u64 {
     let base = format!("space_arm_bench/raw-{}", std::process::id());
-    let (mut floor, floor_misses) = raw_floor::ping(&base, floor_seconds * 1000, || {
+    let (mut floor, floor_misses) = raw_floor::ping(&base, seconds * 1000, || {
         Command::new(std::env::current_exe().expect("self")).args(["--raw-pong", &base]).spawn().expect("spawn pong")
     });
     floor.sort_unstable();
     let floor_p50 = quantile(&floor, 0.5);
-    println!(
-        "\n1. floor: raw iceoryx2 ping-pong, busy-poll, no notification, 80/88-byte payloads, 1 kHz, {floor_seconds} s"
-    );
+    println!("\n1. floor: raw iceoryx2 ping-pong, busy-poll, no notification, 80/88-byte payloads, 1 kHz, {seconds} s");
     println!(
         "   RTT p50 {}  p99 {}  p99.9 {}  max {}  misses {floor_misses} of {}",
         format_ns(floor_p50),
         format_ns(quantile(&floor, 0.99)),
         format_ns(quantile(&floor, 0.999)),
         format_ns(quantile(&floor, 1.0)),
-        floor_seconds * 1000
+        seconds * 1000
     );
+    floor_p50
+}
 
-    // 2. The pair with each wait strategy.
-    println!(
-        "\n2. the pair (S1, real time, SCHED_FIFO where permitted, 500 µs deadline), {floor_seconds} s per strategy"
-    );
+/// Section 2, the pair with each wait strategy for `seconds`, against the floor's p50; returns
+/// the default strategy's run.
+fn wait_strategies(seconds: u64, floor_p50: u64) -> Summary {
+    println!("\n2. the pair (S1, real time, SCHED_FIFO where permitted, 500 µs deadline), {seconds} s per strategy");
     println!(
         "   {:<16} {:>9} {:>9} {:>9} {:>7}  {:>9} {:>9} {:>9}  {:>6} {:>6}  {:>6}",
         "wait", "RTT p50", "p99", "p99.9", "misses", "sensor", "compute", "torque", "CPU pl", "CPU ct", "/floor"
     );
-    let duration = floor_seconds.to_string();
+    let duration = seconds.to_string();
     let mut default_run = None;
     for wait in ["spin-then-sleep", "busy-poll", "event"] {
         let s = pair_run(&format!("strategy-{wait}"), &["--duration-s", &duration, "--wait", wait]);
@@ -176,12 +188,15 @@ fn main() {
         if ratio <= 1.5 && cpu <= 0.25 { "met" } else { "NOT met" },
         100.0 * cpu
     );
+    default_run
+}
 
-    // 3. Compute in the loop against the tight loop.
+/// Section 3, the compute of `default_run`'s loop against the same step in a tight loop here.
+fn compute_in_the_loop(root: &Path, default_run: &Summary) {
     let text = std::fs::read_to_string(root.join("scenarios/s1.toml")).expect("s1");
     let mut law = ControllerScenario::from_toml_str(&text).expect("S1").build().expect("law");
     let (tight, _) = time_steps(law.as_mut(), &s1_like_trajectory(), 200_000);
-    let in_loop = latency(&default_run, "compute").p50;
+    let in_loop = latency(default_run, "compute").p50;
     let ratio = in_loop as f64 / tight.p50.max(1) as f64;
     println!(
         "\n3. compute: in the real-time loop p50 {} against the step in a tight loop p50 {} (this run)",
@@ -189,8 +204,10 @@ fn main() {
         format_ns(tight.p50)
     );
     println!("   goal 2: <= 1.5x: {} ({ratio:.2}x)", if ratio <= 1.5 { "met" } else { "NOT met" });
+}
 
-    // 4. Lockstep speed.
+/// Section 4, lockstep speed: S1's 40 s through the real pair.
+fn lockstep_speed() {
     let started = std::time::Instant::now();
     let s = pair_run("lockstep", &["--lockstep"]);
     let end_to_end = started.elapsed().as_secs_f64();
@@ -205,8 +222,11 @@ fn main() {
         "   goal 3: loop >= 100x real time: {}",
         if simulated / s.loop_wall_s >= 100.0 { "met" } else { "NOT met" }
     );
+}
 
-    // 5. Misses per configuration.
+/// Section 5, deadline misses per `seconds` × 1000 cycles for each configuration that could
+/// reach zero (with `--disable-rt-throttling`, also busy-poll at SCHED_FIFO without throttling).
+fn misses_per_configuration(seconds: u64) {
     let cycles = seconds * 1000;
     println!("\n5. deadline misses per {cycles} cycles (1 ms period, 500 µs deadline)");
     let d = seconds.to_string();
@@ -243,11 +263,6 @@ fn main() {
             100.0 * s.controller_cpu_fraction
         );
     }
-
-    foreign_timing(&root, foreign_seconds);
-    live_cost(floor_seconds);
-    baseline::section(arg("--baseline-seconds", 10));
-    python_plant::run(&root, foreign_seconds);
 }
 
 /// Section 7: RTT and misses with the live stream off, on (a receiver reading every datagram)

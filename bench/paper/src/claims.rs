@@ -3,11 +3,23 @@
 //! Each claim names the scenarios it compares, the measured values, and whether it holds. The
 //! report writes them as a table (`REPORT.md`) and as `claims.json`, which CI checks.
 
-use bench::run_folder::Columns;
+use bench::run_folder::{Columns, NoColumnError, ReadColumnsError};
 use bench::summary::{JointSummary, Summary};
-use pair_runtime::process::stats::read_json;
+use ipc_types::JOINT_COUNT;
+use pair_runtime::process::stats::{StatsReadError, read_json};
 use serde::Serialize;
 use std::path::Path;
+
+/// Why a run folder's files could not be read for the claims.
+#[derive(Debug, thiserror::Error)]
+pub enum RunFactsError {
+    /// `summary.json` is missing, unfinished or not a summary.
+    #[error(transparent)]
+    Summary(#[from] StatsReadError),
+    /// `controller.csv` or `telemetry.csv` is missing or holds a cell that is not a number.
+    #[error(transparent)]
+    Records(#[from] ReadColumnsError),
+}
 
 /// One checked claim.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -37,7 +49,7 @@ pub struct RunFacts {
 
 impl RunFacts {
     /// Reads a pair's run folder.
-    pub fn read(dir: &Path) -> Result<Self, String> {
+    pub fn read(dir: &Path) -> Result<Self, RunFactsError> {
         Ok(Self {
             summary: read_json(&dir.join("summary.json"))?,
             log: Columns::read(&dir.join("controller.csv"))?,
@@ -60,9 +72,9 @@ impl RunFacts {
 
     /// Root-mean-square commanded torque over all joints and steps, N m: the control effort (the
     /// peak sits at t = 0, where every T gives the same first torque, so it cannot tell them apart).
-    pub fn rms_torque(&self) -> Result<f64, String> {
+    pub fn rms_torque(&self) -> Result<f64, NoColumnError> {
         let (mut sum, mut n) = (0.0, 0usize);
-        for j in 1..=6 {
+        for j in 1..=JOINT_COUNT {
             for v in self.log.column(&format!("tau_{j}"))? {
                 sum += v * v;
                 n += 1;
@@ -81,9 +93,9 @@ impl RunFacts {
     }
 
     /// Largest overshoot over joints, rad: how far q̃ crossed zero to the side opposite its start.
-    pub fn peak_overshoot(&self) -> Result<f64, String> {
+    pub fn peak_overshoot(&self) -> Result<f64, NoColumnError> {
         let mut worst: f64 = 0.0;
-        for j in 1..=6 {
+        for j in 1..=JOINT_COUNT {
             let e = self.log.column(&format!("q_err_{j}"))?;
             let sign = e.first().copied().unwrap_or(0.0).signum();
             worst = e.iter().fold(worst, |m, v| m.max(-sign * v));
@@ -92,10 +104,10 @@ impl RunFacts {
     }
 
     /// Largest TD velocity error |ω − q̇| over joints in the simulated-time window [from, to), rad/s.
-    pub fn td_error(&self, from_s: f64, to_s: f64) -> Result<f64, String> {
+    pub fn td_error(&self, from_s: f64, to_s: f64) -> Result<f64, NoColumnError> {
         let t = self.log.column("t_s")?;
         let mut worst: f64 = 0.0;
-        for j in 1..=6 {
+        for j in 1..=JOINT_COUNT {
             let omega = self.log.column(&format!("omega_{j}"))?;
             let qd = self.telemetry.column(&format!("qd{j}_radps"))?;
             for k in 0..t.len().min(qd.len()) {
@@ -139,7 +151,7 @@ fn bounds_claim(id: &'static str, scenarios: &'static str, run: &RunFacts) -> Cl
 }
 
 /// The claims that the runs at hand can decide; a claim whose scenarios were not run is left out.
-pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<Vec<Claim>, String> {
+pub fn evaluate(runs: &std::collections::BTreeMap<String, RunFacts>) -> Result<Vec<Claim>, NoColumnError> {
     let mut claims = Vec::new();
     let get = |name: &str| runs.get(name);
     if let Some(s1) = get("s1") {

@@ -9,8 +9,29 @@ pub fn launcher() -> Result<PathBuf, bench::sibling_binaries::SiblingError> {
     Ok(paths.remove(0))
 }
 
+/// Why a lockstep run of a scenario gave no run folder.
+#[derive(Debug, thiserror::Error)]
+pub enum LockstepError {
+    /// The launcher could not be started (no such file, not executable, …).
+    #[error("cannot run the launcher {}: {source}", launcher.display())]
+    Start {
+        /// The launcher given.
+        launcher: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The launcher ran and ended with a failure; its standard error says why.
+    #[error("{}: the launcher failed:\n{stderr}", scenario.display())]
+    Failed {
+        /// The scenario it ran.
+        scenario: PathBuf,
+        /// What the launcher wrote on standard error.
+        stderr: String,
+    },
+}
+
 /// Runs `scenario` in lockstep into `out` (one pair) and returns the pair's run folder.
-pub fn run(launcher: &Path, scenario: &Path, out: &Path) -> Result<PathBuf, String> {
+pub fn run(launcher: &Path, scenario: &Path, out: &Path) -> Result<PathBuf, LockstepError> {
     let _ = std::fs::remove_dir_all(out);
     let output = Command::new(launcher)
         .arg(scenario)
@@ -18,13 +39,12 @@ pub fn run(launcher: &Path, scenario: &Path, out: &Path) -> Result<PathBuf, Stri
         .arg("--out")
         .arg(out)
         .output()
-        .map_err(|e| format!("cannot run the launcher: {e}"))?;
+        .map_err(|source| LockstepError::Start { launcher: launcher.to_path_buf(), source })?;
     if !output.status.success() {
-        return Err(format!(
-            "{}: the launcher failed:\n{}",
-            scenario.display(),
-            String::from_utf8_lossy(&output.stderr)
-        ));
+        return Err(LockstepError::Failed {
+            scenario: scenario.to_path_buf(),
+            stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+        });
     }
     Ok(out.join("pair0"))
 }

@@ -3,8 +3,26 @@
 //!
 //! Text is drawn with DejaVu Sans, loaded from the system (Debian package `fonts-dejavu-core`).
 
+use plotters::coord::CoordTranslate;
 use plotters::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// A picture could not be drawn or written.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {message}", path.display())]
+pub struct DrawError {
+    /// The PNG file being drawn.
+    pub path: PathBuf,
+    /// What the plotting library said (a missing font, a folder that cannot be written, …).
+    pub message: String,
+}
+
+impl DrawError {
+    /// The error of drawing `path`, for the plotting library's `reason`.
+    pub fn new(path: &Path, reason: &dyn std::fmt::Display) -> Self {
+        Self { path: path.to_path_buf(), message: reason.to_string() }
+    }
+}
 
 /// Pixel size of every figure.
 pub const FIGURE_SIZE: (u32, u32) = (1200, 900);
@@ -63,8 +81,8 @@ pub fn draw_figure(
     panels: &[Panel],
     (rows, cols): (usize, usize),
     t_mark: Option<f64>,
-) -> Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+) -> Result<(), DrawError> {
+    let err = |e: &dyn std::fmt::Display| DrawError::new(path, e);
     let root = BitMapBackend::new(path, FIGURE_SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root.titled(title, ("sans-serif", 26)).map_err(|e| err(&e))?;
@@ -104,22 +122,30 @@ pub fn draw_figure(
                 .label(format!("T = {t} s"))
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|e| err(&e))?;
+        legend(&mut chart, 12, SeriesLabelPosition::UpperRight).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))
 }
 
+/// Draws the legend of `chart`'s labelled series, in `font_size` at `position`.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    font_size: u32,
+    position: SeriesLabelPosition,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", font_size))
+        .position(position)
+        .draw()
+}
+
 /// Draws a latency percentile plot (HdrHistogram style): latency against 1/(1 − percentile) on a
 /// log axis, one curve per named sample set (ns in, µs drawn).
-pub fn draw_percentiles(path: &Path, title: &str, sets: &[(&str, Vec<u64>)]) -> Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+pub fn draw_percentiles(path: &Path, title: &str, sets: &[(&str, Vec<u64>)]) -> Result<(), DrawError> {
+    let err = |e: &dyn std::fmt::Display| DrawError::new(path, e);
     let root = BitMapBackend::new(path, FIGURE_SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let mut curves = Vec::new();
@@ -166,13 +192,6 @@ pub fn draw_percentiles(path: &Path, title: &str, sets: &[(&str, Vec<u64>)]) -> 
             .label(name)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|e| err(&e))?;
+    legend(&mut chart, 14, SeriesLabelPosition::UpperLeft).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))
 }

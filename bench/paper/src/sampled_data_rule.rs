@@ -4,20 +4,22 @@
 //! included). Necessary, not sufficient: the differentiator's lag makes the measured limit
 //! tighter.
 
+use crate::sweep::point_scenario::CheckError;
 use controller::ControllerScenario;
+use ipc_types::JOINT_COUNT;
 use plant::config::PlantConfig;
 use std::path::Path;
 
-/// Per joint: I (kg m²) and k, from the scenario file `path` (model loaded, D(q0) computed).
-pub fn joint_inertias_and_gains(path: &Path) -> Result<Vec<(f64, f64)>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let scenario = ControllerScenario::from_toml_str(&text).map_err(|e| e.to_string())?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let plant_config = PlantConfig::from_toml_str(&text).map_err(|e| e.to_string())?;
-    let model = plant_config.load_model::<6>(&dir).map_err(|e| e.to_string())?;
-    let sim = plant::Plant::new(model, &plant_config).map_err(|e| e.to_string())?;
-    let m = plant::dynamics::crba(sim.model(), &sim.state().q);
-    Ok((0..6).map(|j| (m.get(6 + j, 6 + j).unwrap_or(f64::NAN), scenario.controller.k.0[j])).collect())
+/// Per joint: I (kg m²) and k, from the scenario `text` whose file is in `scenario_dir` (its
+/// model loaded from there, D(q0) computed). Refused as the controller and the plant refuse it.
+pub fn joint_inertias_and_gains(text: &str, scenario_dir: &Path) -> Result<Vec<(f64, f64)>, CheckError> {
+    let scenario = ControllerScenario::from_toml_str(text)?;
+    let plant_config = PlantConfig::from_toml_str(text)?;
+    let model = plant_config.load_model::<JOINT_COUNT>(scenario_dir)?;
+    let sim = plant::Plant::new(model, &plant_config)?;
+    // D, the joint block of the mass matrix: its diagonal is each joint's inertia.
+    let d = plant::dynamics::crba(sim.model(), &sim.state().q).joints;
+    Ok((0..JOINT_COUNT).map(|j| (d[(j, j)], scenario.controller.k.0[j])).collect())
 }
 
 /// (4/(1+δ))², the law's steady-state gain factor.

@@ -52,7 +52,9 @@ fn guarded(f: impl FnOnce() -> SpaceArmResult) -> SpaceArmResult {
 /// `out` is valid for a write.
 unsafe fn hand_out(law: Box<dyn DynLaw>, out: *mut *mut SpaceArmController) -> SpaceArmResult {
     let handle = Box::into_raw(Box::new(SpaceArmController { law, poisoned: false }));
-    // SAFETY: checked non-NULL by the callers; valid per the contract.
+    // SAFETY: `out` is non-NULL (both callers check it before calling) and valid for a write of one
+    // pointer (this function's `# Safety`, from the callers' header contract: "`out` is NULL or
+    // valid for a write").
     unsafe { *out = handle };
     SpaceArmResult::Ok
 }
@@ -76,28 +78,40 @@ pub unsafe extern "C" fn space_arm_controller_from_toml(
 ) -> SpaceArmResult {
     guarded(|| {
         if out.is_null() {
-            // SAFETY: per the contract.
+            // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's
+            // contract for this function); `write_message` writes nothing for NULL or a zero
+            // length, and never past `error_len`.
             unsafe { write_message(error, error_len, "out is NULL: pass the address of a SpaceArmController pointer") };
             return SpaceArmResult::NullArgument;
         }
-        // SAFETY: `out` is valid for a write.
+        // SAFETY: `out` is non-NULL (checked above) and valid for a write of one pointer (header:
+        // "`out` is NULL or valid for a write").
         unsafe { *out = std::ptr::null_mut() };
         if toml.is_null() {
-            // SAFETY: per the contract.
+            // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's
+            // contract for this function); `write_message` writes nothing for NULL or a zero
+            // length, and never past `error_len`.
             unsafe { write_message(error, error_len, "toml is NULL: pass a scenario's TOML text") };
             return SpaceArmResult::NullArgument;
         }
-        // SAFETY: a NUL-terminated string per the contract.
+        // SAFETY: `toml` is non-NULL (checked above) and, by the header's contract, a
+        // NUL-terminated string that stays alive and unchanged for this call; `text` does not
+        // outlive the call.
         let Ok(text) = unsafe { CStr::from_ptr(toml) }.to_str() else {
-            // SAFETY: per the contract.
+            // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's
+            // contract for this function); `write_message` writes nothing for NULL or a zero
+            // length, and never past `error_len`.
             unsafe { write_message(error, error_len, "toml is not UTF-8 text") };
             return SpaceArmResult::InvalidUtf8;
         };
         match dynamic::from_toml(text) {
-            // SAFETY: `out` is valid for a write.
+            // SAFETY: `out` is non-NULL (checked above) and valid for a write (header: "`out` is
+            // NULL or valid for a write"), as `hand_out` requires.
             Ok(law) => unsafe { hand_out(law, out) },
             Err(e) => {
-                // SAFETY: per the contract.
+                // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's
+                // contract for this function); `write_message` writes nothing for NULL or a zero
+                // length, and never past `error_len`.
                 unsafe { write_message(error, error_len, &e.to_string()) };
                 SpaceArmResult::InvalidConfig
             }
@@ -122,17 +136,24 @@ pub unsafe extern "C" fn space_arm_controller_from_params(
     guarded(|| {
         if out.is_null() || params.is_null() {
             let which = if out.is_null() { "out" } else { "params" };
-            // SAFETY: per the contract.
+            // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's
+            // contract for this function); `write_message` writes nothing for NULL or a zero
+            // length, and never past `error_len`.
             unsafe { write_message(error, error_len, &format!("{which} is NULL")) };
             return SpaceArmResult::NullArgument;
         }
-        // SAFETY: `out` is valid for a write.
+        // SAFETY: `out` is non-NULL (checked above) and valid for a write of one pointer (header:
+        // "`out` and `error` as for space_arm_controller_from_toml": NULL or valid for a write).
         unsafe { *out = std::ptr::null_mut() };
-        // SAFETY: `params` and its pointers are valid per the contract.
+        // SAFETY: `params` is non-NULL (checked above) and valid for a read of one
+        // `SpaceArmPtppcParams`, and each of its non-NULL per-joint pointers is valid for
+        // `params->joints` reads (header, space_arm_controller_from_params), as `spec` requires.
         let spec = match unsafe { (*params).spec() } {
             Ok(spec) => spec,
             Err(field) => {
-                // SAFETY: per the contract.
+                // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's
+                // contract for this function); `write_message` writes nothing for NULL or a zero
+                // length, and never past `error_len`.
                 unsafe {
                     write_message(error, error_len, &format!("params->{field} is NULL: give one value per joint"))
                 };
@@ -140,10 +161,13 @@ pub unsafe extern "C" fn space_arm_controller_from_params(
             }
         };
         match dynamic::ptppc_from_spec(&spec) {
-            // SAFETY: `out` is valid for a write.
+            // SAFETY: `out` is non-NULL (checked above) and valid for a write (header), as
+            // `hand_out` requires.
             Ok(law) => unsafe { hand_out(law, out) },
             Err(e) => {
-                // SAFETY: per the contract.
+                // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's
+                // contract for this function); `write_message` writes nothing for NULL or a zero
+                // length, and never past `error_len`.
                 unsafe { write_message(error, error_len, &e.to_string()) };
                 SpaceArmResult::InvalidConfig
             }
@@ -173,18 +197,27 @@ pub unsafe extern "C" fn space_arm_controller_start(
     error: *mut c_char,
     error_len: usize,
 ) -> SpaceArmResult {
-    // SAFETY: per the contract.
+    // SAFETY: `controller` is NULL (then `as_mut` gives `None`) or a live handle from
+    // `space_arm_controller_from_toml`/`_from_params` not yet destroyed, used by one thread at a
+    // time (header: "`controller` is NULL or a live handle"; "one thread at a time"), so this is
+    // the only reference to it during the call.
     let Some(c) = (unsafe { controller.as_mut() }) else {
-        // SAFETY: per the contract.
+        // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's contract
+        // for this function); `write_message` writes nothing for NULL or a zero length, and never
+        // past `error_len`.
         unsafe { write_message(error, error_len, "controller is NULL") };
         return SpaceArmResult::NullArgument;
     };
     if q0.is_null() || tau_out.is_null() {
-        // SAFETY: per the contract.
+        // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's contract
+        // for this function); `write_message` writes nothing for NULL or a zero length, and never
+        // past `error_len`.
         unsafe { write_message(error, error_len, if q0.is_null() { "q0 is NULL" } else { "tau_out is NULL" }) };
         return SpaceArmResult::NullArgument;
     }
-    // SAFETY: valid for `q_len` reads and `tau_len` writes per the contract.
+    // SAFETY: `q0` and `tau_out` are non-NULL (checked above); the header's contract makes `q0`
+    // valid for `q_len` reads and `tau_out` for `tau_len` writes, for this call. It assumes, but
+    // the header does not yet say, that the two buffers do not overlap.
     let (q0, tau) =
         unsafe { (std::slice::from_raw_parts(q0, q_len), std::slice::from_raw_parts_mut(tau_out, tau_len)) };
     let result = catch_unwind(AssertUnwindSafe(|| c.law.start(t0, q0, tau)));
@@ -206,11 +239,14 @@ pub unsafe extern "C" fn space_arm_controller_start(
         tau.fill(0.0);
     }
     if let Some(message) = message {
-        // SAFETY: per the contract.
+        // SAFETY: `error` is NULL or valid for `error_len` bytes of writes (the header's contract
+        // for this function); `write_message` writes nothing for NULL or a zero length, and never
+        // past `error_len`.
         unsafe { write_message(error, error_len, &message) };
     }
     if !status_out.is_null() {
-        // SAFETY: valid for a write per the contract.
+        // SAFETY: `status_out` is non-NULL (checked just above) and valid for a write of one `u32`
+        // (header: "`status_out` is NULL or valid for a write").
         unsafe { *status_out = status };
     }
     code
@@ -239,10 +275,13 @@ pub unsafe extern "C" fn space_arm_controller_step(
     let tau: &mut [f64] = if tau_out.is_null() {
         &mut []
     } else {
-        // SAFETY: valid for `tau_len` writes per the contract.
+        // SAFETY: `tau_out` is non-NULL (this branch) and valid for `tau_len` writes (header:
+        // "`tau_out` is NULL or valid for `tau_len` writes").
         unsafe { std::slice::from_raw_parts_mut(tau_out, tau_len) }
     };
-    // SAFETY: per the contract.
+    // SAFETY: `controller` is NULL (then `as_mut` gives `None` and the call is refused) or a live
+    // handle not yet destroyed, used by one thread at a time (header: "a live handle used by one
+    // thread at a time"), so this is the only reference to it during the call.
     let (Some(c), false, false) = (unsafe { controller.as_mut() }, q.is_null(), tau_out.is_null()) else {
         tau.fill(0.0);
         return SPACE_ARM_CALL_FAILED | SPACE_ARM_CALL_NULL_ARGUMENT;
@@ -251,7 +290,8 @@ pub unsafe extern "C" fn space_arm_controller_step(
         tau.fill(0.0);
         return SPACE_ARM_CALL_FAILED | SPACE_ARM_CALL_PANICKED;
     }
-    // SAFETY: valid for `q_len` reads per the contract.
+    // SAFETY: `q` is non-NULL (checked above) and valid for `q_len` reads (header: "`q` is NULL or
+    // valid for `q_len` reads"); as in `start`, it is assumed not to overlap `tau_out`.
     let q = unsafe { std::slice::from_raw_parts(q, q_len) };
     match catch_unwind(AssertUnwindSafe(|| c.law.step(t, q, tau))) {
         Ok(Ok(status)) => status,
@@ -276,7 +316,10 @@ pub unsafe extern "C" fn space_arm_controller_diagnostics(
     controller: *const SpaceArmController,
     out: *mut SpaceArmDiagnostics,
 ) -> SpaceArmResult {
-    // SAFETY: per the contract.
+    // SAFETY: `controller` is NULL or a live, not yet destroyed handle, and `out` is NULL or valid
+    // for a write of one `SpaceArmDiagnostics` (header: "`controller` is NULL or a live handle;
+    // `out` is NULL or valid for a write"); `as_ref`/`as_mut` give `None` for NULL. The handle is
+    // only read, and `out` is the caller's own struct, not part of it.
     let (Some(c), Some(out)) = (unsafe { controller.as_ref() }, unsafe { out.as_mut() }) else {
         return SpaceArmResult::NullArgument;
     };
@@ -310,7 +353,8 @@ pub unsafe extern "C" fn space_arm_controller_diagnostics(
 /// `controller` is NULL or a live handle.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn space_arm_controller_joints(controller: *const SpaceArmController) -> usize {
-    // SAFETY: per the contract.
+    // SAFETY: `controller` is NULL (`as_ref` gives `None`, answered 0) or a live handle not yet
+    // destroyed (header: "`controller` is NULL or a live handle"); it is only read.
     unsafe { controller.as_ref() }.map_or(0, |c| c.law.joints())
 }
 
@@ -321,7 +365,8 @@ pub unsafe extern "C" fn space_arm_controller_joints(controller: *const SpaceArm
 /// `controller` is NULL or a live handle.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn space_arm_controller_reset(controller: *mut SpaceArmController) -> SpaceArmResult {
-    // SAFETY: per the contract.
+    // SAFETY: `controller` is NULL (`as_mut` gives `None`, refused) or a live handle not yet
+    // destroyed, used by one thread at a time (header), so this is the only reference to it.
     let Some(c) = (unsafe { controller.as_mut() }) else { return SpaceArmResult::NullArgument };
     let result = guarded(|| {
         c.law.reset();
@@ -338,7 +383,9 @@ pub unsafe extern "C" fn space_arm_controller_reset(controller: *mut SpaceArmCon
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn space_arm_controller_destroy(controller: *mut SpaceArmController) {
     if !controller.is_null() {
-        // SAFETY: a live handle made by `hand_out` with Box::into_raw, destroyed once.
+        // SAFETY: `controller` is non-NULL (checked above) and, by the header's contract, a live
+        // handle from one of the `from_*` functions (made by `hand_out` with `Box::into_raw`),
+        // destroyed once: nothing uses it after this call, so the box is reclaimed exactly once.
         drop(unsafe { Box::from_raw(controller) });
     }
 }
@@ -390,7 +437,8 @@ mod tests {
     fn a_panic_in_the_law_becomes_a_status_and_the_handle_refuses_to_step_until_reset() {
         let mut c = SpaceArmController { law: Box::new(PanicsOnSecondStep(0)), poisoned: false };
         let (q, mut tau) = ([0.0], [0.0]);
-        // SAFETY: a live handle and buffers of one double.
+        // SAFETY: `c` is a live handle this test owns (one thread), and `q` and `tau` are two
+        // distinct buffers of one double each, the lengths passed.
         let step = |c: &mut SpaceArmController, tau: &mut [f64; 1]| unsafe {
             space_arm_controller_step(c, 0.0, q.as_ptr(), 1, tau.as_mut_ptr(), 1)
         };
@@ -399,7 +447,7 @@ mod tests {
         assert_eq!(step(&mut c, &mut tau), SPACE_ARM_CALL_FAILED | SPACE_ARM_CALL_PANICKED);
         assert_eq!(tau, [0.0], "the safe output");
         assert_eq!(step(&mut c, &mut tau), SPACE_ARM_CALL_FAILED | SPACE_ARM_CALL_PANICKED, "poisoned");
-        // SAFETY: a live handle.
+        // SAFETY: `c` is a live handle this test owns, used by this thread only.
         assert_eq!(unsafe { space_arm_controller_reset(&mut c) }, SpaceArmResult::Ok);
         assert_eq!(step(&mut c, &mut tau), 0, "usable again after reset");
     }

@@ -15,9 +15,9 @@
 //! re-acquiring the GIL would.
 
 use controller::TdGains;
+use controller::config::read_scenario_text;
 use controller::dynamic::{self, CallError, DynLaw, MAX_JOINTS, PtppcSpec};
 use controller::params::MAX_TD_SUBSTEPS;
-use controller::scenario_file::read_scenario_file;
 use controller::validation::ConfigError;
 use ipc_types::status;
 use numpy::{
@@ -478,7 +478,7 @@ impl Ptppc {
     /// and every refusal carries the command's message.
     #[classmethod]
     fn from_scenario(_cls: &Bound<'_, PyType>, path: PathBuf) -> PyResult<Self> {
-        let text = read_scenario_file(&path).map_err(config_error)?;
+        let text = read_scenario_text(&path).map_err(config_error)?;
         dynamic::from_toml(&text).map(Self::wrap).map_err(config_error)
     }
 

@@ -7,11 +7,12 @@
 //! the local process after forwarding the remote's sample, on zenoh after forwarding the local
 //! one, and looks at the other in slices of [`SLICE`] so that neither can be starved.
 
-use crate::Args;
 use crate::link::{Link, LinkError, Side};
 use crate::payload::{Refusal, Versioned};
-use ipc_types::{SENSOR_FLAG_LAST_SAMPLE, SensorSample, TorqueCommand};
+use crate::{Args, LinkOptionsError};
+use ipc_types::{SENSOR_FLAG_LAST_SAMPLE, SensorSample, ServiceNameError, TorqueCommand};
 use pair_runtime::console_line;
+use pair_runtime::domain::DomainError;
 use pair_runtime::process::exit::ProcessExit;
 use pair_runtime::transport::{
     ControllerEndpoint, Endpoint, OpenError, PeerState, PlantEndpoint, ReceiveError, SendError,
@@ -28,9 +29,15 @@ const LOCAL_CHECK: Duration = Duration::from_millis(100);
 /// Why a bridge failed.
 #[derive(Debug, thiserror::Error)]
 pub enum BridgeError {
-    /// Refused before anything started.
-    #[error("{0}")]
-    Invalid(String),
+    /// The link options were refused before anything started.
+    #[error(transparent)]
+    Options(#[from] LinkOptionsError),
+    /// The pair's service names were refused before anything started.
+    #[error(transparent)]
+    ServiceName(#[from] ServiceNameError),
+    /// The iceoryx2 domain was refused (or this user cannot use it) before anything started.
+    #[error(transparent)]
+    Domain(#[from] DomainError),
     /// The zenoh link.
     #[error(transparent)]
     Link(#[from] LinkError),
@@ -57,7 +64,7 @@ impl BridgeError {
     /// The exit code.
     pub fn exit(&self) -> ProcessExit {
         match self {
-            Self::Invalid(_) => ProcessExit::InvalidInput,
+            Self::Options(_) | Self::ServiceName(_) | Self::Domain(_) => ProcessExit::InvalidInput,
             Self::Open(e) if e.is_refusal() => ProcessExit::InvalidInput,
             Self::NoRemote(_) | Self::NoLocal => ProcessExit::PeerGone,
             _ => ProcessExit::RuntimeFailure,
@@ -87,11 +94,10 @@ impl Counts {
 
 /// The bridge: the exit code of a run that ended as runs end, or the error.
 pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
-    let options = args.link_options().map_err(BridgeError::Invalid)?;
-    let names = ipc_types::ServiceNames::new(&args.service.prefix, &args.pair)
-        .map_err(|e| BridgeError::Invalid(e.to_string()))?;
-    let domain = args.service.domain().map_err(|e| BridgeError::Invalid(e.to_string()))?;
-    domain.check_access().map_err(|e| BridgeError::Invalid(e.to_string()))?;
+    let options = args.link_options()?;
+    let names = ipc_types::ServiceNames::new(&args.service.prefix, &args.pair)?;
+    let domain = args.service.domain()?;
+    domain.check_access()?;
     shutdown::install_handler();
     let who = format!("bridge {} ({:?} side)", args.pair, args.side);
 
@@ -194,8 +200,8 @@ where
             std::thread::sleep(Duration::from_millis(1));
         }
         // Spin-then-sleep by default, as for the pair's processes: waiting on the event alone was
-        // measured worse on this VM (bridge RTT p50 1.45× the zenoh floor and 5 421 misses in
-        // 10 s, against 1.38× and 2 765), since each event wake-up of a halted vCPU costs more.
+        // measured worse across hosts, since each event wake-up of a halted vCPU costs more
+        // (`docs/performance.md`, "Two hosts").
         let strategy = self.args.wait.strategy();
         // Whose turn: after a local sample went out, the other side's answer is due.
         let mut awaiting_remote = false;

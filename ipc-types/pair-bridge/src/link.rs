@@ -30,39 +30,82 @@ pub const MAX_KEY_PREFIX_LEN: usize =
 /// match other pairs' traffic, and `#`, `?` are forbidden in key expressions.
 const RESERVED_KEY_CHARACTERS: [char; 4] = ['*', '$', '?', '#'];
 
+/// What a key prefix may be, for error messages.
+const KEY_PREFIX_ALLOWED: &str = "allowed: non-empty chunks separated by single '/' (no leading or trailing '/'), \
+                                  without '*', '$', '?', '#' and not starting with '@', e.g. space_arm or lab/arm";
+
+/// Why `--key-prefix` was refused ([`check_key_prefix`]); each message says what is allowed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum KeyPrefixError {
+    /// The prefix is empty.
+    #[error("--key-prefix is empty; {KEY_PREFIX_ALLOWED}")]
+    Empty,
+    /// The prefix is longer than [`MAX_KEY_PREFIX_LEN`] bytes.
+    #[error(
+        "--key-prefix has {bytes} bytes; allowed at most {MAX_KEY_PREFIX_LEN} (zenoh keys hold at most \
+         {ZENOH_MAX_KEY_LEN} bytes, and PREFIX/PAIR/{LONGEST_KEY_TAIL} must fit)"
+    )]
+    TooLong {
+        /// The prefix's length, bytes.
+        bytes: usize,
+    },
+    /// The prefix contains one of `*`, `$`, `?`, `#`.
+    #[error("--key-prefix {prefix:?} contains {character:?}; {KEY_PREFIX_ALLOWED}")]
+    ReservedCharacter {
+        /// The prefix given.
+        prefix: String,
+        /// The first reserved character in it.
+        character: char,
+    },
+    /// A leading, trailing or double `/`.
+    #[error("--key-prefix {prefix:?} has an empty chunk (a leading, trailing or double '/'); {KEY_PREFIX_ALLOWED}")]
+    EmptyChunk {
+        /// The prefix given.
+        prefix: String,
+    },
+    /// A chunk starts with `@` (zenoh's verbatim chunks, such as its admin space `@/…`).
+    #[error("--key-prefix {prefix:?} has the chunk {chunk:?}, which zenoh reserves ('@'); {KEY_PREFIX_ALLOWED}")]
+    VerbatimChunk {
+        /// The prefix given.
+        prefix: String,
+        /// The chunk starting with `@`.
+        chunk: String,
+    },
+    /// zenoh's own parser refused the longest key the prefix makes.
+    #[error("--key-prefix {prefix:?} makes keys zenoh refuses ({reason}); {KEY_PREFIX_ALLOWED}")]
+    RefusedByZenoh {
+        /// The prefix given.
+        prefix: String,
+        /// zenoh's reason (its errors are boxed trait objects, kept as their message).
+        reason: String,
+    },
+}
+
 /// Checks `--key-prefix` against zenoh's key-expression rules as the bridge uses it (one
 /// concrete key, no wildcards): non-empty `/`-separated chunks (no leading, trailing or double
 /// `/`), none of `*`, `$`, `?`, `#`, no chunk starting with `@` (zenoh's verbatim chunks, such
 /// as its admin space `@/…`), at most [`MAX_KEY_PREFIX_LEN`] bytes. The error says what was
 /// wrong and what is allowed.
-pub fn check_key_prefix(prefix: &str) -> Result<(), String> {
-    const ALLOWED: &str = "allowed: non-empty chunks separated by single '/' (no leading or trailing '/'), \
-                           without '*', '$', '?', '#' and not starting with '@', e.g. space_arm or lab/arm";
+pub fn check_key_prefix(prefix: &str) -> Result<(), KeyPrefixError> {
     if prefix.is_empty() {
-        return Err(format!("--key-prefix is empty; {ALLOWED}"));
+        return Err(KeyPrefixError::Empty);
     }
     if prefix.len() > MAX_KEY_PREFIX_LEN {
-        return Err(format!(
-            "--key-prefix has {} bytes; allowed at most {MAX_KEY_PREFIX_LEN} (zenoh keys hold at most \
-             {ZENOH_MAX_KEY_LEN} bytes, and PREFIX/PAIR/{LONGEST_KEY_TAIL} must fit)",
-            prefix.len()
-        ));
+        return Err(KeyPrefixError::TooLong { bytes: prefix.len() });
     }
-    if let Some(c) = prefix.chars().find(|c| RESERVED_KEY_CHARACTERS.contains(c)) {
-        return Err(format!("--key-prefix {prefix:?} contains {c:?}; {ALLOWED}"));
+    if let Some(character) = prefix.chars().find(|c| RESERVED_KEY_CHARACTERS.contains(c)) {
+        return Err(KeyPrefixError::ReservedCharacter { prefix: prefix.to_owned(), character });
     }
     if prefix.split('/').any(str::is_empty) {
-        return Err(format!(
-            "--key-prefix {prefix:?} has an empty chunk (a leading, trailing or double '/'); {ALLOWED}"
-        ));
+        return Err(KeyPrefixError::EmptyChunk { prefix: prefix.to_owned() });
     }
     if let Some(chunk) = prefix.split('/').find(|chunk| chunk.starts_with('@')) {
-        return Err(format!("--key-prefix {prefix:?} has the chunk {chunk:?}, which zenoh reserves ('@'); {ALLOWED}"));
+        return Err(KeyPrefixError::VerbatimChunk { prefix: prefix.to_owned(), chunk: chunk.to_owned() });
     }
     // zenoh's own parser has the last word (the rules above are a subset of its own).
     let longest = format!("{prefix}/{}/{LONGEST_KEY_TAIL}", "p".repeat(ipc_types::service::MAX_PAIR_LEN));
     zenoh::key_expr::KeyExpr::try_from(longest.as_str())
-        .map_err(|e| format!("--key-prefix {prefix:?} makes keys zenoh refuses ({e}); {ALLOWED}"))?;
+        .map_err(|e| KeyPrefixError::RefusedByZenoh { prefix: prefix.to_owned(), reason: e.to_string() })?;
     Ok(())
 }
 
@@ -142,9 +185,9 @@ impl Link {
             Some(path) => zenoh::Config::from_file(path).map_err(|e| config_error(&e))?,
             None => {
                 // zenoh's default lease (10 s) is how long a silently cut link goes unnoticed:
-                // far too long for a 1 kHz loop. 1 s, with 4 keep-alives per lease (measured:
-                // a stopped remote bridge is seen in about 1.1 s). A configuration file keeps
-                // its own values.
+                // far too long for a 1 kHz loop. 1 s, with 4 keep-alives per lease, so that a
+                // stopped remote bridge is seen within about a lease (`docs/two-hosts.md`,
+                // "Faults"). A configuration file keeps its own values.
                 let mut config = zenoh::Config::default();
                 config.insert_json5("transport/link/tx/lease", "1000").map_err(|e| config_error(&e))?;
                 config.insert_json5("transport/link/tx/keep_alive", "4").map_err(|e| config_error(&e))?;
@@ -227,7 +270,7 @@ mod tests {
     #[test]
     fn key_prefixes_zenoh_would_refuse_or_read_as_wildcards_are_refused_saying_what_is_allowed() {
         for bad in ["**", "*", "a/*", "a/$*b", "a$", "a?b", "a#b", "/a", "a/", "a//b", "", "@/admin", "a/@b"] {
-            let err = check_key_prefix(bad).unwrap_err();
+            let err = check_key_prefix(bad).unwrap_err().to_string();
             assert!(err.contains("allowed"), "{bad:?}: {err}");
         }
         for good in ["space_arm", "lab/arm-1", "a@b", "x.y/z_w"] {
@@ -242,7 +285,7 @@ mod tests {
         assert_eq!(check_key_prefix(&longest), Ok(()));
         let key = format!("{longest}/{}/{LONGEST_KEY_TAIL}", "p".repeat(MAX_PAIR_LEN));
         assert_eq!(key.len(), ZENOH_MAX_KEY_LEN);
-        let err = check_key_prefix(&format!("{longest}k")).unwrap_err();
+        let err = check_key_prefix(&format!("{longest}k")).unwrap_err().to_string();
         assert!(err.contains("65401 bytes; allowed at most 65400"), "{err}");
     }
 

@@ -14,7 +14,7 @@ mod link;
 mod payload;
 
 use clap::Parser;
-use link::{LinkOptions, Side};
+use link::{KeyPrefixError, LinkOptions, Side};
 use pair_runtime::console_line;
 use pair_runtime::process::options::{ServiceArgs, WaitArgs};
 use std::path::PathBuf;
@@ -70,17 +70,32 @@ fn main() -> ExitCode {
     }
 }
 
+/// Why the link options were refused ([`Args::link_options`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinkOptionsError {
+    /// No endpoint, no scouting and no configuration file: the bridge could reach nobody.
+    #[error(
+        "no zenoh endpoint: give --listen tcp/ADDR:PORT on one host and --connect tcp/ADDR:PORT on the other (or --zenoh-config FILE)"
+    )]
+    NoEndpoint,
+    /// `--key-prefix` is not allowed.
+    #[error(transparent)]
+    KeyPrefix(#[from] KeyPrefixError),
+    /// `--connect-timeout-s` is not a number from 0 to 3600.
+    #[error("--connect-timeout-s {0} is out of range: allowed 0 to 3600 s")]
+    ConnectTimeout(f64),
+}
+
 impl Args {
-    /// The link options these arguments give, checked: at least one endpoint.
-    fn link_options(&self) -> Result<LinkOptions, String> {
+    /// The link options these arguments give, checked: at least one endpoint, an allowed key
+    /// prefix and connect timeout.
+    fn link_options(&self) -> Result<LinkOptions, LinkOptionsError> {
         if self.listen.is_empty() && self.connect.is_empty() && !self.scouting && self.zenoh_config.is_none() {
-            return Err(
-                "no zenoh endpoint: give --listen tcp/ADDR:PORT on one host and --connect tcp/ADDR:PORT on the other (or --zenoh-config FILE)".into(),
-            );
+            return Err(LinkOptionsError::NoEndpoint);
         }
         link::check_key_prefix(&self.key_prefix)?;
         if !(0.0..=3600.0).contains(&self.connect_timeout_s) {
-            return Err(format!("--connect-timeout-s {} is out of range: allowed 0 to 3600 s", self.connect_timeout_s));
+            return Err(LinkOptionsError::ConnectTimeout(self.connect_timeout_s));
         }
         Ok(LinkOptions {
             listen: self.listen.clone(),

@@ -70,8 +70,8 @@ pub fn sleep_then_spin_until_ns(deadline_ns: u64, lead_ns: u64) {
 }
 
 /// How late timed sleeps wake up on this machine, learnt as they happen, so that sleeps meant
-/// to end before a spin window can start that much earlier. On a VM a halted vCPU can take
-/// 100–300 µs to wake, far more than a fixed spin lead covers.
+/// to end before a spin window can start that much earlier. On a VM a halted vCPU can take far
+/// longer to wake than a fixed spin lead covers (`docs/real-time.md`, "Open questions").
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct WakeLatency {
     /// Exponentially weighted mean of observed oversleep, ns (weight 1/8 per sample).

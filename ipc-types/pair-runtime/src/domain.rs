@@ -208,19 +208,25 @@ impl fmt::Display for Domain {
 /// Whether this process may create entries in `dir` (write and search permission).
 fn writable(dir: &str) -> bool {
     let Ok(c_path) = std::ffi::CString::new(dir) else { return false };
-    // SAFETY: a valid NUL-terminated path; faccessat reads it only.
+    // SAFETY: `c_path.as_ptr()` is a NUL-terminated string that lives through the call, and
+    // faccessat only reads it.
     unsafe { libc::faccessat(libc::AT_FDCWD, c_path.as_ptr(), libc::W_OK | libc::X_OK, libc::AT_EACCESS) == 0 }
 }
 
 /// The user name of `uid` from the password database, or `uid N` when it has none.
 fn user_name(uid: u32) -> String {
+    // SAFETY: `passwd` is plain C data (integers and pointers), for which all zeros (null
+    // pointers) is a valid value; getpwuid_r overwrites it.
     let mut pwd: libc::passwd = unsafe { std::mem::zeroed() };
     let mut buf = vec![0 as libc::c_char; 4096];
     let mut result: *mut libc::passwd = std::ptr::null_mut();
-    // SAFETY: every pointer is valid for the call; `buf` outlives the use of `pwd`'s strings.
+    // SAFETY: `&mut pwd` and `&mut result` are live, writable locals, and `buf.as_mut_ptr()` is
+    // valid for `buf.len()` bytes, where getpwuid_r writes the entry's strings; `buf` outlives
+    // every use of the pointers in `pwd`.
     let rc = unsafe { libc::getpwuid_r(uid, &mut pwd, buf.as_mut_ptr(), buf.len(), &mut result) };
     if rc == 0 && !result.is_null() {
-        // SAFETY: on success pw_name points to a NUL-terminated string inside `buf`.
+        // SAFETY: on success (rc 0, `result` non-null) `pwd.pw_name` points to a NUL-terminated
+        // string inside `buf`, which is still alive.
         let name = unsafe { std::ffi::CStr::from_ptr(pwd.pw_name) }.to_string_lossy().into_owned();
         format!("{name} (uid {uid})")
     } else {

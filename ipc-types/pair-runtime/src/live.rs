@@ -9,11 +9,12 @@
 //! as several datagrams with the same timestamp. Non-finite values are left out (JSON has no
 //! NaN or infinity).
 
-use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
+use std::net::{IpAddr, SocketAddr, ToSocketAddrs, UdpSocket};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
+use thiserror::Error;
 
 /// The largest datagram sent, bytes.
 pub const MAX_DATAGRAM_BYTES: usize = 2048;
@@ -55,23 +56,22 @@ pub struct LiveTarget {
 impl LiveArgs {
     /// The target, or `None` when the stream is off; an error says what was wrong and what is
     /// allowed.
-    pub fn validate(&self) -> Result<Option<LiveTarget>, String> {
+    pub fn validate(&self) -> Result<Option<LiveTarget>, LiveTargetError> {
         let Some(url) = &self.live else { return Ok(None) };
         if !(self.live_rate_hz > 0.0 && self.live_rate_hz <= MAX_RATE_HZ) {
-            return Err(format!(
-                "--live-rate-hz {} is out of range: allowed 0 < rate <= {MAX_RATE_HZ}",
-                self.live_rate_hz
-            ));
+            return Err(LiveTargetError::RateOutOfRange { rate_hz: self.live_rate_hz });
         }
-        let host_port = url.strip_prefix("udp://").ok_or_else(|| {
-            format!("--live {url:?} is not a UDP address: allowed udp://HOST:PORT, e.g. udp://127.0.0.1:9870")
-        })?;
+        let host_port = url.strip_prefix("udp://").ok_or_else(|| LiveTargetError::NotUdp { url: url.clone() })?;
         let address = host_port
             .to_socket_addrs()
-            .map_err(|e| format!("--live {url:?}: cannot resolve {host_port:?}: {e}; allowed udp://HOST:PORT"))?
+            .map_err(|source| LiveTargetError::Unresolved {
+                url: url.clone(),
+                host_port: host_port.to_owned(),
+                source,
+            })?
             .next()
-            .ok_or_else(|| format!("--live {url:?}: {host_port:?} resolves to no address"))?;
-        check_unicast(address).map_err(|why| format!("--live {url:?}: {why}; {ALLOWED_TARGET}"))?;
+            .ok_or_else(|| LiveTargetError::NoAddress { url: url.clone(), host_port: host_port.to_owned() })?;
+        check_unicast(address).map_err(|reason| LiveTargetError::NotOneReceiver { url: url.clone(), reason })?;
         Ok(Some(LiveTarget { address, rate_hz: self.live_rate_hz }))
     }
 }
@@ -80,32 +80,112 @@ impl LiveArgs {
 const ALLOWED_TARGET: &str =
     "allowed udp://HOST:PORT with HOST one receiver's (unicast) address and PORT 1 to 65535, e.g. udp://127.0.0.1:9870";
 
+/// Why `--live` or `--live-rate-hz` was refused ([`LiveArgs::validate`]).
+#[derive(Debug, Error)]
+pub enum LiveTargetError {
+    /// `--live-rate-hz` is not in (0, [`MAX_RATE_HZ`]].
+    #[error("--live-rate-hz {rate_hz} is out of range: allowed 0 < rate <= {MAX_RATE_HZ}")]
+    RateOutOfRange {
+        /// The rate given, Hz.
+        rate_hz: f64,
+    },
+    /// `--live` does not start with `udp://`.
+    #[error("--live {url:?} is not a UDP address: allowed udp://HOST:PORT, e.g. udp://127.0.0.1:9870")]
+    NotUdp {
+        /// The target given.
+        url: String,
+    },
+    /// `HOST:PORT` could not be resolved.
+    #[error("--live {url:?}: cannot resolve {host_port:?}: {source}; allowed udp://HOST:PORT")]
+    Unresolved {
+        /// The target given.
+        url: String,
+        /// Its `HOST:PORT` part.
+        host_port: String,
+        /// The resolver's reason.
+        #[source]
+        source: std::io::Error,
+    },
+    /// `HOST:PORT` resolved to no address.
+    #[error("--live {url:?}: {host_port:?} resolves to no address")]
+    NoAddress {
+        /// The target given.
+        url: String,
+        /// Its `HOST:PORT` part.
+        host_port: String,
+    },
+    /// The address is not one receiver the stream can reach.
+    #[error("--live {url:?}: {reason}; {ALLOWED_TARGET}")]
+    NotOneReceiver {
+        /// The target given.
+        url: String,
+        /// What the address is instead.
+        #[source]
+        reason: NotOneReceiver,
+    },
+}
+
+/// Why a resolved live address is not one receiver the stream can reach.
+#[derive(Debug, Error)]
+pub enum NotOneReceiver {
+    /// Port 0: no receiver listens there, so every datagram is refused.
+    #[error("port 0 of {0} is no receiver's port")]
+    PortZero(IpAddr),
+    /// A multicast address (the sender sets no multicast route).
+    #[error("{0} is a multicast address")]
+    Multicast(IpAddr),
+    /// The unspecified address (`0.0.0.0`, `::`).
+    #[error("{0} names no host")]
+    Unspecified(IpAddr),
+    /// The limited broadcast address `255.255.255.255` (the sender has no `SO_BROADCAST`).
+    #[error("{0} is the broadcast address")]
+    Broadcast(IpAddr),
+    /// A subnet's broadcast address: the kernel refused to connect to it (`EACCES`).
+    #[error("{ip} is a broadcast address ({source})")]
+    SubnetBroadcast {
+        /// The address.
+        ip: IpAddr,
+        /// The kernel's refusal.
+        #[source]
+        source: std::io::Error,
+    },
+    /// No UDP socket to the address could be opened.
+    #[error("cannot open a UDP socket to {address}: {source}")]
+    NoSocket {
+        /// The address.
+        address: SocketAddr,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
 /// Whether `address` is one receiver the processes' sender can reach: not port 0 (no receiver
 /// listens there: every datagram is refused), not a broadcast, multicast or unspecified address
 /// (the sender has no `SO_BROADCAST` and sets no multicast route, so both processes would fail
 /// to open their stream after the launcher had started them).
-fn check_unicast(address: SocketAddr) -> Result<(), String> {
+fn check_unicast(address: SocketAddr) -> Result<(), NotOneReceiver> {
     let ip = address.ip();
     if address.port() == 0 {
-        return Err(format!("port 0 of {ip} is no receiver's port"));
+        return Err(NotOneReceiver::PortZero(ip));
     }
     if ip.is_multicast() {
-        return Err(format!("{ip} is a multicast address"));
+        return Err(NotOneReceiver::Multicast(ip));
     }
     if ip.is_unspecified() {
-        return Err(format!("{ip} names no host"));
+        return Err(NotOneReceiver::Unspecified(ip));
     }
-    if let std::net::IpAddr::V4(v4) = ip
+    if let IpAddr::V4(v4) = ip
         && v4.is_broadcast()
     {
-        return Err(format!("{ip} is the broadcast address"));
+        return Err(NotOneReceiver::Broadcast(ip));
     }
     // A subnet's broadcast address (e.g. 192.168.1.255) is known only to the routing table: the
     // kernel refuses to connect a socket without SO_BROADCAST to it (EACCES). The same socket
     // the stream would open, so every other reason it would fail is caught here too.
-    connected_socket(address).map(drop).map_err(|e| match e.kind() {
-        std::io::ErrorKind::PermissionDenied => format!("{ip} is a broadcast address ({e})"),
-        _ => format!("cannot open a UDP socket to {address}: {e}"),
+    connected_socket(address).map(drop).map_err(|source| match source.kind() {
+        std::io::ErrorKind::PermissionDenied => NotOneReceiver::SubnetBroadcast { ip, source },
+        _ => NotOneReceiver::NoSocket { address, source },
     })
 }
 
@@ -137,6 +217,17 @@ pub struct LiveReport {
     pub failed: u64,
 }
 
+/// Why a live stream could not start ([`LiveStream::start`]).
+#[derive(Debug, Error)]
+#[error("--live {address}: cannot open a UDP socket: {source}")]
+pub struct LiveStartError {
+    /// The target.
+    pub address: SocketAddr,
+    /// Why the socket (or the sender thread) could not be made.
+    #[source]
+    pub source: std::io::Error,
+}
+
 /// A running live stream.
 pub struct LiveStream {
     finish: Arc<AtomicBool>,
@@ -144,10 +235,10 @@ pub struct LiveStream {
 }
 
 impl LiveStream {
-    /// Starts sending the records `source` keeps to `target`. Fails only if no socket can be
-    /// made, with a message naming the target.
-    pub fn start(source: impl LiveSource, target: LiveTarget) -> Result<Self, String> {
-        let fail = |e: std::io::Error| format!("--live {}: cannot open a UDP socket: {e}", target.address);
+    /// Starts sending the records `source` keeps to `target`. Fails only if no socket (or no
+    /// sender thread) can be made, with an error naming the target.
+    pub fn start(source: impl LiveSource, target: LiveTarget) -> Result<Self, LiveStartError> {
+        let fail = |source| LiveStartError { address: target.address, source };
         let socket = connected_socket(target.address).map_err(fail)?;
         socket.set_nonblocking(true).map_err(fail)?;
         let finish = Arc::new(AtomicBool::new(false));
@@ -318,15 +409,17 @@ mod tests {
     #[test]
     fn bad_targets_are_refused_saying_what_is_allowed() {
         let args = |live: &str, rate: f64| LiveArgs { live: Some(live.into()), live_rate_hz: rate };
-        assert!(args("tcp://127.0.0.1:1", 100.0).validate().unwrap_err().contains("allowed udp://HOST:PORT"));
-        assert!(args("udp://127.0.0.1:9870", 0.0).validate().unwrap_err().contains("allowed 0 < rate <= 1000"));
+        let refusal = |live: &str, rate: f64| args(live, rate).validate().unwrap_err().to_string();
+        assert!(refusal("tcp://127.0.0.1:1", 100.0).contains("allowed udp://HOST:PORT"));
+        assert!(refusal("udp://127.0.0.1:9870", 0.0).contains("allowed 0 < rate <= 1000"));
         assert!(args("udp://no-such-host.invalid:1", 10.0).validate().is_err());
-        assert_eq!(LiveArgs::default().validate(), Ok(None));
+        assert!(matches!(LiveArgs::default().validate(), Ok(None)));
     }
 
     #[test]
     fn live_targets_that_are_no_single_receiver_are_refused_saying_what_is_allowed() {
-        let refusal = |live: &str| LiveArgs { live: Some(live.into()), live_rate_hz: 100.0 }.validate().unwrap_err();
+        let refusal =
+            |live: &str| LiveArgs { live: Some(live.into()), live_rate_hz: 100.0 }.validate().unwrap_err().to_string();
         for (live, why) in [
             ("udp://127.0.0.1:0", "port 0 of 127.0.0.1"),
             ("udp://[::1]:0", "port 0 of ::1"),

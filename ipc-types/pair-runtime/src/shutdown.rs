@@ -25,8 +25,9 @@ pub fn install_handler() {
         if signal == libc::SIGHUP && keep_sighup_ignored {
             continue;
         }
-        // SAFETY: a zeroed sigaction with an `extern "C"` handler that only touches an atomic is
-        // a valid disposition; sigaction copies it.
+        // SAFETY: `action` is a live local: zeroed (a valid sigaction), with an `extern "C"`
+        // handler that only stores to an atomic (async-signal-safe) and an emptied mask;
+        // sigaction copies it, and the null old-action pointer asks for nothing back.
         unsafe {
             let mut action: libc::sigaction = std::mem::zeroed();
             action.sa_sigaction = on_signal as *const () as libc::sighandler_t;
@@ -39,7 +40,8 @@ pub fn install_handler() {
 /// Whether SIGHUP is ignored (`SIG_IGN`) in this process now, as `nohup` leaves it. Queried
 /// without changing the disposition (a null new action).
 pub fn sighup_ignored() -> bool {
-    // SAFETY: a null new action only reads the current disposition into `current`.
+    // SAFETY: `current` is a live, writable local (all-zero is a valid sigaction); with a null
+    // new action sigaction only writes the current disposition into it.
     unsafe {
         let mut current: libc::sigaction = std::mem::zeroed();
         libc::sigaction(libc::SIGHUP, std::ptr::null(), &mut current) == 0 && current.sa_sigaction == libc::SIG_IGN
@@ -65,7 +67,9 @@ mod tests {
     /// that Ctrl-C still ends the test binary).
     fn with_sighup(to: libc::sighandler_t, f: impl FnOnce()) {
         let signals = [libc::SIGINT, libc::SIGTERM, libc::SIGHUP];
-        // SAFETY: sigaction copies the actions; `saved` restores what was there.
+        // SAFETY: `saved`, `slot` and `action` are live locals (all-zero is a valid sigaction);
+        // each sigaction call reads its new action (none when null) and writes the old one into
+        // a non-null `slot`, and `saved` puts back the three dispositions read first.
         unsafe {
             let mut saved: [libc::sigaction; 3] = std::mem::zeroed();
             for (signal, slot) in signals.iter().zip(saved.iter_mut()) {
@@ -82,7 +86,8 @@ mod tests {
     }
 
     fn sighup_disposition() -> libc::sighandler_t {
-        // SAFETY: a null new action only reads.
+        // SAFETY: `current` is a live, writable local (all-zero is a valid sigaction); with a null
+        // new action sigaction only writes the current disposition into it.
         unsafe {
             let mut current: libc::sigaction = std::mem::zeroed();
             libc::sigaction(libc::SIGHUP, std::ptr::null(), &mut current);

@@ -1,10 +1,10 @@
 //! Array-backed spatial algebra for the dynamics' inner loops (crate-internal).
 //!
 //! Why not nalgebra's operators here: in an unoptimised build (what `cargo test` runs) every operation
-//! on a fixed-size nalgebra type goes through many generic layers, which made one ABA cost 0.6 ms and a
-//! 10 s conservation test half a minute. These plain `[f64; 3]` types with `#[inline(always)]` operators
-//! cost a few nanoseconds per operation in any build and compile to the same straight-line code as
-//! nalgebra's in release. The public API stays in nalgebra types; conversion happens at the boundary.
+//! on a fixed-size nalgebra type goes through many generic layers, which made the dynamics, and the long
+//! conservation tests that run them, many times slower than they need be. These plain `[f64; 3]` types
+//! with `#[inline(always)]` operators stay cheap in any build and compile to the same straight-line code
+//! as nalgebra's in release (timings: `docs/performance.md`, "Plant dynamics"). The public API stays in nalgebra types; conversion happens at the boundary.
 //!
 //! Conventions as in [`crate::math`]: spatial vectors `[angular; linear]`, matrices row-major here
 //! (`m.0[row][col]`), nalgebra storage is column-major.

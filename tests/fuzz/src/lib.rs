@@ -26,64 +26,11 @@ pub const DEFINED_STEP_BITS: u32 = 0x3f
     | status::NOT_STARTED
     | status::TD_SATURATED;
 
-/// Tables and keys of a scenario file, for [`names_a_place`].
-const NAMES: [&str; 46] = [
-    "controller",
-    "reference",
-    "plant",
-    "run",
-    "funnel_q",
-    "funnel_x",
-    "td",
-    "traditional_ppc",
-    "law",
-    "delta",
-    "gamma",
-    "xi",
-    "k",
-    "settling_time_s",
-    "torque_limit_nm",
-    "initial",
-    "steady",
-    "p0",
-    "p1",
-    "p2",
-    "s1",
-    "s2",
-    "substeps",
-    "decay_rate_per_s",
-    "kind",
-    "q_rad",
-    "q_deg",
-    "amplitude_rad",
-    "angular_frequency_rad_s",
-    "phase_rad",
-    "offset_rad",
-    "model",
-    "base_attitude_pd",
-    "base_kp_nm_per_rad",
-    "base_kd_nms_per_rad",
-    "disturbance",
-    "disturbance_amplitude_nm",
-    "disturbance_frequency_hz",
-    "gravity_mps2",
-    "initial_q_rad",
-    "duration_s",
-    "period_s",
-    "deadline_us",
-    "set_point",
-    "sinusoid",
-    "ptppc",
-];
-
-/// Whether a refusal's message points somewhere: a name in backticks, the TOML parser's line and
-/// column, or a scenario table or key as a whole word. Panics (a finding) if it is empty.
+/// Whether a refusal's message points somewhere (the property tests' rule,
+/// [`scenario_mutations::names_a_place`]). Panics (a finding) if it is empty or points nowhere.
 pub fn assert_names_a_place(reader: &str, message: &str) {
     assert!(!message.trim().is_empty(), "{reader}: an error with an empty message");
-    let names = message.contains('`')
-        || (message.contains("line ") && message.contains("column"))
-        || message.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).any(|word| NAMES.contains(&word));
-    assert!(names, "{reader}: the error names no key, table or line: {message:?}");
+    assert!(scenario_mutations::names_a_place(message), "{reader}: the error names no key, table or line: {message:?}");
 }
 
 /// A scenario parsed once per process.

@@ -12,10 +12,11 @@
 //! inside their steady-state regions from T on.
 
 use bench::summary::Summary;
-use paper::{lockstep, sampled_data_rule};
 use clap::Parser;
 use controller::ControllerScenario;
 use pair_runtime::process::stats::{ControllerStats, read_json};
+use paper::{lockstep, sampled_data_rule};
+use std::error::Error;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -75,10 +76,10 @@ fn variant(
 }
 
 /// Whether the loop held with these settings.
-fn holds(launcher: &Path, work: &Path, name: &str, text: &str) -> Result<bool, String> {
-    std::fs::create_dir_all(work).map_err(|e| e.to_string())?;
+fn holds(launcher: &Path, work: &Path, name: &str, text: &str) -> Result<bool, Box<dyn Error>> {
+    std::fs::create_dir_all(work).map_err(|e| format!("cannot create {}: {e}", work.display()))?;
     let file = work.join(format!("{name}.toml"));
-    std::fs::write(&file, text).map_err(|e| e.to_string())?;
+    std::fs::write(&file, text).map_err(|e| format!("cannot write {}: {e}", file.display()))?;
     let dir = lockstep::run(launcher, &file, &work.join(name))?;
     let s: Summary = read_json(&dir.join("summary.json"))?;
     let controller: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
@@ -103,8 +104,8 @@ fn smallest_holding(
     start: f64,
     ceiling: f64,
     precision: f64,
-    mut try_value: impl FnMut(f64) -> Result<bool, String>,
-) -> Result<Option<f64>, String> {
+    mut try_value: impl FnMut(f64) -> Result<bool, Box<dyn Error>>,
+) -> Result<Option<f64>, Box<dyn Error>> {
     let (mut lo, mut hi);
     if try_value(start)? {
         (lo, hi) = (start, start);
@@ -142,26 +143,26 @@ fn smallest_holding(
     Ok(Some(hi))
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     let path = cli.scenario.clone().unwrap_or_else(|| PathBuf::from("scenarios/s1.toml"));
     let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let scenario = ControllerScenario::from_toml_str(&text).map_err(|e| e.to_string())?;
-    let run_config = plant::run_config::RunConfig::from_toml_str(&text).map_err(|e| e.to_string())?;
+    let scenario = ControllerScenario::from_toml_str(&text)?;
+    let run_config = plant::run_config::RunConfig::from_toml_str(&text)?;
     let rate = cli.rate_hz.unwrap_or(1.0 / run_config.period_s);
     if !(rate.is_finite() && (1.0..=100_000.0).contains(&rate)) {
-        return Err(format!("--rate-hz {rate} is out of range: allowed 1 to 100000"));
+        return Err(format!("--rate-hz {rate} is out of range: allowed 1 to 100000").into());
     }
     if !(cli.precision > 0.0 && cli.precision < 1.0) {
-        return Err(format!("--precision {} is out of range: allowed 0 < p < 1", cli.precision));
+        return Err(format!("--precision {} is out of range: allowed 0 < p < 1", cli.precision).into());
     }
     let h = 1.0 / rate;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let base: toml::Table = text.parse().map_err(|e| format!("{}: {e}", path.display()))?;
-    let launcher = lockstep::launcher().map_err(|e| e.to_string())?;
+    let launcher = lockstep::launcher()?;
     let c = &scenario.controller;
 
     // The rule's prediction from the model's joint inertias at the initial angles.
-    let joints = sampled_data_rule::joint_inertias_and_gains(&path)?;
+    let joints = sampled_data_rule::joint_inertias_and_gains(&text, &dir)?;
     let mut predicted_x: f64 = 0.0;
     println!("scenario {} at {rate} Hz (h = {h} s)", path.display());
     println!("  joint  I (kg m²)    k   rule: α^T_x ≥ √(k(4/(1+δ))²h/(2I))");

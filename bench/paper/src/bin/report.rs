@@ -2,13 +2,14 @@
 //! writes a report folder with `REPORT.md` (the claims of section 4, each with its measured value
 //! and whether it holds) and `claims.json`.
 
+use clap::Parser;
+use controller::ControllerScenario;
 use paper::claims::{RunFacts, evaluate, markdown_table};
 use paper::figures::{Figure, FigureRun, draw_all};
 use paper::sweep::point_result::PointResult;
 use paper::sweep_claims::{S4_RATES, S5_GRID};
-use clap::Parser;
-use controller::ControllerScenario;
 use std::collections::BTreeMap;
+use std::error::Error;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -54,16 +55,16 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     let known: Vec<&str> = SCENARIOS.iter().map(|(n, _)| *n).collect();
     let chosen: Vec<String> =
         if cli.scenarios.is_empty() { known.iter().map(|s| s.to_string()).collect() } else { cli.scenarios.clone() };
     for name in &chosen {
         if !known.contains(&name.as_str()) {
-            return Err(format!("unknown scenario {name:?}; allowed: {}", known.join(", ")));
+            return Err(format!("unknown scenario {name:?}; allowed: {}", known.join(", ")).into());
         }
     }
-    let launch = paper::lockstep::launcher().map_err(|e| e.to_string())?;
+    let launch = paper::lockstep::launcher()?;
     std::fs::create_dir_all(&cli.out).map_err(|e| format!("cannot create {}: {e}", cli.out.display()))?;
 
     let mut runs = BTreeMap::new();
@@ -73,7 +74,7 @@ fn run(cli: Cli) -> Result<(), String> {
         eprintln!("report: running {} in lockstep", scenario.display());
         let dir = paper::lockstep::run(&launch, &scenario, &cli.out.join("runs").join(name))?;
         runs.insert(name.clone(), RunFacts::read(&dir)?);
-        scenarios.insert(name.clone(), ControllerScenario::from_file(&scenario).map_err(|e| e.to_string())?);
+        scenarios.insert(name.clone(), ControllerScenario::from_file(&scenario)?);
     }
 
     let figure_runs: Vec<(String, FigureRun)> = chosen
@@ -92,10 +93,13 @@ fn run(cli: Cli) -> Result<(), String> {
         claims.extend(more_claims);
         figures.extend(more_figures);
     }
-    let json = serde_json::to_string_pretty(&claims).map_err(|e| e.to_string())?;
-    std::fs::write(cli.out.join("claims.json"), json + "\n").map_err(|e| e.to_string())?;
-    std::fs::write(cli.out.join("REPORT.md"), report_markdown(&chosen, &runs, &claims, &figures, &cli.out))
-        .map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&claims)?;
+    let write = |name: &str, text: String| {
+        let path = cli.out.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    };
+    write("claims.json", json + "\n")?;
+    write("REPORT.md", report_markdown(&chosen, &runs, &claims, &figures, &cli.out))?;
     for c in &claims {
         println!("{:<5} {}: {}", if c.holds { "holds" } else { "NO" }, c.id, c.measured);
     }
@@ -107,7 +111,7 @@ fn run(cli: Cli) -> Result<(), String> {
 fn sweep_claims(
     cli: &Cli,
     scenarios: &BTreeMap<String, ControllerScenario>,
-) -> Result<(Vec<paper::claims::Claim>, Vec<Figure>), String> {
+) -> Result<(Vec<paper::claims::Claim>, Vec<Figure>), Box<dyn Error>> {
     let s1 = scenarios.get("s1").ok_or("--sweeps compares against S1: include s1 in --scenarios")?;
     let s1_result = PointResult::read(&cli.out.join("runs/s1/pair0"), s1)?;
     let jobs = cli.jobs.unwrap_or_else(paper::sweep::runner::default_jobs);

@@ -13,10 +13,11 @@
 //! what the folder's `sweep.json` records. The folder's `sweep.lock` is taken before anything in
 //! it is written; a second sweep in a live sweep's folder is refused, naming its pid.
 
+use clap::Parser;
 use paper::sweep::plan::Plan;
 use paper::sweep::point_scenario::BaseScenario;
 use paper::sweep::{plots, runner, table};
-use clap::Parser;
+use std::error::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -89,20 +90,20 @@ fn main() -> ExitCode {
 }
 
 /// The plan of the sweep the options describe, written into `dir`.
-fn plan(cli: &Cli, dir: &std::path::Path) -> Result<Plan, String> {
+fn plan(cli: &Cli, dir: &std::path::Path) -> Result<Plan, Box<dyn Error>> {
     let path = cli.scenario.clone().ok_or("give the scenario file the sweep starts from (e.g. scenarios/s5.toml)")?;
     // The options are checked before the scenario is read.
     paper::sweep::plan::grid_of(&cli.sets)?;
     let base = BaseScenario::read(&path)?;
     let launcher = match &cli.launcher {
         Some(l) => l.clone(),
-        None => paper::lockstep::launcher().map_err(|e| e.to_string())?,
+        None => paper::lockstep::launcher()?,
     };
-    Plan::create(dir, &base, &cli.sets, launcher)
+    Ok(Plan::create(dir, &base, &cli.sets, launcher)?)
 }
 
 /// Draws the plots of a finished table and prints where they are.
-fn draw(plan: &Plan, table_path: &std::path::Path, metrics: &[String]) -> Result<(), String> {
+fn draw(plan: &Plan, table_path: &std::path::Path, metrics: &[String]) -> Result<(), Box<dyn Error>> {
     let columns = table::read_columns(table_path)?;
     for file in plots::draw_metrics(&plan.dir, plan.grid(), &columns, metrics)? {
         say!("  plot: {}", file.display());
@@ -110,11 +111,11 @@ fn draw(plan: &Plan, table_path: &std::path::Path, metrics: &[String]) -> Result
     Ok(())
 }
 
-fn run(cli: Cli) -> Result<ExitCode, String> {
+fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
     if let Some(jobs) = cli.jobs
         && !(1..=64).contains(&jobs)
     {
-        return Err(format!("--jobs {jobs} is out of range: allowed 1 to 64"));
+        return Err(format!("--jobs {jobs} is out of range: allowed 1 to 64").into());
     }
     if let Some(dir) = &cli.collect {
         let plan = Plan::open(dir)?;

@@ -14,6 +14,65 @@ use std::time::{Duration, Instant};
 /// How long a sweep waits for the runs of a killed sweep to end before refusing the folder.
 pub const LOCK_WAIT: Duration = Duration::from_secs(20);
 
+/// Why a sweep folder's lock could not be taken or handed on.
+#[derive(Debug, thiserror::Error)]
+pub enum LockError {
+    /// The sweep folder could not be created.
+    #[error("cannot create the sweep folder {}: {source}", dir.display())]
+    CreateFolder {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// `sweep.lock` could not be opened (or created).
+    #[error("cannot open the lock file {}: {source}", path.display())]
+    Open {
+        /// `sweep.lock`.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// A sweep that is still running holds the folder.
+    #[error(
+        "{} is in use by the sweep with pid {pid}, which is still running; wait for it to end, or give another folder",
+        dir.display()
+    )]
+    InUse {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// The running sweep's pid.
+        pid: u32,
+    },
+    /// The runs of a sweep that ended still hold the folder after the wait.
+    #[error(
+        "{} is in use by the runs of another sweep that have not ended after {waited_s} s; wait for them or give another folder",
+        dir.display()
+    )]
+    RunsStillEnding {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// How long was waited, s.
+        waited_s: u64,
+    },
+    /// This sweep's pid and start time could not be written into `sweep.lock`.
+    #[error("cannot record this sweep in {}: {source}", path.display())]
+    Record {
+        /// `sweep.lock`.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The lock could not be made inheritable by the processes the sweep starts.
+    #[error("cannot let the sweep's runs inherit {}: {source}", path.display())]
+    Inherit {
+        /// `sweep.lock`.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+}
+
 /// The taken lock of a sweep folder; released when dropped (and the last child that inherited
 /// it has ended).
 #[derive(Debug)]
@@ -48,8 +107,8 @@ impl FolderLock {
     /// Takes `dir/sweep.lock`, creating `dir` if needed. A lock held by a live sweep is refused
     /// at once, naming its pid; one held only by the runs of a sweep that was killed is waited
     /// for, up to `wait`.
-    pub fn take(dir: &Path, wait: Duration) -> Result<Self, String> {
-        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create the sweep folder {}: {e}", dir.display()))?;
+    pub fn take(dir: &Path, wait: Duration) -> Result<Self, LockError> {
+        std::fs::create_dir_all(dir).map_err(|source| LockError::CreateFolder { dir: dir.to_path_buf(), source })?;
         let path = dir.join("sweep.lock");
         let mut file = std::fs::OpenOptions::new()
             .create(true)
@@ -57,24 +116,17 @@ impl FolderLock {
             .read(true)
             .write(true)
             .open(&path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|source| LockError::Open { path: path.clone(), source })?;
         let fd = file.as_raw_fd();
         let until = Instant::now() + wait;
         let mut said = false;
         // SAFETY: flock(2) on a descriptor this function owns.
         while unsafe { libc::flock(fd, libc::LOCK_EX | libc::LOCK_NB) } != 0 {
             if let Some(pid) = live_holder(&mut file) {
-                return Err(format!(
-                    "{} is in use by the sweep with pid {pid}, which is still running; wait for it to end, or give another folder",
-                    dir.display()
-                ));
+                return Err(LockError::InUse { dir: dir.to_path_buf(), pid });
             }
             if Instant::now() >= until {
-                return Err(format!(
-                    "{} is in use by the runs of another sweep that have not ended after {} s; wait for them or give another folder",
-                    dir.display(),
-                    wait.as_secs()
-                ));
+                return Err(LockError::RunsStillEnding { dir: dir.to_path_buf(), waited_s: wait.as_secs() });
             }
             if !said {
                 let _ = writeln!(
@@ -95,20 +147,24 @@ impl FolderLock {
             writeln!(file, "{me} {start}")?;
             file.flush()
         };
-        record(&mut file).map_err(|e| format!("{}: {e}", path.display()))?;
+        record(&mut file).map_err(|source| LockError::Record { path: path.clone(), source })?;
         Ok(Self { file, path })
     }
 
     /// Lets the processes the sweep starts inherit the lock (it is closed on exec otherwise),
     /// so that it stays taken while any of them runs.
-    pub fn inherit(&self) -> Result<(), String> {
+    pub fn inherit(&self) -> Result<(), LockError> {
         let fd = self.file.as_raw_fd();
         // SAFETY: fcntl(2) on a descriptor this lock owns.
         let ok = unsafe {
             let flags = libc::fcntl(fd, libc::F_GETFD);
             flags >= 0 && libc::fcntl(fd, libc::F_SETFD, flags & !libc::FD_CLOEXEC) == 0
         };
-        if ok { Ok(()) } else { Err(format!("{}: {}", self.path.display(), std::io::Error::last_os_error())) }
+        if ok {
+            Ok(())
+        } else {
+            Err(LockError::Inherit { path: self.path.clone(), source: std::io::Error::last_os_error() })
+        }
     }
 }
 

@@ -9,6 +9,9 @@
 //! - [`point_result`] — what one point's run folder gives.
 //! - [`table`] — `sweep.csv`.
 //! - [`plots`] — heat maps (two swept keys) and line plots (one).
+//!
+//! How to run one, on one machine or a batch scheduler, and what the paper's sweeps found:
+//! `docs/reproducing-the-paper.md`, "Sweeps".
 
 pub mod axes;
 pub mod lock;

@@ -3,12 +3,11 @@
 //! with `launch` into `runs/<point>`. The direct sweep runs the same commands itself; a batch
 //! scheduler runs the lines as they are, from the sweep's folder.
 
-use super::axes::{Axis, Grid};
-use super::lock::{FolderLock, LOCK_WAIT};
-use super::point_scenario::{BaseScenario, bounded_read_message, content_hash};
-use controller::ControllerScenario;
+use super::axes::{Axis, AxisError, Grid};
+use super::lock::{FolderLock, LOCK_WAIT, LockError};
+use super::point_scenario::{BaseScenario, InputFileError, NoModelError, PointError, content_hash, read_input_file};
+use controller::{ConfigError, ControllerScenario};
 use plant::model::limits::MAX_URDF_FILE_BYTES;
-use plant::scenario_file::read_bounded_file;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -95,40 +94,170 @@ pub struct Plan {
     pub lock: Option<Arc<FolderLock>>,
 }
 
+/// Why a launcher path was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum LauncherError {
+    /// The path is empty.
+    #[error("the launcher path is empty; give the path of the launch binary (e.g. target/release/launch)")]
+    Empty,
+    /// A bare name that is on no folder of `PATH`.
+    #[error("the launcher {} is not on PATH; give its path (e.g. ./{} or target/release/launch)", given.display(), given.display())]
+    NotOnPath {
+        /// The name given.
+        given: PathBuf,
+    },
+    /// The path does not lead to anything (or cannot be resolved).
+    #[error("the launcher {} cannot be found ({source}); give the path of the launch binary (e.g. target/release/launch)", given.display())]
+    NotFound {
+        /// The path given.
+        given: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The path leads to something that is not a file (a folder, …).
+    #[error("the launcher {} ({}) is not a file; give the launch binary", given.display(), absolute.display())]
+    NotAFile {
+        /// The path given.
+        given: PathBuf,
+        /// Where it leads.
+        absolute: PathBuf,
+    },
+    /// The file may not be executed by this process.
+    #[error("the launcher {} ({}) is not executable; give the launch binary", given.display(), absolute.display())]
+    NotExecutable {
+        /// The path given.
+        given: PathBuf,
+        /// Where it leads.
+        absolute: PathBuf,
+    },
+}
+
+/// Why a sweep could not be planned into its folder.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// The `--set` options do not make a grid.
+    #[error(transparent)]
+    Grid(#[from] AxisError),
+    /// The launcher was refused.
+    #[error(transparent)]
+    Launcher(#[from] LauncherError),
+    /// The base scenario names no model.
+    #[error(transparent)]
+    NoModel(#[from] NoModelError),
+    /// The model the scenario names cannot be found.
+    #[error("model {}: {source}", path.display())]
+    ModelNotFound {
+        /// The model's path, as the scenario names it.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The model file could not be read, or is not a regular file of an allowed size.
+    #[error(transparent)]
+    ModelRead(#[from] InputFileError),
+    /// The model's path ends in no file name that is text.
+    #[error("the model {} has no file name", path.display())]
+    ModelName {
+        /// The model's path.
+        path: PathBuf,
+    },
+    /// A point of the grid would be refused by the pair; nothing was written.
+    #[error("point {point} ({at}) is refused: {source}")]
+    PointRefused {
+        /// The point's name, e.g. `p0003`.
+        point: String,
+        /// Its swept keys and values, e.g. `run.period_s = 0.001`.
+        at: String,
+        /// Why (boxed: a refusal is rare and its reasons are large).
+        source: Box<PointError>,
+    },
+    /// The folder's lock could not be taken.
+    #[error(transparent)]
+    Lock(#[from] LockError),
+    /// The folder holds another sweep (other options, scenario or model).
+    #[error("{} holds another sweep: {}; give another folder, or remove {}", dir.display(), differences.join("; "), dir.display())]
+    AnotherSweep {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// What differs, one sentence each.
+        differences: Vec<String>,
+    },
+    /// The folder holds files but no sweep.
+    #[error("{} already holds files that are not a sweep; give another folder", dir.display())]
+    NotASweepFolder {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// A file or folder of the plan could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The definition could not be written as JSON.
+    #[error("cannot write sweep.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// Why a sweep folder could not be opened.
+#[derive(Debug, thiserror::Error)]
+pub enum OpenError {
+    /// `sweep.json` could not be read.
+    #[error("{source} (is {} a sweep folder written by sweep --plan?)", dir.display())]
+    Read {
+        /// The folder.
+        dir: PathBuf,
+        /// Why.
+        source: InputFileError,
+    },
+    /// `sweep.json` is not a sweep's definition.
+    #[error("{}: {source}", path.display())]
+    Json {
+        /// `sweep.json`.
+        path: PathBuf,
+        /// What the JSON reader said.
+        source: serde_json::Error,
+    },
+    /// The `--set` options it records do not make a grid (an edited `sweep.json`).
+    #[error("{}: {source}", path.display())]
+    Grid {
+        /// `sweep.json`.
+        path: PathBuf,
+        /// Why.
+        source: AxisError,
+    },
+}
+
 /// The grid of the `--set` options `sets`.
-pub fn grid_of(sets: &[String]) -> Result<Grid, String> {
-    let axes = sets.iter().map(|s| Axis::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
-    Grid::new(axes).map_err(|e| e.to_string())
+pub fn grid_of(sets: &[String]) -> Result<Grid, AxisError> {
+    let axes = sets.iter().map(|s| Axis::parse(s)).collect::<Result<Vec<_>, _>>()?;
+    Grid::new(axes)
 }
 
 /// The launcher `given` as an absolute path with symbolic links resolved, so that
 /// `commands.txt` runs from the sweep's folder and the direct sweep (which runs its points
 /// there) finds it. A bare name is looked up on `PATH`, as a shell would.
-pub fn resolve_launcher(given: &Path) -> Result<PathBuf, String> {
+pub fn resolve_launcher(given: &Path) -> Result<PathBuf, LauncherError> {
     use std::os::unix::ffi::OsStrExt;
-    let shown = given.display();
     if given.as_os_str().is_empty() {
-        return Err(
-            "the launcher path is empty; give the path of the launch binary (e.g. target/release/launch)".into()
-        );
+        return Err(LauncherError::Empty);
     }
     let path = if given.as_os_str().as_bytes().contains(&b'/') {
         given.to_path_buf()
     } else {
         std::env::var_os("PATH")
             .and_then(|paths| std::env::split_paths(&paths).map(|d| d.join(given)).find(|p| is_executable(p)))
-            .ok_or_else(|| {
-                format!("the launcher {shown} is not on PATH; give its path (e.g. ./{shown} or target/release/launch)")
-            })?
+            .ok_or_else(|| LauncherError::NotOnPath { given: given.to_path_buf() })?
     };
-    let absolute = path.canonicalize().map_err(|e| {
-        format!("the launcher {shown} cannot be found ({e}); give the path of the launch binary (e.g. target/release/launch)")
-    })?;
+    let absolute =
+        path.canonicalize().map_err(|source| LauncherError::NotFound { given: given.to_path_buf(), source })?;
     if !absolute.is_file() {
-        return Err(format!("the launcher {shown} ({}) is not a file; give the launch binary", absolute.display()));
+        return Err(LauncherError::NotAFile { given: given.to_path_buf(), absolute });
     }
     if !is_executable(&absolute) {
-        return Err(format!("the launcher {shown} ({}) is not executable; give the launch binary", absolute.display()));
+        return Err(LauncherError::NotExecutable { given: given.to_path_buf(), absolute });
     }
     Ok(absolute)
 }
@@ -150,6 +279,21 @@ fn shell_quote(s: &str) -> String {
     }
 }
 
+/// The text of every point of `grid` from `base`, its model `model_name` read from `model_dir`,
+/// each checked as the pair's processes check it: the first point refused stops the plan.
+fn point_texts(grid: &Grid, base: &BaseScenario, model_name: &str, model_dir: &Path) -> Result<Vec<String>, PlanError> {
+    let keys: Vec<&str> = grid.axes.iter().map(|a| a.key.as_str()).collect();
+    (0..grid.len())
+        .map(|i| {
+            let values = grid.values(i);
+            base.point_text(&keys, &values, model_name, model_dir).map_err(|source| {
+                let at: Vec<String> = keys.iter().zip(&values).map(|(k, v)| format!("{k} = {v}")).collect();
+                PlanError::PointRefused { point: grid.point_name(i), at: at.join(", "), source: Box::new(source) }
+            })
+        })
+        .collect()
+}
+
 impl Plan {
     /// Writes the sweep of `base` over `grid` into `dir`, after checking every point as the
     /// plant, the controller and the launcher would: nothing is written if one is refused. The
@@ -158,14 +302,17 @@ impl Plan {
     /// this very sweep (the same `--set` options, scenario content and model content) is
     /// reused, its finished points kept; one that holds anything else is refused, naming what
     /// differs. The launcher is resolved to an absolute path ([`resolve_launcher`]).
-    pub fn create(dir: &Path, base: &BaseScenario, sets: &[String], launcher: PathBuf) -> Result<Self, String> {
+    pub fn create(dir: &Path, base: &BaseScenario, sets: &[String], launcher: PathBuf) -> Result<Self, PlanError> {
         let grid = grid_of(sets)?;
         let launcher = resolve_launcher(&launcher)?;
         let model = base.model_path()?;
-        let model_abs = model.canonicalize().map_err(|e| format!("model {}: {e}", model.display()))?;
-        let model_text = read_bounded_file(&model_abs, MAX_URDF_FILE_BYTES)
-            .map_err(|e| bounded_read_message("model file", &model_abs, MAX_URDF_FILE_BYTES, e))?;
-        let model_name = model_abs.file_name().and_then(|n| n.to_str()).ok_or("the model has no file name")?.to_owned();
+        let model_abs = model.canonicalize().map_err(|source| PlanError::ModelNotFound { path: model, source })?;
+        let model_text = read_input_file("model file", &model_abs, MAX_URDF_FILE_BYTES)?;
+        let model_name = model_abs
+            .file_name()
+            .and_then(|n| n.to_str())
+            .ok_or_else(|| PlanError::ModelName { path: model_abs.clone() })?
+            .to_owned();
         let definition = SweepDefinition {
             scenario: base.path.clone(),
             scenario_hash: Some(base.hash.clone()),
@@ -175,72 +322,58 @@ impl Plan {
             grid,
             launcher,
         };
-        let keys: Vec<&str> = definition.grid.axes.iter().map(|a| a.key.as_str()).collect();
         // Every point checked before anything is written (its model read from where it is now).
         let model_dir = model_abs.parent().unwrap_or(Path::new("/")).to_path_buf();
-        let mut texts = Vec::with_capacity(definition.grid.len());
-        for i in 0..definition.grid.len() {
-            let values = definition.grid.values(i);
-            let text = base.point_text(&keys, &values, &model_name, &model_dir).map_err(|e| {
-                let at: Vec<String> = keys.iter().zip(&values).map(|(k, v)| format!("{k} = {v}")).collect();
-                format!("point {} ({}) is refused: {e}", definition.grid.point_name(i), at.join(", "))
-            })?;
-            texts.push(text);
-        }
+        let texts = point_texts(&definition.grid, base, &model_name, &model_dir)?;
         // From here on the folder is written: only by the holder of its lock.
         let lock = FolderLock::take(dir, LOCK_WAIT)?;
         match Self::open(dir) {
             Ok(existing) => {
                 let differences = existing.definition.differences(&definition);
                 if !differences.is_empty() {
-                    return Err(format!(
-                        "{} holds another sweep: {}; give another folder, or remove {}",
-                        dir.display(),
-                        differences.join("; "),
-                        dir.display()
-                    ));
+                    return Err(PlanError::AnotherSweep { dir: dir.to_path_buf(), differences });
                 }
             }
             Err(_) if std::fs::read_dir(dir).is_ok_and(|e| e.flatten().any(|e| e.file_name() != "sweep.lock")) => {
-                return Err(format!("{} already holds files that are not a sweep; give another folder", dir.display()));
+                return Err(PlanError::NotASweepFolder { dir: dir.to_path_buf() });
             }
             Err(_) => {}
         }
         let plan = Self { dir: dir.to_path_buf(), definition, lock: Some(Arc::new(lock)) };
-        let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-        let points = dir.join("points");
-        std::fs::create_dir_all(&points).map_err(|e| io(&points, e))?;
-        std::fs::create_dir_all(dir.join("runs")).map_err(|e| io(dir, e))?;
-        // The bytes hashed are the bytes the points run with.
-        let model_copy = points.join(&model_name);
-        std::fs::write(&model_copy, &model_text).map_err(|e| io(&model_copy, e))?;
-        let mut commands = String::new();
-        for (i, text) in texts.iter().enumerate() {
-            let file = plan.point_file(i);
-            std::fs::write(&file, text).map_err(|e| io(&file, e))?;
-            commands.push_str(&plan.command_line(i));
-            commands.push('\n');
-        }
-        let commands_file = dir.join("commands.txt");
-        std::fs::write(&commands_file, commands).map_err(|e| io(&commands_file, e))?;
-        let json = serde_json::to_string_pretty(&plan.definition).map_err(|e| e.to_string())?;
-        std::fs::write(dir.join("sweep.json"), json + "\n").map_err(|e| io(dir, e))?;
+        plan.write(&model_name, &model_text, &texts)?;
         Ok(plan)
     }
 
+    /// Writes the plan's files: the model (the bytes hashed are the bytes the points run with),
+    /// the points' scenario files `texts`, `commands.txt` and, last, `sweep.json`.
+    fn write(&self, model_name: &str, model_text: &str, texts: &[String]) -> Result<(), PlanError> {
+        let write = |path: PathBuf, bytes: &[u8]| {
+            std::fs::write(&path, bytes).map_err(|source| PlanError::Write { path, source })
+        };
+        let create = |path: PathBuf| std::fs::create_dir_all(&path).map_err(|source| PlanError::Write { path, source });
+        let points = self.dir.join("points");
+        create(points.clone())?;
+        create(self.dir.join("runs"))?;
+        write(points.join(model_name), model_text.as_bytes())?;
+        let mut commands = String::new();
+        for (i, text) in texts.iter().enumerate() {
+            write(self.point_file(i), text.as_bytes())?;
+            commands.push_str(&self.command_line(i));
+            commands.push('\n');
+        }
+        write(self.dir.join("commands.txt"), commands.as_bytes())?;
+        let json = serde_json::to_string_pretty(&self.definition)?;
+        write(self.dir.join("sweep.json"), (json + "\n").as_bytes())
+    }
+
     /// Opens the sweep in `dir` (its `sweep.json`), without taking its lock.
-    pub fn open(dir: &Path) -> Result<Self, String> {
+    pub fn open(dir: &Path) -> Result<Self, OpenError> {
         let path = dir.join("sweep.json");
-        let text = read_bounded_file(&path, MAX_SWEEP_JSON_BYTES).map_err(|e| {
-            format!(
-                "{} (is {} a sweep folder written by sweep --plan?)",
-                bounded_read_message("sweep file", &path, MAX_SWEEP_JSON_BYTES, e),
-                dir.display()
-            )
-        })?;
+        let text = read_input_file("sweep file", &path, MAX_SWEEP_JSON_BYTES)
+            .map_err(|source| OpenError::Read { dir: dir.to_path_buf(), source })?;
         let definition: SweepDefinition =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let grid = grid_of(&definition.sets).map_err(|e| format!("{}: {e}", path.display()))?;
+            serde_json::from_str(&text).map_err(|source| OpenError::Json { path: path.clone(), source })?;
+        let grid = grid_of(&definition.sets).map_err(|source| OpenError::Grid { path, source })?;
         Ok(Self { dir: dir.to_path_buf(), definition: SweepDefinition { grid, ..definition }, lock: None })
     }
 
@@ -255,8 +388,8 @@ impl Plan {
     }
 
     /// Point `i`'s scenario, as its processes read it.
-    pub fn point_scenario(&self, i: usize) -> Result<ControllerScenario, String> {
-        ControllerScenario::from_file(&self.point_file(i)).map_err(|e| e.to_string())
+    pub fn point_scenario(&self, i: usize) -> Result<ControllerScenario, ConfigError> {
+        ControllerScenario::from_file(&self.point_file(i))
     }
 
     /// The folder `launch` writes point `i` into (it holds `pair0/`).
@@ -267,8 +400,9 @@ impl Plan {
     /// The launcher's arguments for point `i`, relative to the sweep's folder. Lockstep, so
     /// that the result does not depend on the machine's load; without real-time settings,
     /// since several points may share the machine's cores; without run.mcap, which a sweep
-    /// does not read. The default wait (spin-then-sleep) is kept: one point per two cores at a
-    /// time with it is the fastest way through a sweep on this VM (README, "Sweeps").
+    /// does not read. The default wait (spin-then-sleep) is kept: with one point per two cores
+    /// at a time it is the fastest way through a sweep (docs/performance.md, "Sweep
+    /// throughput").
     pub fn launch_args(&self, i: usize) -> Vec<String> {
         let name = self.grid().point_name(i);
         vec![
@@ -334,14 +468,14 @@ mod tests {
     fn a_launcher_is_made_absolute_or_refused() {
         let sh = resolve_launcher(Path::new("sh")).unwrap();
         assert!(sh.is_absolute(), "{}", sh.display());
-        let e = resolve_launcher(Path::new("./no-such-launcher")).unwrap_err();
+        let e = resolve_launcher(Path::new("./no-such-launcher")).unwrap_err().to_string();
         assert!(e.contains("cannot be found"), "{e}");
         let plain = std::env::temp_dir().join(format!("sweep-launcher-unit-{}", std::process::id()));
         std::fs::write(&plain, "not a program\n").unwrap();
-        let e = resolve_launcher(&plain).unwrap_err();
+        let e = resolve_launcher(&plain).unwrap_err().to_string();
         std::fs::remove_file(&plain).unwrap();
         assert!(e.contains("not executable"), "{e}");
-        assert!(resolve_launcher(Path::new("/")).unwrap_err().contains("not a file"));
+        assert!(resolve_launcher(Path::new("/")).unwrap_err().to_string().contains("not a file"));
     }
 
     #[test]

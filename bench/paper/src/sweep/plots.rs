@@ -2,7 +2,8 @@
 //! Axes with a single value do not count; log-spaced axes are drawn on a log scale.
 
 use super::axes::{Axis, Grid};
-use bench::font::load_font;
+use crate::plots::DrawError;
+use bench::font::{FontError, load_font};
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use std::collections::BTreeMap;
@@ -10,6 +11,37 @@ use std::path::{Path, PathBuf};
 
 /// Pixel size of a sweep's pictures.
 const SIZE: (u32, u32) = (1100, 900);
+
+/// Why a sweep's picture could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The font the pictures' text is drawn with is missing or unusable.
+    #[error(transparent)]
+    Font(#[from] FontError),
+    /// The picture could not be drawn or written.
+    #[error(transparent)]
+    Draw(#[from] DrawError),
+    /// A heat map was given other than one value per cell.
+    #[error("{}: {values} values for a {rows} × {cols} grid", path.display())]
+    ValueCount {
+        /// The picture.
+        path: PathBuf,
+        /// The values given.
+        values: usize,
+        /// Rows of the grid.
+        rows: usize,
+        /// Columns of the grid.
+        cols: usize,
+    },
+    /// `--plot` names a column `sweep.csv` does not have.
+    #[error("--plot {metric}: no such column in sweep.csv; allowed: {}", allowed.join(", "))]
+    NoColumn {
+        /// The column asked for.
+        metric: String,
+        /// The table's columns.
+        allowed: Vec<String>,
+    },
+}
 
 /// A value for an axis tick: short, in the form that reads best for its size.
 fn tick(v: f64) -> String {
@@ -24,12 +56,19 @@ fn tick(v: f64) -> String {
 
 /// A heat map of `values` (one per point, first axis slowest) with `rows` along y and `cols`
 /// along x, coloured from the smallest to the largest finite value; NaN cells are grey.
-pub fn heat_map(path: &Path, title: &str, rows: &Axis, cols: &Axis, values: &[f64], label: &str) -> Result<(), String> {
-    load_font().map_err(|e| e.to_string())?;
-    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+pub fn heat_map(
+    path: &Path,
+    title: &str,
+    rows: &Axis,
+    cols: &Axis,
+    values: &[f64],
+    label: &str,
+) -> Result<(), PlotError> {
+    load_font()?;
+    let err = |e: &dyn std::fmt::Display| DrawError::new(path, e);
     let (ny, nx) = (rows.values.len(), cols.values.len());
     if values.len() != nx * ny {
-        return Err(format!("{}: {} values for a {ny} × {nx} grid", path.display(), values.len()));
+        return Err(PlotError::ValueCount { path: path.to_path_buf(), values: values.len(), rows: ny, cols: nx });
     }
     let finite = values.iter().copied().filter(|v| v.is_finite());
     let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
@@ -92,13 +131,13 @@ pub fn heat_map(path: &Path, title: &str, rows: &Axis, cols: &Axis, values: &[f6
             Rectangle::new([(0.0, a), (1.0, b)], colour((a + b) / 2.0).filled())
         }))
         .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
+    Ok(root.present().map_err(|e| err(&e))?)
 }
 
 /// A line of `values` (one per value of `axis`) against `axis`.
-pub fn line_plot(path: &Path, title: &str, axis: &Axis, values: &[f64], label: &str) -> Result<(), String> {
-    load_font().map_err(|e| e.to_string())?;
-    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+pub fn line_plot(path: &Path, title: &str, axis: &Axis, values: &[f64], label: &str) -> Result<(), PlotError> {
+    load_font()?;
+    let err = |e: &dyn std::fmt::Display| DrawError::new(path, e);
     let points: Vec<(f64, f64)> = axis
         .values
         .iter()
@@ -143,7 +182,7 @@ pub fn line_plot(path: &Path, title: &str, axis: &Axis, values: &[f64], label: &
     } else {
         draw!(x0..x1.max(x0 + 1e-12));
     }
-    root.present().map_err(|e| err(&e))
+    Ok(root.present().map_err(|e| err(&e))?)
 }
 
 /// The axes with more than one value.
@@ -159,7 +198,7 @@ pub fn draw_metrics(
     grid: &Grid,
     columns: &BTreeMap<String, Vec<f64>>,
     metrics: &[String],
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, PlotError> {
     let varied = varied_axes(grid);
     let rows = columns.get("point").map_or(0, Vec::len);
     if rows != grid.len() || !(1..=2).contains(&varied.len()) {
@@ -167,11 +206,9 @@ pub fn draw_metrics(
     }
     let mut written = Vec::new();
     for metric in metrics {
-        let values = columns.get(metric).ok_or_else(|| {
-            format!(
-                "--plot {metric}: no such column in sweep.csv; allowed: {}",
-                columns.keys().cloned().collect::<Vec<_>>().join(", ")
-            )
+        let values = columns.get(metric).ok_or_else(|| PlotError::NoColumn {
+            metric: metric.clone(),
+            allowed: columns.keys().cloned().collect(),
         })?;
         let title = format!("{metric} over the sweep");
         if let [row_axis, col_axis] = varied[..] {

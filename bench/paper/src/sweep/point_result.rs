@@ -1,12 +1,28 @@
 //! What one point's run gave, read from its run folder: whether the loop held, how hard it
 //! pushed, and how much it oscillated before T. One row of `sweep.csv` after the inputs.
 
-use bench::run_folder::Columns;
+use bench::run_folder::{Columns, NoColumnError, ReadColumnsError};
 use bench::summary::Summary;
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
-use pair_runtime::process::stats::{ControllerStats, read_json};
+use ipc_types::JOINT_COUNT;
+use pair_runtime::process::stats::{ControllerStats, StatsReadError, read_json};
 use std::path::Path;
+
+/// Why a point's run folder gave no results.
+#[derive(Debug, thiserror::Error)]
+pub enum PointResultError {
+    /// `summary.json` or `controller_stats.json` is missing, unfinished or not what it should
+    /// be.
+    #[error(transparent)]
+    Stats(#[from] StatsReadError),
+    /// `controller.csv` is missing or holds a cell that is not a number.
+    #[error(transparent)]
+    Records(#[from] ReadColumnsError),
+    /// `controller.csv` lacks a column the results are computed from.
+    #[error(transparent)]
+    Column(#[from] NoColumnError),
+}
 
 /// Steps in the first second are not counted as saturated for [`PointResult::holds`]: a funnel
 /// controller may start at its torque limit and still hold.
@@ -124,7 +140,7 @@ fn yes_no(b: bool) -> String {
 
 impl PointResult {
     /// Reads the results of the pair run folder `dir`, run from `scenario`.
-    pub fn read(dir: &Path, scenario: &ControllerScenario) -> Result<Self, String> {
+    pub fn read(dir: &Path, scenario: &ControllerScenario) -> Result<Self, PointResultError> {
         let summary: Summary = read_json(&dir.join("summary.json"))?;
         let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
         let log = Columns::read(&dir.join("controller.csv"))?;
@@ -134,7 +150,7 @@ impl PointResult {
         let (mut q_usage, mut saturated_after, mut sum_sq, mut n_tau) = (0.0f64, 0u64, 0.0, 0usize);
         let (mut osc_q, mut osc_x) = (Oscillation::default(), Oscillation::default());
         let mut at_limit = vec![false; t.len()];
-        for i in 0..6 {
+        for i in 0..JOINT_COUNT {
             let j = i + 1;
             let q_err = log.column(&format!("q_err_{j}"))?;
             let x = log.column(&format!("x_{j}"))?;

@@ -1,11 +1,12 @@
 //! Running a planned sweep here, `jobs` points at a time, and collecting the results of a
 //! sweep whose points were run elsewhere. Both end with the same `sweep.csv`.
 
-use super::lock::{FolderLock, LOCK_WAIT};
+use super::lock::{FolderLock, LOCK_WAIT, LockError};
 use super::plan::Plan;
-use super::point_result::PointResult;
-use super::table::SweepTable;
+use super::point_result::{PointResult, PointResultError};
+use super::table::{SweepTable, TableError};
 use bench::summary::LATENCY_NAMES;
+use controller::ConfigError;
 use pair_runtime::shutdown;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -49,6 +50,88 @@ pub struct RunReport {
     pub table: PathBuf,
 }
 
+/// Why a point's launcher could not be started.
+#[derive(Debug, thiserror::Error)]
+pub enum SpawnError {
+    /// The run folder left by an interrupted run of the point could not be removed.
+    #[error("cannot remove {}: {source}", folder.display())]
+    ClearFolder {
+        /// The point's run folder.
+        folder: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The point's log file could not be created.
+    #[error("cannot create {}: {source}", log.display())]
+    Log {
+        /// The log file.
+        log: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The launcher could not be started.
+    #[error("cannot start {}: {source}", launcher.display())]
+    Start {
+        /// The launcher.
+        launcher: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+}
+
+/// Why a point that ran gave no row.
+#[derive(Debug, thiserror::Error)]
+pub enum PointRowError {
+    /// Its scenario file cannot be read back.
+    #[error(transparent)]
+    Scenario(#[from] ConfigError),
+    /// Its run folder gives no results.
+    #[error(transparent)]
+    Results(#[from] PointResultError),
+}
+
+/// Why a sweep could not be run (a point that fails is not one: it is reported and run again
+/// next time).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The folder's lock could not be taken or handed on.
+    #[error(transparent)]
+    Lock(#[from] LockError),
+    /// `sweep.csv` could not be resumed or written.
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// The progress bar's template was refused.
+    #[error("the progress bar: {0}")]
+    Progress(#[from] indicatif::style::TemplateError),
+    /// A point's launcher could not be started.
+    #[error("{point}: {source}")]
+    Spawn {
+        /// The point's name.
+        point: String,
+        /// Why.
+        source: SpawnError,
+    },
+    /// Whether a point's launcher has ended could not be asked.
+    #[error("{point}: cannot wait for its launcher: {source}")]
+    Wait {
+        /// The point's name.
+        point: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+}
+
+/// Why the results of a sweep run elsewhere could not be collected.
+#[derive(Debug, thiserror::Error)]
+pub enum CollectError {
+    /// The folder's lock could not be taken.
+    #[error(transparent)]
+    Lock(#[from] LockError),
+    /// `sweep.csv` could not be written.
+    #[error(transparent)]
+    Table(#[from] TableError),
+}
+
 /// The default number of points run at once: one pair (two processes) per two cores.
 pub fn default_jobs() -> usize {
     (std::thread::available_parallelism().map_or(1, |n| n.get()) / 2).max(1)
@@ -63,29 +146,30 @@ fn last_line(path: &Path) -> String {
 }
 
 /// Starts point `i`'s launcher, told by the kernel to stop (SIGTERM) if the sweep dies.
-fn spawn(plan: &Plan, i: usize) -> Result<Child, String> {
+fn spawn(plan: &Plan, i: usize) -> Result<Child, SpawnError> {
     let folder = plan.run_folder(i);
     // A folder left by an interrupted run of this point: the launcher never reuses one.
     if folder.exists() {
-        std::fs::remove_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+        std::fs::remove_dir_all(&folder).map_err(|source| SpawnError::ClearFolder { folder, source })?;
     }
     let log_path = plan.dir.join(plan.log_name(i));
-    let log = std::fs::File::create(&log_path).map_err(|e| format!("{}: {e}", log_path.display()))?;
+    let log_error = |source| SpawnError::Log { log: log_path.clone(), source };
+    let log = std::fs::File::create(&log_path).map_err(log_error)?;
     let mut cmd = Command::new(&plan.definition.launcher);
     cmd.current_dir(&plan.dir).args(plan.launch_args(i)).stdin(Stdio::null());
-    cmd.stdout(log.try_clone().map_err(|e| e.to_string())?).stderr(log);
+    cmd.stdout(log.try_clone().map_err(log_error)?).stderr(log);
     bench::child_process::end_with_parent(&mut cmd);
-    cmd.spawn().map_err(|e| format!("cannot start {}: {e}", plan.definition.launcher.display()))
+    cmd.spawn().map_err(|source| SpawnError::Start { launcher: plan.definition.launcher.clone(), source })
 }
 
 /// Reads point `i`'s results from its run folder.
-fn result_of(plan: &Plan, i: usize) -> Result<PointResult, String> {
+fn result_of(plan: &Plan, i: usize) -> Result<PointResult, PointRowError> {
     let scenario = plan.point_scenario(i)?;
-    PointResult::read(&plan.run_folder(i).join("pair0"), &scenario)
+    Ok(PointResult::read(&plan.run_folder(i).join("pair0"), &scenario)?)
 }
 
 /// The folder's lock: the plan's if it holds it, else taken now into `slot`.
-fn held_lock<'a>(plan: &'a Plan, slot: &'a mut Option<FolderLock>) -> Result<&'a FolderLock, String> {
+fn held_lock<'a>(plan: &'a Plan, slot: &'a mut Option<FolderLock>) -> Result<&'a FolderLock, LockError> {
     match &plan.lock {
         Some(lock) => Ok(lock),
         None => Ok(slot.insert(FolderLock::take(&plan.dir, LOCK_WAIT)?)),
@@ -97,7 +181,7 @@ fn held_lock<'a>(plan: &'a Plan, slot: &'a mut Option<FolderLock>) -> Result<&'a
 /// started in the same folder by mistake is refused, and a sweep resumed right after a kill
 /// waits for the killed one's runs to end rather than deleting a folder one of them still
 /// writes.
-pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, String> {
+pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
     let started = Instant::now();
     let mut taken = None;
     held_lock(plan, &mut taken)?.inherit()?;
@@ -107,10 +191,9 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, String> {
     let mut pending: VecDeque<usize> = (0..grid.len()).filter(|i| !table.has(*i)).collect();
     let bar = indicatif::ProgressBar::new(pending.len() as u64);
     if options.progress {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} points, {elapsed} elapsed, ETA {eta} {msg}")
-                .map_err(|e| e.to_string())?,
-        );
+        bar.set_style(indicatif::ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} points, {elapsed} elapsed, ETA {eta} {msg}",
+        )?);
     } else {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
@@ -121,11 +204,13 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, String> {
     while !pending.is_empty() || !running.is_empty() {
         while running.len() < jobs && !shutdown::requested() {
             let Some(i) = pending.pop_front() else { break };
-            running.push((i, spawn(plan, i)?));
+            let child = spawn(plan, i).map_err(|source| RunError::Spawn { point: grid.point_name(i), source })?;
+            running.push((i, child));
         }
         let mut k = 0;
         while k < running.len() {
-            let status = running[k].1.try_wait().map_err(|e| e.to_string())?;
+            let (i, child) = &mut running[k];
+            let status = child.try_wait().map_err(|source| RunError::Wait { point: grid.point_name(*i), source })?;
             let Some(status) = status else {
                 k += 1;
                 continue;
@@ -186,7 +271,7 @@ pub struct CollectReport {
 
 /// Gathers the results of every point whose run folder holds a finished run into `sweep.csv`,
 /// holding the folder's lock while it writes.
-pub fn collect(plan: &Plan) -> Result<CollectReport, String> {
+pub fn collect(plan: &Plan) -> Result<CollectReport, CollectError> {
     let mut taken = None;
     held_lock(plan, &mut taken)?;
     let grid = plan.grid();

@@ -11,6 +11,7 @@ mod pair_process;
 use bench::summary::{format_host_side, format_table, summarize, summarize_host_side, write_histograms};
 use clap::Parser;
 use controller::ControllerScenario;
+use ipc_types::JOINT_COUNT;
 use pair_process::{Hosts, PairOptions, RunningPair};
 use pair_runtime::live::LiveArgs;
 use pair_runtime::process::options::{ServiceArgs, WaitArgs};
@@ -59,7 +60,7 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     no_progress: bool,
-    /// Do not write run.mcap (it takes about 0.7 s and 29 MB for S1's 40 s; batch runs may skip it).
+    /// Do not write run.mcap (it takes time and disk for a long run; batch runs may skip it).
     #[arg(long)]
     no_mcap: bool,
     /// Do not measure the machine baseline (the wake-up lateness of a 1 ms timer on the pairs'
@@ -101,12 +102,12 @@ struct Cli {
     wait_given: bool,
 }
 
-/// The plant's and the controller's wait strategy. Across two hosts a round trip takes
-/// hundreds of µs, and a spin window there only takes a core from the bridge and zenoh, whose
-/// threads carry the sample: on this 2-vCPU VM the default 100 µs window gave bridged RTT p50
-/// 1.38–1.86× the raw zenoh floor, sleeping on the event 1.17–1.21× (README, "Two hosts"). So,
-/// across hosts and unless the user chose, both sleep on the event; the bridge keeps the default,
-/// since its answers come at once.
+/// The plant's and the controller's wait strategy. Across two hosts a round trip takes far longer
+/// than a spin window, which there only takes a core from the bridge and zenoh, whose threads
+/// carry the sample: the bridged round trip is measurably closer to the raw zenoh floor when
+/// both sleep on the event (docs/performance.md, "Two hosts"; docs/two-hosts.md). So, across
+/// hosts and unless the user chose, both sleep on the event; the bridge keeps the default, since
+/// its answers come at once.
 fn pair_wait(cli: &Cli, hosts: &Hosts) -> WaitArgs {
     if *hosts == Hosts::Local || cli.wait_given {
         cli.wait
@@ -138,11 +139,45 @@ fn main() -> ExitCode {
     }
 }
 
+/// Runs what the command line asks: validate it all, plan the pairs, start them, wait for them,
+/// then summarise each and write its files.
 fn run(cli: Cli) -> Result<ExitCode, String> {
     if let Some(dir) = &cli.export_mcap {
         return export::export_mcap(dir, cli.scenario.as_deref(), cli.pair.as_deref());
     }
-    // Validate everything before anything starts.
+    let checked = validate(&cli)?;
+    shutdown::install_handler();
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let options = plan(&cli, &checked, cpus)?;
+    let progress = indicatif::MultiProgress::new();
+    if cli.no_progress {
+        progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let (mut pairs, baseline_written) = start(&cli, &checked, options, cpus, &progress)?;
+    wait_for(&mut pairs);
+    progress.clear().ok();
+    Ok(finish(&cli, &checked, pairs, baseline_written))
+}
+
+/// What [`validate`] checked and read before anything starts.
+struct Checked {
+    scenario_path: PathBuf,
+    /// The scenario file's name without extension, which names the pairs and the default folder.
+    stem: String,
+    controller_scenario: ControllerScenario,
+    /// The run settings, with the command line's overrides.
+    run_config: RunConfig,
+    hosts: Hosts,
+    /// The launcher's output folder (pair i writes to `<out>/pair<i>`).
+    out: PathBuf,
+    /// The iceoryx2 domain, as the console line names it.
+    domain: String,
+    binaries: pair_process::Binaries,
+}
+
+/// Checks the scenario, the overrides and options, the output folder and the binaries: a run
+/// that would fail does so here, before any process starts.
+fn validate(cli: &Cli) -> Result<Checked, String> {
     let scenario_path = cli.scenario.clone().unwrap_or_else(|| PathBuf::from("scenarios/s1.toml"));
     if !scenario_path.exists() {
         return Err(format!(
@@ -153,7 +188,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     let controller_scenario = ControllerScenario::from_file(&scenario_path).map_err(|e| e.to_string())?;
     let plant_config = PlantConfig::from_toml_file(&scenario_path).map_err(|e| e.to_string())?;
     let scenario_dir = scenario_path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
-    plant_config.load_model::<6>(&scenario_dir).map_err(|e| e.to_string())?;
+    plant_config.load_model::<JOINT_COUNT>(&scenario_dir).map_err(|e| e.to_string())?;
     let mut run_config = RunConfig::from_toml_file(&scenario_path).map_err(|e| e.to_string())?;
     if let Some(d) = cli.duration_s {
         run_config.duration_s = d;
@@ -162,11 +197,11 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         run_config.deadline_us = d;
     }
     run_config.validate().map_err(|e| format!("{e} (from the command line)"))?;
-    cli.live.validate()?;
+    cli.live.validate().map_err(|e| e.to_string())?;
     if !(1..=16).contains(&cli.pairs) {
         return Err(format!("--pairs {} is out of range: allowed 1 to 16", cli.pairs));
     }
-    let hosts = hosts(&cli)?;
+    let hosts = hosts(cli)?;
     let stem = scenario_path.file_stem().and_then(|s| s.to_str()).unwrap_or("run").to_owned();
     let out = cli.out.clone().unwrap_or_else(|| {
         let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
@@ -182,38 +217,43 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         ));
     }
     let binaries = pair_process::Binaries::next_to_this_executable(&hosts).map_err(|e| e.to_string())?;
-    shutdown::install_handler();
+    Ok(Checked {
+        scenario_path,
+        stem,
+        controller_scenario,
+        run_config,
+        hosts,
+        out,
+        domain: domain.to_string(),
+        binaries,
+    })
+}
 
-    // Start the pairs.
-    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if let Some(warning) = oversubscription_warning(cli.pairs, cpus, &hosts, &cli) {
+/// The options of every pair, placed on `cpus` CPUs; every pair's names are checked before the
+/// first pair starts (a scenario named at the length limit gives pair 10 a longer name than pair
+/// 0). Warns of a placement that shares CPUs between loops.
+fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, String> {
+    let hosts = &checked.hosts;
+    if let Some(warning) = oversubscription_warning(cli.pairs, cpus, hosts, cli) {
         console_line!("launch: warning: {warning}");
-    }
-    let progress = indicatif::MultiProgress::new();
-    if cli.no_progress {
-        progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let pair_name = |i: usize| match &cli.pair {
         Some(name) => name.clone(),
-        None if hosts != Hosts::Local => ipc_types::service::DEFAULT_PAIR.to_owned(),
-        None => format!("{}-{}-{i}", sanitize(&stem), std::process::id()),
+        None if *hosts != Hosts::Local => ipc_types::service::DEFAULT_PAIR.to_owned(),
+        None => format!("{}-{}-{i}", sanitize(&checked.stem), std::process::id()),
     };
-    // Every pair's names are checked before the first pair starts: a scenario named at the
-    // length limit gives pair 10 a longer name than pair 0.
     for i in 0..cli.pairs {
         ipc_types::ServiceNames::new(&cli.service.prefix, &pair_name(i))
             .map_err(|e| format!("pair {}: {e} (the pair is named after the scenario file)", pair_name(i)))?;
     }
-    let machine_baseline = baseline::measure_before_start(&cli, &hosts, cpus)?;
-    let mut pairs = Vec::new();
-    for i in 0..cli.pairs {
-        let options = PairOptions {
-            scenario: scenario_path.clone(),
+    Ok((0..cli.pairs)
+        .map(|i| PairOptions {
+            scenario: checked.scenario_path.clone(),
             pair: pair_name(i),
             service: cli.service.clone(),
-            run_dir: out.join(format!("pair{i}")),
+            run_dir: checked.out.join(format!("pair{i}")),
             lockstep: cli.lockstep,
-            wait: pair_wait(&cli, &hosts),
+            wait: pair_wait(cli, hosts),
             bridge_wait: cli.wait,
             no_rt: cli.no_rt,
             no_fifo: cli.no_fifo,
@@ -222,23 +262,39 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             pairs: cli.pairs,
             duration_s: cli.duration_s,
             deadline_us: cli.deadline_us,
-            cycles: run_config.cycles(),
+            cycles: checked.run_config.cycles(),
             live: cli.live.clone(),
             hosts: hosts.clone(),
             zenoh_config: cli.zenoh_config.clone(),
-        };
-        pairs.push(RunningPair::start(&binaries, options, &progress)?);
-    }
+        })
+        .collect())
+}
+
+/// Measures the machine baseline, starts every pair and writes the baseline into their folders;
+/// returns the pairs and whether the baseline was written.
+fn start(
+    cli: &Cli,
+    checked: &Checked,
+    options: Vec<PairOptions>,
+    cpus: usize,
+    progress: &indicatif::MultiProgress,
+) -> Result<(Vec<RunningPair>, bool), String> {
+    let machine_baseline = baseline::measure_before_start(cli, &checked.hosts, cpus)?;
+    let pairs = options
+        .into_iter()
+        .map(|options| RunningPair::start(&checked.binaries, options, progress))
+        .collect::<Result<Vec<_>, _>>()?;
     let baseline_written = baseline::write_after_start(machine_baseline.as_ref(), &pairs);
     console_line!(
-        "launch: {} pair(s) of {} ({} s simulated, {} mode, iceoryx2 domain {domain}), writing to {}",
+        "launch: {} pair(s) of {} ({} s simulated, {} mode, iceoryx2 domain {}), writing to {}",
         cli.pairs,
-        scenario_path.display(),
-        run_config.duration_s,
+        checked.scenario_path.display(),
+        checked.run_config.duration_s,
         if cli.lockstep { "lockstep" } else { "real-time" },
-        out.display()
+        checked.domain,
+        checked.out.display()
     );
-    match &hosts {
+    match &checked.hosts {
         Hosts::Local => {}
         Hosts::RemoteController(endpoint) => console_line!(
             "launch: plant side of two-host pair {}: the plant and a bridge listening on {endpoint} run here; the controller runs on the other host (launch --remote-plant)",
@@ -249,9 +305,12 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             pairs[0].options.pair
         ),
     }
+    Ok((pairs, baseline_written))
+}
 
-    // Wait for every process; on Ctrl-C pass the signal on and keep waiting so they write what
-    // they recorded.
+/// Waits for every process; on Ctrl-C passes the signal on and keeps waiting, so that they write
+/// what they recorded.
+fn wait_for(pairs: &mut [RunningPair]) {
     let mut forwarded = false;
     while pairs.iter_mut().any(|p| !p.poll()) {
         if shutdown::requested() && !forwarded {
@@ -260,60 +319,29 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         std::thread::sleep(Duration::from_millis(50));
     }
-    progress.clear().ok();
+}
 
-    // Summarise each pair: print the table first, then write the files (on a full disk the
-    // histograms may fail; summary.json has its room reserved since the pair started).
+/// Summarises each pair and writes its files; returns the launcher's exit code.
+fn finish(cli: &Cli, checked: &Checked, pairs: Vec<RunningPair>, baseline_written: bool) -> ExitCode {
     let mut all_ok = baseline_written;
     let mut control_lost = false;
     for pair in pairs {
         all_ok &= pair.exit_ok();
-        let dir = pair.options.run_dir.clone();
-        let name = pair.options.pair.clone();
-        if hosts != Hosts::Local {
-            all_ok &= summarize_one_side(pair, &hosts, run_config.duration_s);
+        if checked.hosts != Hosts::Local {
+            all_ok &= summarize_one_side(pair, &checked.hosts, checked.run_config.duration_s);
             continue;
         }
-        match summarize(&dir, &controller_scenario, &name) {
-            Ok(summary) => {
-                print_line(&format_table(&summary));
-                all_ok &= summary.incomplete_records.is_empty();
-                control_lost |= summary.control_lost.any();
-                if let Err(e) = pair.summary_file.write_json(&summary) {
-                    all_ok = false;
-                    console_line!("launch: pair {name}: cannot write {}/summary.json: {e}", dir.display());
-                }
-                if let Err(e) = write_histograms(&dir, run_config.duration_s) {
-                    all_ok = false;
-                    console_line!("launch: pair {name}: cannot write the histograms: {e}");
-                }
-                if !cli.lockstep
-                    && let Err(e) = bench::summary::write_misses(&dir, run_config.deadline_us * 1000)
-                {
-                    all_ok = false;
-                    console_line!("launch: pair {name}: cannot write misses.csv: {e}");
-                } else if !cli.lockstep {
-                    match bench::latency_plot::write_latency_png(&dir) {
-                        Ok(png) => print_line(&format!("  latency plot: {}", png.display())),
-                        Err(e) => {
-                            all_ok = false;
-                            console_line!("launch: pair {name}: cannot draw latency.png: {e}");
-                        }
-                    }
-                }
-            }
-            Err(e) => {
-                all_ok = false;
-                console_line!("launch: pair {name}: no summary: {e}");
-            }
-        }
+        let (dir, name) = (pair.options.run_dir.clone(), pair.options.pair.clone());
+        let (ok, lost) = summarize_local(cli, checked, pair);
+        all_ok &= ok;
+        control_lost |= lost;
         // Also without a summary (a process was killed): run.mcap then holds what the CSVs hold.
         let mcap_run = bench::mcap_export::RunInfo {
             pair: name.clone(),
-            scenario: scenario_path.clone(),
+            scenario: checked.scenario_path.clone(),
             lockstep: cli.lockstep,
-            period_ns: run_config.period_ns(),
-            cycles_planned: run_config.cycles(),
+            period_ns: checked.run_config.period_ns(),
+            cycles_planned: checked.run_config.cycles(),
         };
         if !cli.no_mcap
             && let Err(e) = bench::mcap_export::write_run_mcap(&dir, &mcap_run)
@@ -323,14 +351,53 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         print_line(&format!("  run folder: {}", dir.display()));
     }
-    Ok(if !all_ok || shutdown::requested() {
+    if !all_ok || shutdown::requested() {
         ExitCode::from(1)
     } else if control_lost {
         // Every process ran to its end, but the arm went without control for a stretch.
         ExitCode::from(CONTROL_LOST_EXIT)
     } else {
         ExitCode::SUCCESS
-    })
+    }
+}
+
+/// Prints the table of a local pair, then writes its files (on a full disk the histograms may
+/// fail; summary.json has its room reserved since the pair started). Returns whether all went
+/// well, and whether the arm went without control for a stretch.
+fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bool) {
+    let (dir, name) = (pair.options.run_dir.clone(), pair.options.pair.clone());
+    let summary = match summarize(&dir, &checked.controller_scenario, &name) {
+        Ok(summary) => summary,
+        Err(e) => {
+            console_line!("launch: pair {name}: no summary: {e}");
+            return (false, false);
+        }
+    };
+    print_line(&format_table(&summary));
+    let mut ok = summary.incomplete_records.is_empty();
+    if let Err(e) = pair.summary_file.write_json(&summary) {
+        ok = false;
+        console_line!("launch: pair {name}: cannot write {}/summary.json: {e}", dir.display());
+    }
+    if let Err(e) = write_histograms(&dir, checked.run_config.duration_s) {
+        ok = false;
+        console_line!("launch: pair {name}: histograms: {e}");
+    }
+    if !cli.lockstep
+        && let Err(e) = bench::summary::write_misses(&dir, checked.run_config.deadline_us * 1000)
+    {
+        ok = false;
+        console_line!("launch: pair {name}: misses.csv: {e}");
+    } else if !cli.lockstep {
+        match bench::latency_plot::write_latency_png(&dir) {
+            Ok(png) => print_line(&format!("  latency plot: {}", png.display())),
+            Err(e) => {
+                ok = false;
+                console_line!("launch: pair {name}: cannot draw latency.png: {e}");
+            }
+        }
+    }
+    (ok, summary.control_lost.any())
 }
 
 /// The warning for a placement that puts two loops on one CPU (each pair pins its plant to CPU
@@ -403,7 +470,7 @@ fn summarize_one_side(pair: RunningPair, hosts: &Hosts, duration_s: f64) -> bool
             }
             if plant_here && let Err(e) = write_histograms(&dir, duration_s) {
                 ok = false;
-                console_line!("launch: pair {name}: cannot write the histograms: {e}");
+                console_line!("launch: pair {name}: histograms: {e}");
             }
         }
         Err(e) => {

@@ -124,7 +124,8 @@ impl PairOptions {
             .arg("--run-dir")
             .arg(&self.run_dir);
         // A lockstep pair alternates, and the default's spin is the fastest way through it even
-        // unpinned (README, "Sweeps"); the controller cannot tell lockstep at start, so it is told.
+        // unpinned (docs/performance.md, "Sweep throughput"); the controller cannot tell lockstep
+        // at start, so it is told.
         let wait = if self.lockstep && !self.wait.given() {
             WaitArgs { wait: Some(WaitArgs::DEFAULT_KIND), spin_us: Some(WaitArgs::DEFAULT_SPIN_US) }
         } else {

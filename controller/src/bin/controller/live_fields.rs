@@ -3,6 +3,7 @@
 //! since start, t − t0 (the plant's simulated time, which starts at 0).
 
 use controller::diagnostics_log::LogRecord;
+use ipc_types::JOINT_COUNT;
 use pair_runtime::live::{LiveSource, TimeDecimator};
 use pair_runtime::records::RecordSource;
 
@@ -25,7 +26,7 @@ impl LiveSource for ControllerLive {
         if !self.decimator.keep(d.time_s) {
             return None;
         }
-        for j in 0..6 {
+        for j in 0..JOINT_COUNT {
             let n = j + 1;
             field(&format!("controller.q_err{n}_rad"), d.q_err_rad[j]);
             field(&format!("controller.x{n}_radps"), d.x[j]);

@@ -2,7 +2,7 @@
 //! each program's own options with `#[command(flatten)]`.
 
 use crate::domain::{Domain, DomainError};
-use crate::live::{LiveArgs, LiveTarget};
+use crate::live::{LiveArgs, LiveTarget, LiveTargetError};
 use crate::wait::{PlacedWait, Placement, WaitKind, WaitStrategy, place};
 use clap::Args;
 use ipc_types::{ServiceNameError, ServiceNames};
@@ -123,7 +123,7 @@ pub struct ProcessArgs {
 }
 
 /// Why the shared options were refused.
-#[derive(Debug, Error, PartialEq)]
+#[derive(Debug, Error)]
 pub enum OptionsError {
     /// A service name part is not allowed.
     #[error(transparent)]
@@ -135,8 +135,8 @@ pub enum OptionsError {
     #[error("--connect-timeout-s {0} is out of range: allowed 0 to 3600 s")]
     ConnectTimeout(f64),
     /// `--live` or `--live-rate-hz` is not allowed.
-    #[error("{0}")]
-    Live(String),
+    #[error(transparent)]
+    Live(#[from] LiveTargetError),
 }
 
 /// The shared options, validated.
@@ -184,7 +184,7 @@ impl ProcessArgs {
             connect_timeout_ns: (self.connect_timeout_s * 1e9) as u64,
             peer_timeout_ns: self.peer_timeout_ms * 1_000_000,
             stall_timeout_ns: self.stall_timeout_ms * 1_000_000,
-            live: self.live.validate().map_err(OptionsError::Live)?,
+            live: self.live.validate()?,
         })
     }
 }

@@ -6,7 +6,8 @@ use crate::records::RecordFileReport;
 use crate::records::reserved::is_placeholder;
 use crate::transport::Stranger;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
 
 /// Whether the plant ran against the wall clock or waited for every torque.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -187,17 +188,47 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
     std::fs::write(path, text + "\n")
 }
 
+/// Why a stats file could not be read ([`read_json`]).
+#[derive(Debug, Error)]
+pub enum StatsReadError {
+    /// The file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's reason.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file still holds the room its process reserved: it never finished it.
+    #[error(
+        "{}: its process never finished it (it was killed, or is still running); the CSV records beside it hold what was written until then",
+        path.display()
+    )]
+    Unfinished {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The file is not the JSON of the expected stats.
+    #[error("{}: {source}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What serde found wrong.
+        #[source]
+        source: serde_json::Error,
+    },
+}
+
 /// Reads a stats file written by [`write_json`] or a [`crate::records::ReservedFile`], naming
 /// the file in the error (and saying so when its process never finished it).
-pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, StatsReadError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|source| StatsReadError::Read { path: path.to_path_buf(), source })?;
     if is_placeholder(&text) {
-        return Err(format!(
-            "{}: its process never finished it (it was killed, or is still running); the CSV records beside it hold what was written until then",
-            path.display()
-        ));
+        return Err(StatsReadError::Unfinished { path: path.to_path_buf() });
     }
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    serde_json::from_str(&text).map_err(|source| StatsReadError::Parse { path: path.to_path_buf(), source })
 }
 
 #[cfg(test)]
@@ -216,7 +247,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("plant_stats.json");
         let _reserved = crate::records::ReservedFile::create(&path, 1024).unwrap();
-        let err = read_json::<PlantStats>(&path).unwrap_err();
+        let err = read_json::<PlantStats>(&path).unwrap_err().to_string();
         assert!(err.contains("plant_stats.json: its process never finished it"), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

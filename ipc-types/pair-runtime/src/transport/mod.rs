@@ -330,10 +330,12 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
                 tv_sec: (wait / 1_000_000_000) as libc::time_t,
                 tv_nsec: (wait % 1_000_000_000) as libc::c_long,
             };
-            // SAFETY: the descriptor belongs to `self.listener`, which outlives the call.
+            // SAFETY: `native_handle`'s rules: the descriptor is neither closed nor kept past this
+            // one `ppoll` below, and `self.listener`, which owns it, outlives that call.
             let fd = unsafe { self.listener.file_descriptor().native_handle() };
             let mut pollfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
-            // SAFETY: one valid pollfd, a valid timespec, no signal mask.
+            // SAFETY: `&mut pollfd` is one live, writable pollfd (count 1), `&timeout` a live
+            // timespec ppoll only reads, and the null signal mask means "keep the current one".
             let rc = unsafe { libc::ppoll(&mut pollfd, 1, &timeout, std::ptr::null()) };
             if rc < 0 {
                 let error = std::io::Error::last_os_error();

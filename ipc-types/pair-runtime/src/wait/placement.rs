@@ -3,8 +3,8 @@
 //! A spin window only pays when the spinning thread has a CPU to itself. Unpinned, or sharing
 //! its CPU with the peer or another pair's loop, the spin takes the CPU that the peer (or that
 //! loop) needs to publish and compute: against a Python plant of another design, the default
-//! 100 µs window gave 954–1 381 misses in 5 000 cycles where event waits gave 147–166 (issue 21).
-//! So the default strategy adapts, once at start, to what the process observed of its
+//! window missed several times as often as event waits (issue 21; `docs/performance.md`). So the
+//! default strategy adapts, once at start, to what the process observed of its
 //! placement ([`Placement::observe`]); a strategy given on the command line is kept as given.
 //! The choice ([`place`]) is a pure function of the observation, tested here.
 
@@ -26,7 +26,8 @@ pub struct Placement {
     /// Loops of other pairs the launcher pinned to this process's CPU (`--other-loops-on-cpu`).
     pub other_loops_on_cpu: usize,
     /// A lockstep run: the pair alternates, so a spinning side never holds a CPU while its peer
-    /// has a deadline, and spinning is the fastest way through (README, "Sweeps").
+    /// has a deadline, and spinning is the fastest way through (`docs/performance.md`, "Sweep
+    /// throughput").
     pub lockstep: bool,
 }
 
@@ -140,11 +141,11 @@ impl fmt::Display for PlacedWait {
 /// kept only where this process has a CPU to itself (pinned, on a machine of more than one CPU,
 /// the peer known to be pinned to another CPU, no other loop on this one), and replaced by event
 /// waits elsewhere. A pinned controller beside an unpinned Python plant whose CPU nobody gave
-/// still missed more with its spin than with event waits (1 216 against 607 without SCHED_FIFO,
-/// 38 against 1 with it, in 20 000 cycles: README, "Wait strategies"), so an unknown peer CPU
-/// counts as a shared one. Event rather than a shorter window: a 20 µs window still gave 638
-/// misses where event waits gave 147–166 (issue 21's table), since every window takes the CPU at
-/// the moment the peer is busiest, publishing.
+/// still missed more with its spin than with event waits, with SCHED_FIFO or without
+/// (`docs/performance.md`, "Against a Python plant"), so an unknown peer CPU counts as a shared
+/// one. Event rather than a shorter window: a short window still missed several times as often
+/// as event waits (issue 21), since every window takes the CPU at the moment the peer is busiest,
+/// publishing.
 pub fn place(strategy: WaitStrategy, given: bool, placement: &Placement) -> PlacedWait {
     if given || strategy == WaitStrategy::Event || placement.lockstep {
         return PlacedWait::kept(strategy);
@@ -254,9 +255,11 @@ mod tests {
     #[test]
     fn observing_a_thread_pinned_by_someone_else_finds_its_cpu() {
         // Pin this test's own thread (as `taskset` would) to the CPU it runs on.
-        // SAFETY: sched_getcpu has no preconditions; a zeroed cpu_set_t is a valid empty set,
-        // CPU_SET writes within it, and pid 0 is the calling thread.
+        // SAFETY: sched_getcpu takes no arguments and has no preconditions.
         let cpu = unsafe { libc::sched_getcpu() } as usize;
+        // SAFETY: `set` is a live local, zeroed (a valid empty set); CPU_SET writes within it
+        // (`cpu` is below CPU_SETSIZE, being a CPU this thread runs on); pid 0 is the calling
+        // thread and the size passed is the set's.
         let pinned = unsafe {
             let mut set: libc::cpu_set_t = std::mem::zeroed();
             libc::CPU_SET(cpu, &mut set);

@@ -15,7 +15,9 @@ use crate::live_fields::PlantLive;
 use crate::reporter::{self, LoopSignals};
 use crate::timing_log::{self, CycleTiming, PendingRows};
 use crate::{Args, DEFAULT_CPU};
-use ipc_types::{CONTRACT_VERSION, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status};
+use ipc_types::{
+    CONTRACT_VERSION, JOINT_COUNT, SENSOR_FLAG_LAST_SAMPLE, SENSOR_FLAG_LOCKSTEP, SensorSample, TorqueCommand, status,
+};
 use pair_runtime::live::{LiveStream, LiveTarget, TimeDecimator};
 use pair_runtime::process::error::ProcessError;
 use pair_runtime::process::exit::ProcessExit;
@@ -122,7 +124,7 @@ struct RunStats {
 struct Setup {
     options: ValidatedProcessArgs,
     run: RunConfig,
-    plant: Plant<6>,
+    plant: Plant<JOINT_COUNT>,
     endpoint: PlantEndpoint,
     lockstep: bool,
     rt_description: String,
@@ -132,7 +134,7 @@ struct Setup {
 
 /// Where the run's records go while it runs.
 struct Records {
-    telemetry: RecordSink<TelemetryRecord<6>>,
+    telemetry: RecordSink<TelemetryRecord<JOINT_COUNT>>,
     timing: RecordSink<CycleTiming>,
     /// The writers and the stats file's reserved room (with a run folder).
     files: Option<(Vec<RecordWriter>, ReservedFile)>,
@@ -170,18 +172,18 @@ fn setup(args: &Args) -> Result<Setup, RunError> {
     run.validate().map_err(|e| ProcessError::invalid(format!("{e} (from the command line)")))?;
     let config = PlantConfig::from_toml_file(scenario).map_err(|e| invalid(&e))?;
     let scenario_dir = scenario.parent().map(Path::to_path_buf).unwrap_or_default();
-    let model = config.load_model::<6>(&scenario_dir).map_err(|e| invalid(&e))?;
+    let model = config.load_model::<JOINT_COUNT>(&scenario_dir).map_err(|e| invalid(&e))?;
     let plant = Plant::new(model, &config).map_err(|e| invalid(&e))?;
     // The records must be keepable: a writable folder and buffers that fit in memory.
     if let Some(dir) = &args.process.run_dir {
-        preflight::check_run_dir_writable(dir).map_err(ProcessError::Invalid)?;
+        preflight::check_run_dir_writable(dir).map_err(ProcessError::from)?;
     }
-    let record_bytes = (size_of::<TelemetryRecord<6>>() + size_of::<CycleTiming>()) as u64;
+    let record_bytes = (size_of::<TelemetryRecord<JOINT_COUNT>>() + size_of::<CycleTiming>()) as u64;
     preflight::check_buffers_fit(
         run.cycles().saturating_mul(record_bytes),
         &format!("the plant's records of {} cycles", run.cycles()),
     )
-    .map_err(ProcessError::Invalid)?;
+    .map_err(ProcessError::from)?;
     shutdown::install_handler();
 
     // 2. Open the pair.
@@ -193,15 +195,15 @@ fn setup(args: &Args) -> Result<Setup, RunError> {
 /// Preallocates the records of `cycles` cycles and, with a run folder, starts their writers
 /// and reserves the stats file's room (so it can be written even if the disk fills up).
 fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<Records, ProcessError> {
-    let blank = TelemetryRecord::<6> {
+    let blank = TelemetryRecord::<JOINT_COUNT> {
         t: 0.0,
         base_position: [0.0; 3],
         base_orientation_wxyz: [0.0; 4],
         base_linear_velocity: [0.0; 3],
         base_angular_velocity: [0.0; 3],
-        q: [0.0; 6],
-        qd: [0.0; 6],
-        joint_torque: [0.0; 6],
+        q: [0.0; JOINT_COUNT],
+        qd: [0.0; JOINT_COUNT],
+        joint_torque: [0.0; JOINT_COUNT],
         base_torque: [0.0; 3],
     };
     let (telemetry, telemetry_source) = record_log(cycles as usize, blank);
@@ -213,7 +215,7 @@ fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<R
                 timing: timing_source.clone(),
                 decimator: TimeDecimator::new(target.rate_hz),
             };
-            Some(LiveStream::start(source, target).map_err(ProcessError::Invalid)?)
+            Some(LiveStream::start(source, target)?)
         }
         None => None,
     };
@@ -221,11 +223,11 @@ fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<R
     let write_error = |source| ProcessError::Write { dir: dir.clone(), source };
     let who = format!("plant {}", args.process.pair);
     let mut header = Vec::new();
-    TelemetryRecord::<6>::write_csv_header(&mut header).map_err(write_error)?;
+    TelemetryRecord::<JOINT_COUNT>::write_csv_header(&mut header).map_err(write_error)?;
     let telemetry_file = CsvRecordFile {
         path: dir.join("telemetry.csv"),
         header,
-        format_row: |r: &TelemetryRecord<6>, out: &mut Vec<u8>| {
+        format_row: |r: &TelemetryRecord<JOINT_COUNT>, out: &mut Vec<u8>| {
             // Writing into a Vec cannot fail.
             let _ = r.write_csv_row(out);
         },
@@ -345,11 +347,11 @@ struct CycleLoop<'a> {
     pair: &'a str,
     s: &'a mut Setup,
     signals: &'a LoopSignals,
-    telemetry: &'a mut RecordSink<TelemetryRecord<6>>,
+    telemetry: &'a mut RecordSink<TelemetryRecord<JOINT_COUNT>>,
     timing: &'a mut RecordSink<CycleTiming>,
     stats: &'a mut RunStats,
     /// The torque applied over the current step (held on a miss or a rejection).
-    torque: [f64; 6],
+    torque: [f64; JOINT_COUNT],
     consecutive_misses: u32,
     /// When the current run of unanswered cycles began (`CLOCK_MONOTONIC` ns).
     unanswered_since_ns: Option<u64>,
@@ -370,7 +372,7 @@ impl<'a> CycleLoop<'a> {
         pair: &'a str,
         s: &'a mut Setup,
         signals: &'a LoopSignals,
-        telemetry: &'a mut RecordSink<TelemetryRecord<6>>,
+        telemetry: &'a mut RecordSink<TelemetryRecord<JOINT_COUNT>>,
         timing: &'a mut RecordSink<CycleTiming>,
         stats: &'a mut RunStats,
     ) -> Self {
@@ -381,7 +383,7 @@ impl<'a> CycleLoop<'a> {
             telemetry,
             timing,
             stats,
-            torque: [0.0; 6],
+            torque: [0.0; JOINT_COUNT],
             consecutive_misses: 0,
             unanswered_since_ns: None,
             stalled: false,
@@ -479,10 +481,10 @@ impl<'a> CycleLoop<'a> {
         }
         let deadline_at = scheduled_ns.max(wake_ns) + deadline_ns;
         // The sample's notification, for a controller that sleeps on the event, is made after a
-        // short poll for the answer of one that spins: a notification costs ~1 µs with a spinning
-        // listener and ~10 µs with a sleeping one on this VM (a wake-up), too long to sit between
-        // the publish and a fast answer. A sleeping controller is woken at most
-        // NOTIFY_AFTER_NS late.
+        // short poll for the answer of one that spins: a notification to a sleeping listener
+        // costs the sender a wake-up, many times what one to a spinning listener costs
+        // (`docs/performance.md`, "Where the microseconds go"), too long to sit between the
+        // publish and a fast answer. A sleeping controller is woken at most NOTIFY_AFTER_NS late.
         let early = self.s.endpoint.wait_receive(WaitStrategy::BusyPoll, publish_ns, publish_ns + NOTIFY_AFTER_NS)?;
         let early_ns = clock::monotonic_ns();
         self.answer_stall_ns = self.s.endpoint.last_wait_stall_ns();
@@ -601,7 +603,7 @@ impl<'a> CycleLoop<'a> {
                     self.signals.stall_began.store(true, Ordering::Relaxed);
                 }
                 if self.stalled {
-                    self.torque = [0.0; 6];
+                    self.torque = [0.0; JOINT_COUNT];
                     self.stats.stalled_cycles += 1;
                     record.stalled = true;
                 }

@@ -3,6 +3,7 @@
 //! simulated time t_k = k·h (in real time it runs with the wall clock).
 
 use crate::timing_log::CycleTiming;
+use ipc_types::JOINT_COUNT;
 use pair_runtime::live::{LiveSource, TimeDecimator};
 use pair_runtime::records::RecordSource;
 use plant::telemetry::TelemetryRecord;
@@ -10,7 +11,7 @@ use plant::telemetry::TelemetryRecord;
 /// The plant's two logs, seen as one live source.
 pub struct PlantLive {
     /// The telemetry log.
-    pub telemetry: RecordSource<TelemetryRecord<6>>,
+    pub telemetry: RecordSource<TelemetryRecord<JOINT_COUNT>>,
     /// The timing log (same index: one entry per cycle).
     pub timing: RecordSource<CycleTiming>,
     /// Which cycles are sent.
@@ -40,7 +41,7 @@ impl LiveSource for PlantLive {
             field(&format!("plant.base_w{}_radps", axes[i]), r.base_angular_velocity[i]);
             field(&format!("plant.base_tau_{}_nm", axes[i]), r.base_torque[i]);
         }
-        for j in 0..6 {
+        for j in 0..JOINT_COUNT {
             field(&format!("plant.q{}_rad", j + 1), r.q[j]);
             field(&format!("plant.qd{}_radps", j + 1), r.qd[j]);
             field(&format!("plant.tau{}_nm", j + 1), r.joint_torque[j]);

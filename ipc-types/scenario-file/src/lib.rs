@@ -1,15 +1,69 @@
-//! Reading scenario files and other input files: bounded, regular files only, and, for scenario
-//! files, only the four known tables.
+//! The scenario-file format both pair processes read.
 //!
-//! Every reader of a scenario file in this crate ([`PlantConfig`](crate::config::PlantConfig) and
-//! [`RunConfig`](crate::run_config::RunConfig)) goes through these checks; the URDF loader uses the
-//! same bounded reading with its own limit. The controller crate has the same two scenario-file
-//! checks with the same messages (`controller::scenario_file`), since neither crate depends on the
-//! other.
+//! A scenario file is one TOML document with at most four top-level tables: `[controller]` and
+//! `[reference]` (the controller's), `[plant]` and `[run]` (the plant's). Every reader goes
+//! through this crate, so all refuse the same files with the same messages:
+//!
+//! - [`read_scenario_file`]: regular files only, at most [`MAX_SCENARIO_FILE_BYTES`], read through
+//!   a bounded reader (so `/dev/zero`, a FIFO or a file that grows while read never block or
+//!   exhaust memory); [`read_bounded_file`] is the same with another limit, for other inputs;
+//! - [`check_top_level_tables`]: nothing outside the four tables, with the nearest allowed table
+//!   suggested for a misspelt one.
+//!
+//! The typed parse of each table is the reader's own (`controller::config`, `plant::config`,
+//! `plant::run_config`).
 
-use crate::error::ScenarioFileError;
 use std::io::Read;
 use std::path::Path;
+use thiserror::Error;
+
+/// Why a scenario file was refused as a whole, before its tables were read. Every reader (the
+/// controller's, the plant's and the run's) wraps it, so all give the same messages.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioFileError {
+    /// The path is not a regular file (a directory, a FIFO, a device, …); it was not opened.
+    #[error(
+        "scenario file {path} is {kind}, not a regular file; allowed: a regular file of at most 1048576 bytes (1 MiB)"
+    )]
+    NotARegularFile {
+        /// The path given.
+        path: String,
+        /// What it is instead, e.g. `a directory`, `a FIFO (named pipe)`, `a character device`.
+        kind: &'static str,
+    },
+    /// The file is larger than [`MAX_SCENARIO_FILE_BYTES`].
+    #[error("scenario file {path} is {size} bytes; allowed: at most {limit} bytes (1 MiB)")]
+    TooLarge {
+        /// The path given.
+        path: String,
+        /// The size found, bytes (for a file that grew while being read: the bytes read, one more
+        /// than the limit).
+        size: u64,
+        /// The limit, bytes.
+        limit: u64,
+    },
+    /// A top-level table other than `[controller]`, `[reference]`, `[plant]` and `[run]`.
+    #[error(
+        "scenario file has an unknown top-level table `[{table}]`; allowed: `[controller]`, `[reference]`, `[plant]`, \
+         `[run]`{}",
+        did_you_mean(suggestion.as_deref())
+    )]
+    UnknownTable {
+        /// The table's name as written.
+        table: String,
+        /// The allowed table nearest to it (edit distance ≤ 2), if any.
+        suggestion: Option<String>,
+    },
+    /// A key at the top level, outside every table.
+    #[error(
+        "scenario file has the key `{key}` outside every table; allowed at the top level: the tables `[controller]`, \
+         `[reference]`, `[plant]`, `[run]`"
+    )]
+    TopLevelKey {
+        /// The key as written.
+        key: String,
+    },
+}
 
 /// Largest scenario file read, bytes (1 MiB). Scenario files are a few kilobytes.
 pub const MAX_SCENARIO_FILE_BYTES: u64 = 1 << 20;
@@ -23,7 +77,7 @@ const SUGGESTION_DISTANCE: usize = 2;
 
 /// `; did you mean `[name]`?` for a suggestion, nothing otherwise (the tail of
 /// [`ScenarioFileError::UnknownTable`]'s message).
-pub(crate) fn did_you_mean(suggestion: Option<&str>) -> String {
+fn did_you_mean(suggestion: Option<&str>) -> String {
     suggestion.map(|s| format!("; did you mean `[{s}]`?")).unwrap_or_default()
 }
 
@@ -81,15 +135,15 @@ fn read_bounded(reader: impl Read, limit: u64) -> Result<Vec<u8>, BoundedReadErr
 
 /// Why [`read_scenario_file`] failed.
 #[derive(Debug)]
-pub(crate) enum ScenarioReadError {
+pub enum ScenarioReadError {
     /// Refused before reading: not a regular file, or too large.
     Refused(ScenarioFileError),
-    /// The operating system's reason, for the reader's own `FileRead` variant.
+    /// The operating system's reason (or "not UTF-8 text"), for the reader's own message.
     Io(String),
 }
 
 /// Reads a scenario file: a regular file of at most [`MAX_SCENARIO_FILE_BYTES`].
-pub(crate) fn read_scenario_file(path: &Path) -> Result<String, ScenarioReadError> {
+pub fn read_scenario_file(path: &Path) -> Result<String, ScenarioReadError> {
     let shown = path.display().to_string();
     read_bounded_file(path, MAX_SCENARIO_FILE_BYTES).map_err(|e| match e {
         BoundedReadError::Io(reason) => ScenarioReadError::Io(reason),
@@ -105,7 +159,7 @@ pub(crate) fn read_scenario_file(path: &Path) -> Result<String, ScenarioReadErro
 }
 
 /// What a path that is not a regular file is, for messages.
-pub(crate) fn file_kind(file_type: &std::fs::FileType) -> &'static str {
+pub fn file_kind(file_type: &std::fs::FileType) -> &'static str {
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;

@@ -1,0 +1,176 @@
+//! Reading a record file row by row, only the current row in memory; a missing file or column,
+//! or a cut or unreadable row, ends the file with a note instead of an error.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::str::FromStr;
+
+/// One CSV file, read a row at a time: only the current row is in memory.
+pub(super) struct Rows<T> {
+    file: &'static str,
+    /// `None` once the file ended, or could not be read further.
+    reader: Option<BufReader<File>>,
+    line: String,
+    /// Line number of the current row (the header is line 1).
+    pub(super) line_no: u64,
+    /// Cells per row (the header's).
+    width: usize,
+    /// Index in the row of each wanted column; `None` for a missing optional one (read as 0).
+    picks: Vec<Option<usize>>,
+    /// The wanted columns of the current row.
+    values: Vec<T>,
+    current: bool,
+    /// Rows read so far, the current one included.
+    pub(super) count: u64,
+}
+
+impl<T: FromStr + Copy + Default> Rows<T> {
+    /// Opens `dir/file` and reads its first row. A missing file or column is noted, and the file
+    /// then has no rows.
+    pub(super) fn open(
+        dir: &Path,
+        file: &'static str,
+        wanted: &[&str],
+        optional: &[&str],
+        notes: &mut Vec<String>,
+    ) -> Self {
+        let mut rows = Self {
+            file,
+            reader: None,
+            line: String::new(),
+            line_no: 1,
+            width: 0,
+            picks: Vec::new(),
+            values: vec![T::default(); wanted.len()],
+            current: false,
+            count: 0,
+        };
+        let mut reader = match File::open(dir.join(file)) {
+            Ok(f) => BufReader::new(f),
+            Err(e) => {
+                notes.push(format!("{file}: cannot open ({e}); its channel has no messages"));
+                return rows;
+            }
+        };
+        let mut header = String::new();
+        match reader.read_line(&mut header) {
+            Ok(_) if header.ends_with('\n') => {}
+            Ok(_) => {
+                notes.push(format!("{file}: no header line; its channel has no messages"));
+                return rows;
+            }
+            Err(e) => {
+                notes.push(format!("{file}: cannot read ({e}); its channel has no messages"));
+                return rows;
+            }
+        }
+        let names: Vec<&str> = header.trim_end_matches(['\n', '\r']).split(',').collect();
+        for name in wanted {
+            let at = names.iter().position(|n| n == name);
+            if at.is_none() && !optional.contains(name) {
+                notes.push(format!("{file}: no column {name:?}; its channel has no messages"));
+                return rows;
+            }
+            rows.picks.push(at);
+        }
+        rows.width = names.len();
+        rows.reader = Some(reader);
+        rows.advance(notes);
+        rows
+    }
+
+    /// The current row's wanted values, in the order asked for.
+    pub(super) fn row(&self) -> Option<&[T]> {
+        self.current.then_some(self.values.as_slice())
+    }
+
+    /// Stops reading: there are no more rows.
+    pub(super) fn stop(&mut self) {
+        self.reader = None;
+        self.current = false;
+    }
+
+    /// Reads the next row; `false` at the end of the file or at its first row that is cut or does
+    /// not parse (noted: the file holds no more rows that can be trusted).
+    pub(super) fn advance(&mut self, notes: &mut Vec<String>) -> bool {
+        self.current = false;
+        let Some(reader) = &mut self.reader else { return false };
+        self.line.clear();
+        let file = self.file;
+        match reader.read_line(&mut self.line) {
+            Ok(0) => {
+                self.stop();
+                return false;
+            }
+            Ok(_) => self.line_no += 1,
+            Err(e) => {
+                notes.push(format!("{file}: cannot read after line {} ({e}); the rest is left out", self.line_no));
+                self.stop();
+                return false;
+            }
+        }
+        let n = self.line_no;
+        // A record file ends at a row boundary; a line without its end was cut while written.
+        if !self.line.ends_with('\n') {
+            notes.push(format!("{file} line {n}: cut (no line end); left out"));
+            self.stop();
+            return false;
+        }
+        let cells: Vec<&str> = self.line.trim_end_matches(['\n', '\r']).split(',').collect();
+        if cells.len() != self.width {
+            notes.push(format!(
+                "{file} line {n}: {} cells, the header has {}; the rows from there on are left out",
+                cells.len(),
+                self.width
+            ));
+            self.stop();
+            return false;
+        }
+        for (value, pick) in self.values.iter_mut().zip(&self.picks) {
+            *value = match pick {
+                None => T::default(),
+                Some(i) => match cells[*i].parse() {
+                    Ok(v) => v,
+                    Err(_) => {
+                        notes.push(format!(
+                            "{file} line {n}: {:?} is not a number; the rows from there on are left out",
+                            cells[*i]
+                        ));
+                        self.stop();
+                        return false;
+                    }
+                },
+            };
+        }
+        self.current = true;
+        self.count += 1;
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cut_last_row_and_a_bad_row_end_a_file_with_a_note() {
+        let dir = std::env::temp_dir().join(format!("mcap-rows-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("a.csv"), "n,m\n1,2\n3,4\n5,").unwrap();
+        std::fs::write(dir.join("b.csv"), "n,m\n1,2\n3,x\n5,6\n").unwrap();
+        let mut notes = Vec::new();
+        for (file, rows) in [("a.csv", 2), ("b.csv", 1)] {
+            let mut r = Rows::<f64>::open(&dir, file, &["m"], &[], &mut notes);
+            let mut n = 0;
+            while r.row().is_some() {
+                n += 1;
+                r.advance(&mut notes);
+            }
+            assert_eq!(n, rows, "{file}");
+        }
+        assert!(notes[0].contains("a.csv line 4: cut"), "{notes:?}");
+        assert!(notes[1].contains("b.csv line 3: \"x\" is not a number"), "{notes:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
