@@ -4,14 +4,18 @@
 //! Run: `cargo bench -p bench --bench two_hosts` (builds the release binaries first). Option
 //! after `--`: `--seconds N` (each configuration, default 20); `--pair-args "…"` and
 //! `--bridge-args "…"`, options for the bridged pair's processes and its bridges (for trying
-//! wait strategies; the pair's default is `--wait event`, as `launch --remote-…` starts it).
+//! wait strategies; the pair's default is `--wait event`, as `launch --remote-…` starts it);
+//! `--mtls`, both the floor and the bridges over mutual TLS (certificates made by `bridge
+//! certs`) instead of plain TCP (`--insecure-tcp`). Real time over zenoh 1.10's TLS link fails
+//! within a second (docs/two-hosts.md, "Known limit"), so plain TCP is this benchmark's default.
 //!
 //! 1. The floor: raw zenoh ping-pong between two processes (this binary re-executed as the pong
-//!    side), TCP on loopback, set up as the bridge sets up its link (`zenoh_floor`).
+//!    side), on loopback over the same transport as the bridges (plain TCP, or mutual TLS with
+//!    the same certificates with `--mtls`), set up as the bridge sets up its link (`zenoh_floor`).
 //! 2. The pair through the two bridges: S1 in real time, the plant and its bridge in one
 //!    iceoryx2 domain ("host A"), the controller and its bridge in another ("host B"), the
-//!    bridges linked over TCP on loopback. Round trip and misses from the plant's records, and
-//!    the one-way hops the plant's `timing.csv` holds.
+//!    bridges linked on loopback. Round trip and misses from the plant's records, and the
+//!    one-way hops the plant's `timing.csv` holds.
 //! 3. The local pair: S1 in real time in one domain, through the launcher.
 //!
 //! Every configuration gets its own domains, pair name and port, so a run next to another
@@ -111,16 +115,50 @@ struct Row {
     notes: Vec<String>,
 }
 
+/// The link of both the floor and the bridged pair: plain TCP (`--insecure-tcp` for the bridges),
+/// or with `--mtls` mutual TLS with certificates made by `bridge certs`.
+struct LinkSetup {
+    /// The certificates' folder; `None` for plain TCP.
+    tls: Option<PathBuf>,
+}
+
+impl LinkSetup {
+    fn protocol(&self) -> &'static str {
+        if self.tls.is_some() { "tls" } else { "tcp" }
+    }
+
+    fn describe(&self) -> &'static str {
+        if self.tls.is_some() { "mutual TLS" } else { "plain TCP (--insecure-tcp)" }
+    }
+
+    /// The bridge's options for this link.
+    fn bridge_args(&self) -> Vec<std::ffi::OsString> {
+        match &self.tls {
+            Some(dir) => vec!["--tls-dir".into(), dir.clone().into()],
+            None => vec!["--insecure-tcp".into()],
+        }
+    }
+}
+
+/// The bridged pair's name (its certificates name it).
+fn pair_name() -> String {
+    format!("two_hosts-{}", std::process::id())
+}
+
 /// Configuration 1: the raw zenoh floor.
-fn floor(seconds: u64) -> Result<Row, String> {
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
+fn floor(seconds: u64, link: &LinkSetup) -> Result<Row, String> {
+    let endpoint = format!("{}/127.0.0.1:{}", link.protocol(), free_port()?);
     let key_base = format!("space_arm_bench/two_hosts-{}", std::process::id());
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let mut children = Children::default();
-    let (floor, spawned) = zenoh_floor::ping(&endpoint, &key_base, seconds * 1000, || {
+    let tls = link.tls.as_deref().map(|dir| (dir, "plant"));
+    let (floor, spawned) = zenoh_floor::ping(&endpoint, &key_base, seconds * 1000, tls, || {
         let mut pong = Command::new(&exe);
         // The pong gives up on its own a minute after the ping should have ended.
         pong.args(["--zenoh-pong", &endpoint, &key_base, &(seconds + 60).to_string()]);
+        if let Some(dir) = &link.tls {
+            pong.arg(dir);
+        }
         children.spawn("zenoh pong", pong)
     });
     spawned?;
@@ -134,9 +172,9 @@ fn floor(seconds: u64) -> Result<Row, String> {
 }
 
 /// Configuration 2: S1 through two bridges, each "host" its own iceoryx2 domain.
-fn bridged(root: &Path, runs: &Path, seconds: u64, domains: &mut Domains) -> Result<Row, String> {
+fn bridged(root: &Path, runs: &Path, seconds: u64, domains: &mut Domains, link: &LinkSetup) -> Result<Row, String> {
     let bin = root.join("target/release");
-    let pair = format!("two_hosts-{}", std::process::id());
+    let pair = pair_name();
     let (host_a, host_b) = (domains.make("a"), domains.make("b"));
     let port = free_port()?;
     let dir = runs.join("bridged");
@@ -151,7 +189,7 @@ fn bridged(root: &Path, runs: &Path, seconds: u64, domains: &mut Domains) -> Res
         Ok(c)
     };
     // Host A's bridge listens, host B's connects: the link of the manual run.
-    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let endpoint = format!("{}/127.0.0.1:{port}", link.protocol());
     let duration = seconds.to_string();
     let mut children = Children::default();
     let bridge_a = ["--side", "plant", "--pair", &pair, "--domain", &host_a, "--listen", &endpoint];
@@ -162,23 +200,23 @@ fn bridged(root: &Path, runs: &Path, seconds: u64, domains: &mut Domains) -> Res
     };
     let bridge_args = words("--bridge-args");
     let mut bridge = command("bridge", "bridge-plant", &bridge_a)?;
-    bridge.args(&bridge_args);
+    bridge.args(link.bridge_args()).args(&bridge_args);
     children.spawn("bridge (plant side)", bridge)?;
     let bridge_b = ["--side", "controller", "--pair", &pair, "--domain", &host_b, "--connect", &endpoint];
     let mut bridge = command("bridge", "bridge-controller", &bridge_b)?;
-    bridge.args(&bridge_args);
+    bridge.args(link.bridge_args()).args(&bridge_args);
     children.spawn("bridge (controller side)", bridge)?;
     let scenario = "scenarios/s1.toml";
     let mut controller =
         command("controller", "controller", &["run", "--scenario", scenario, "--pair", &pair, "--domain", &host_b])?;
-    controller.arg("--run-dir").arg(&controller_dir).args(&pair_args);
+    controller.arg("--out").arg(&controller_dir).args(&pair_args);
     children.spawn("controller", controller)?;
     let mut plant = command(
         "plant",
         "plant",
         &["--scenario", scenario, "--pair", &pair, "--domain", &host_a, "--duration-s", &duration],
     )?;
-    plant.arg("--run-dir").arg(&plant_dir).args(&pair_args);
+    plant.arg("--out").arg(&plant_dir).args(&pair_args);
     children.spawn("plant", plant)?;
 
     // Start-up (the bridges find each other, the pair connects) plus the run, with room to spare.
@@ -238,7 +276,8 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--zenoh-pong") {
         let give_up = args.get(i + 3).and_then(|s| s.parse().ok()).unwrap_or(600);
-        zenoh_floor::pong(&args[i + 1], &args[i + 2], Duration::from_secs(give_up));
+        let tls = args.get(i + 4).map(|dir| (Path::new(dir), "controller"));
+        zenoh_floor::pong(&args[i + 1], &args[i + 2], Duration::from_secs(give_up), tls);
         return;
     }
     let seconds = arg("--seconds", 20).max(1);
@@ -254,14 +293,27 @@ fn main() {
     let _ = std::fs::remove_dir_all(&runs);
     std::fs::create_dir_all(&runs).expect("the runs folder");
     let mut domains = Domains { names: Vec::new() };
+    let link = if !args.iter().any(|a| a == "--mtls") {
+        LinkSetup { tls: None }
+    } else {
+        let dir = runs.join("tls");
+        let made = Command::new(root.join("target/release/bridge"))
+            .args(["certs", "--pair", &pair_name(), "--out"])
+            .arg(&dir)
+            .status()
+            .expect("run bridge certs");
+        assert!(made.success(), "bridge certs failed");
+        LinkSetup { tls: Some(dir) }
+    };
     println!(
-        "two-hosts benchmark: S1 at 1 kHz, 500 µs deadline, {seconds} s per configuration, {} CPUs",
-        std::thread::available_parallelism().map_or(1, |n| n.get())
+        "two-hosts benchmark: S1 at 1 kHz, 500 µs deadline, {seconds} s per configuration, {} CPUs, link {} (floor and bridges alike)",
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        link.describe()
     );
 
     let configurations: [(&str, Result<Row, String>); 3] = [
-        ("raw zenoh ping-pong (floor)", floor(seconds)),
-        ("pair through two bridges", bridged(&root, &runs, seconds, &mut domains)),
+        ("raw zenoh ping-pong (floor)", floor(seconds, &link)),
+        ("pair through two bridges", bridged(&root, &runs, seconds, &mut domains, &link)),
         ("local pair (one domain)", local(&root, &runs, seconds, &mut domains)),
     ];
 

@@ -649,6 +649,8 @@ pub struct HostSideSummary {
     pub controller: Option<ControllerSide>,
     /// Record files of this host's process that do not hold every recorded row.
     pub incomplete_records: Vec<String>,
+    /// How the two hosts' bridges were linked: "mutual TLS" or "insecure TCP".
+    pub link: String,
 }
 
 /// The plant side of a two-host pair.
@@ -709,7 +711,12 @@ pub enum HostSideError {
 
 /// The summary of the side of a two-host pair whose process ran in `dir`: the plant's if
 /// `plant_here`, else the controller's.
-pub fn summarize_host_side(dir: &Path, pair: &str, plant_here: bool) -> Result<HostSideSummary, HostSideError> {
+pub fn summarize_host_side(
+    dir: &Path,
+    pair: &str,
+    plant_here: bool,
+    link: &str,
+) -> Result<HostSideSummary, HostSideError> {
     let (plant, controller, records) = if plant_here {
         let stats: PlantStats = read_json(&dir.join("plant_stats.json"))?;
         let hist = latency_histograms(&Columns::read(&dir.join("timing.csv"))?)?;
@@ -743,6 +750,7 @@ pub fn summarize_host_side(dir: &Path, pair: &str, plant_here: bool) -> Result<H
         plant,
         controller,
         incomplete_records: records.iter().filter(|r| !r.is_complete()).map(|r| r.describe()).collect(),
+        link: link.to_owned(),
     })
 }
 
@@ -776,11 +784,24 @@ pub fn format_host_side(s: &HostSideSummary) -> String {
         ));
         out.push_str("  cycles, deadline misses and latencies are in the plant's summary on the plant's host\n");
     }
+    if s.link == INSECURE_LINK {
+        out.push_str(
+            "  link: INSECURE TCP, no authentication: anyone who could reach the port could read and join the pair\n",
+        );
+    } else {
+        out.push_str(&format!("  link: {}\n", s.link));
+    }
     if !s.incomplete_records.is_empty() {
         out.push_str(&format!("  records incomplete: {}\n", s.incomplete_records.join("; ")));
     }
     out
 }
+
+/// [`HostSideSummary::link`] of a bridge run with `--insecure-tcp`.
+pub const INSECURE_LINK: &str = "insecure TCP";
+
+/// [`HostSideSummary::link`] of a bridge run with mutual TLS (the default).
+pub const MUTUAL_TLS_LINK: &str = "mutual TLS";
 
 #[cfg(test)]
 mod tests {

@@ -6,8 +6,8 @@
 //!
 //! The inertias are about those the paper's arm shows each joint at q = 0, each with the 10 kg m²
 //! armature of `models/space_arm.urdf`. A much lighter joint would break the sampled-data limit
-//! α^T_x ≥ √(k (4/(1+δ))² h / (2 I)) at h = 1 ms (plant/README.md): the law would ring at the
-//! sample rate instead of settling.
+//! α^T_x ≥ √(k (4/(1+δ))² h / (2 I)) at h = 1 ms (docs/model-and-limits.md, "Sampled-data
+//! limit"): the law would ring at the sample rate instead of settling.
 
 use controller::{ControlLaw, FunnelParams, Ptppc, PtppcParams, Reference, TdParams};
 

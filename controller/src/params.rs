@@ -118,6 +118,25 @@ pub struct PtppcParams<const N: usize = JOINT_COUNT> {
     pub td: TdParams<N>,
 }
 
+impl PtppcParams<JOINT_COUNT> {
+    /// The paper's scenario S1 (`scenarios/s1.toml`'s `[controller]` table, which a test keeps
+    /// equal to this): the gains and funnels of the paper's Table 2, with the scenario files'
+    /// default torque limit and TD.
+    pub fn paper_s1() -> Self {
+        PtppcParams {
+            delta: 0.9,
+            gamma: 0.8,
+            xi: 0.6,
+            k: [3.0, 25.0, 6.0, 8.0, 25.0, 5.0],
+            settling_time_s: 20.0,
+            torque_limit_nm: [DEFAULT_TORQUE_LIMIT_NM; JOINT_COUNT],
+            funnel_q: FunnelParams::uniform(1.32, 0.01),
+            funnel_x: FunnelParams::uniform(1.72, 0.1),
+            td: TdParams::default(),
+        }
+    }
+}
+
 impl<const N: usize> PtppcParams<N> {
     /// The decay profile of eq. (6) shared by both funnels.
     pub fn prescribed_time_profile(&self) -> DecayProfile {
@@ -215,17 +234,7 @@ mod tests {
     use super::*;
 
     fn s1() -> PtppcParams<JOINT_COUNT> {
-        PtppcParams {
-            delta: 0.9,
-            gamma: 0.8,
-            xi: 0.6,
-            k: [3.0, 25.0, 6.0, 8.0, 25.0, 5.0],
-            settling_time_s: 20.0,
-            torque_limit_nm: [DEFAULT_TORQUE_LIMIT_NM; JOINT_COUNT],
-            funnel_q: FunnelParams::uniform(1.32, 0.01),
-            funnel_x: FunnelParams::uniform(1.72, 0.1),
-            td: TdParams::default(),
-        }
+        PtppcParams::paper_s1()
     }
 
     #[test]

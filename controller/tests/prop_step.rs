@@ -19,7 +19,7 @@
 //!
 //! Runs under `cargo test` (no feature needed). `PROPTEST_CASES` overrides the case count.
 
-use controller::{ControlLaw, FunnelParams, Ptppc, PtppcParams, Reference, StepOutput, TdParams};
+use controller::{ControlLaw, Ptppc, PtppcParams, Reference, StepOutput, TdParams};
 use ipc_types::status;
 use proptest::prelude::*;
 
@@ -77,17 +77,8 @@ impl OrderModel {
 
 /// S1's typed parameters with the given torque limits and TD sub-steps.
 fn params(torque_limit_nm: [f64; 6], substeps: u32) -> PtppcParams {
-    PtppcParams {
-        delta: 0.9,
-        gamma: 0.8,
-        xi: 0.6,
-        k: [3.0, 25.0, 6.0, 8.0, 25.0, 5.0],
-        settling_time_s: 20.0,
-        torque_limit_nm,
-        funnel_q: FunnelParams::uniform(1.32, 0.01),
-        funnel_x: FunnelParams::uniform(1.72, 0.1),
-        td: TdParams { substeps, ..TdParams::default() },
-    }
+    let s1 = PtppcParams::paper_s1();
+    PtppcParams { torque_limit_nm, td: TdParams { substeps, ..s1.td }, ..s1 }
 }
 
 /// An `f64` that is often hostile: NaN (of several payloads), ±inf, ±0, subnormals, the extremes,

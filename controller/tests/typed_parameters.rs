@@ -19,17 +19,7 @@ const H: f64 = 1e-3;
 
 /// `scenarios/s1.toml`'s `[controller]` table as typed parameters.
 fn s1_params() -> PtppcParams<6> {
-    PtppcParams {
-        delta: 0.9,
-        gamma: 0.8,
-        xi: 0.6,
-        k: [3.0, 25.0, 6.0, 8.0, 25.0, 5.0],
-        settling_time_s: 20.0,
-        torque_limit_nm: [100.0; 6],
-        funnel_q: FunnelParams::uniform(1.32, 0.01),
-        funnel_x: FunnelParams::uniform(1.72, 0.1),
-        td: TdParams::default(),
-    }
+    PtppcParams::paper_s1()
 }
 
 /// `scenarios/s1.toml`'s `[reference]` table.

@@ -84,7 +84,7 @@ fn s1_replay_input(dir: &Path) -> PathBuf {
 fn cli_replay(config: &Path, input: &Path, output: &Path) -> std::process::Output {
     Command::new(binary("controller", "controller"))
         .arg("replay")
-        .arg("--config")
+        .arg("--scenario")
         .arg(config)
         .arg("--input")
         .arg(input)

@@ -116,6 +116,7 @@ fn the_longest_accepted_pair_and_prefix_run_a_lockstep_pair() {
     let controller = Command::new(binary("controller", "controller"))
         .args(["run", "--scenario", s1().to_str().unwrap()])
         .args(names)
+        // `--run-dir`, the older name of `--out`, stays accepted.
         .arg("--run-dir")
         .arg(dir.join("controller"))
         .stdout(Stdio::null())

@@ -354,12 +354,12 @@ fn a_plant_with_a_run_dir_it_cannot_write_refuses_to_start() {
     let output = Command::new(binary("plant", "plant"))
         .arg("--scenario")
         .arg(s1())
-        .args(["--run-dir", "/proc/space-arm-no-such-dir", "--connect-timeout-s", "30"])
+        .args(["--out", "/proc/space-arm-no-such-dir", "--connect-timeout-s", "30"])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("/proc/space-arm-no-such-dir") && stderr.contains("writable --run-dir"), "{stderr}");
+    assert!(stderr.contains("/proc/space-arm-no-such-dir") && stderr.contains("writable --out"), "{stderr}");
     assert!(started.elapsed() < Duration::from_secs(20), "refused at once, not after waiting for a controller");
 }
 
@@ -401,7 +401,7 @@ fn a_frozen_controller_is_reported_as_stalled_and_the_plant_applies_zero_torque(
         .unwrap();
     let plant = Command::new(plant_bin)
         .args(["--scenario", s1().to_str().unwrap(), "--pair", &pair, "--duration-s", "6", "--no-rt"])
-        .args(["--stall-timeout-ms", "300", "--run-dir"])
+        .args(["--stall-timeout-ms", "300", "--out"])
         .arg(&dir)
         .stderr(Stdio::piped())
         .spawn()
@@ -473,14 +473,14 @@ fn a_second_controller_a_second_plant_and_a_stranger_cannot_join_a_live_pair() {
     let (controller_bin, plant_bin) = (binary("controller", "controller"), binary("plant", "plant"));
     let run = |pair: &str, dir: &Path| {
         let controller = Command::new(&controller_bin)
-            .args(["run", "--scenario", s1().to_str().unwrap(), "--pair", pair, "--no-rt", "--run-dir"])
+            .args(["run", "--scenario", s1().to_str().unwrap(), "--pair", pair, "--no-rt", "--out"])
             .arg(dir)
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
         let plant = Command::new(&plant_bin)
             .args(["--scenario", s1().to_str().unwrap(), "--pair", pair, "--lockstep", "--duration-s", "30", "--no-rt"])
-            .arg("--run-dir")
+            .arg("--out")
             .arg(dir)
             .stderr(Stdio::piped())
             .spawn()

@@ -4,7 +4,7 @@
 use std::process::Command;
 use tests::{binary, scratch_dir, workspace_root};
 
-/// Claims measured to hold (see README "Reproducing the paper"); each must keep holding.
+/// Claims measured to hold (see docs/reproducing-the-paper.md); each must keep holding.
 const HOLDING: [&str; 6] = [
     "s1_bounds_and_convergence_before_t",
     "s1_td_error_converges",

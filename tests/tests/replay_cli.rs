@@ -32,7 +32,7 @@ fn run_replay(dir: &Path, input_text: Option<&str>) -> std::process::Output {
     }
     Command::new(binary("controller", "controller"))
         .arg("replay")
-        .arg("--config")
+        .arg("--scenario")
         .arg(s1_path())
         .arg("--input")
         .arg(&input)
@@ -114,6 +114,7 @@ fn a_first_sample_outside_the_funnel_is_refused_naming_the_joint() {
     assert!(err.contains("joint 5: initial angle error"), "{err}");
 }
 
+/// `--config` is the older name of `--scenario`, still accepted.
 #[test]
 fn a_missing_config_is_refused_with_its_path() {
     let dir = scratch_dir("replay_config");
@@ -133,7 +134,7 @@ fn replay_paths(dir: &Path, input: &Path, output: &Path) -> std::process::Output
 
 fn replay_command(input: &Path, output: &Path) -> Command {
     let mut cmd = Command::new(binary("controller", "controller"));
-    cmd.arg("replay").arg("--config").arg(s1_path()).arg("--input").arg(input).arg("--output").arg(output);
+    cmd.arg("replay").arg("--scenario").arg(s1_path()).arg("--input").arg(input).arg("--output").arg(output);
     cmd
 }
 
@@ -198,7 +199,7 @@ fn replay_refuses_an_output_path_that_is_the_scenario_file() {
     write_log(&dir.join("q.csv"), 50);
     let original = std::fs::read(&config).unwrap();
     let out = Command::new(binary("controller", "controller"))
-        .args(["replay", "--config", "s1.toml", "--input", "q.csv", "--output", "./s1.toml"])
+        .args(["replay", "--scenario", "s1.toml", "--input", "q.csv", "--output", "./s1.toml"])
         .current_dir(&dir)
         .output()
         .unwrap();

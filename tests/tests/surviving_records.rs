@@ -24,7 +24,7 @@ fn s1() -> PathBuf {
 /// Starts a real-time pair of `seconds` writing into `dir`.
 fn spawn_pair(pair: &str, seconds: &str, dir: &Path) -> (Child, Child) {
     let scenario = s1();
-    let common = ["--scenario", scenario.to_str().unwrap(), "--pair", pair, "--no-rt", "--run-dir"];
+    let common = ["--scenario", scenario.to_str().unwrap(), "--pair", pair, "--no-rt", "--out"];
     let controller = Command::new(binary("controller", "controller"))
         .arg("run")
         .args(common)

@@ -1,8 +1,10 @@
 //! One pair across two "hosts": each side in its own iceoryx2 domain, joined by two `bridge`
-//! processes over zenoh on 127.0.0.1, as a user would run them on two machines. The records
-//! must equal a local pair's byte for byte, a dead bridge must end the plant like a dead
-//! controller, and what a stranger on the zenoh link puts that is not a sample of this contract
-//! must be counted and dropped.
+//! processes over zenoh on 127.0.0.1, as a user would run them on two machines, over mutual TLS
+//! with certificates from `bridge certs` (plain TCP only where a test needs a stranger on the
+//! link). The records must equal a local pair's byte for byte, a dead bridge must end the plant
+//! like a dead controller, a connector without the pair's certificate must be refused, and what
+//! a stranger on an insecure link puts that is not a sample of this contract must be counted and
+//! dropped.
 //!
 //! These tests share the machine's two cores, so they run one at a time; none asserts on timing
 //! except the bounds on how fast a dead bridge ends the plant.
@@ -33,6 +35,52 @@ fn free_port() -> u16 {
 /// A pair name no earlier run of these tests used.
 fn pair_name(what: &str) -> String {
     format!("{what}-{}", std::process::id())
+}
+
+/// The link of the real-time tests: plain TCP. In real time a mutual-TLS link of zenoh 1.10
+/// fails about 130 ms after it opens ("TX task failed: handshake not complete" in zenoh's debug
+/// log, on the listening side), and both bridges then leave; lockstep runs, one message in
+/// flight at a time, are not affected. The likely cause is upstream: `zenoh-link-tls` reads and
+/// writes one rustls stream from its RX and TX tasks at once. See docs/two-hosts.md, "Known limit".
+fn real_time_link() -> Link {
+    Link::InsecureTcp
+}
+
+/// Certificates for `pair` made by `bridge certs` into a fresh folder named after `what`.
+fn certs(what: &str, pair: &str) -> PathBuf {
+    let dir = scratch_dir(what).join("tls");
+    let out = Command::new(binary("pair-bridge", "bridge"))
+        .args(["certs", "--pair", pair, "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "bridge certs: {}", String::from_utf8_lossy(&out.stderr));
+    dir
+}
+
+/// How a test's bridges are linked.
+#[derive(Clone)]
+enum Link {
+    /// Mutual TLS with the certificates in this folder (`bridge certs`).
+    Tls(PathBuf),
+    /// `--insecure-tcp`.
+    InsecureTcp,
+}
+
+impl Link {
+    /// A loopback endpoint of this link's protocol on a free port.
+    fn endpoint(&self) -> String {
+        let protocol = if matches!(self, Self::Tls(_)) { "tls" } else { "tcp" };
+        format!("{protocol}/127.0.0.1:{}", free_port())
+    }
+
+    /// The bridge's (or launcher's) options for this link.
+    fn args(&self) -> Vec<std::ffi::OsString> {
+        match self {
+            Self::Tls(dir) => vec!["--tls-dir".into(), dir.clone().into()],
+            Self::InsecureTcp => vec!["--insecure-tcp".into()],
+        }
+    }
 }
 
 /// One spawned process: its stderr is collected line by line while it runs.
@@ -144,13 +192,14 @@ struct Pair {
     pair: String,
     lockstep: bool,
     seconds: &'static str,
+    link: Link,
 }
 
 impl Pair {
     fn plant(&self, domain: &str, dir: &Path) -> Command {
         let mut cmd = Command::new(binary("plant", "plant"));
         cmd.arg("--scenario").arg(s1()).args(["--pair", &self.pair, "--domain", domain, "--no-rt"]);
-        cmd.args(["--duration-s", self.seconds]).arg("--run-dir").arg(dir);
+        cmd.args(["--duration-s", self.seconds]).arg("--out").arg(dir);
         if self.lockstep {
             cmd.arg("--lockstep");
         }
@@ -160,7 +209,7 @@ impl Pair {
     fn controller(&self, domain: &str, dir: &Path) -> Command {
         let mut cmd = Command::new(binary("controller", "controller"));
         cmd.arg("run").arg("--scenario").arg(s1()).args(["--pair", &self.pair, "--domain", domain, "--no-rt"]);
-        cmd.arg("--run-dir").arg(dir);
+        cmd.arg("--out").arg(dir);
         cmd
     }
 
@@ -169,6 +218,7 @@ impl Pair {
         let mut cmd = Command::new(binary("pair-bridge", "bridge"));
         cmd.args(["--side", side, "--pair", &self.pair, "--domain", domain]);
         cmd.args([if side == "plant" { "--listen" } else { "--connect" }, endpoint]);
+        cmd.args(self.link.args());
         cmd
     }
 
@@ -183,7 +233,7 @@ impl Pair {
     /// A local run of the same pair in one domain, into `dir`: both exit 0.
     fn run_locally(&self, domain: &str, dir: &Path) {
         let mut procs = Procs::default();
-        let local = Pair { pair: format!("{}-local", self.pair), ..*self };
+        let local = Pair { pair: format!("{}-local", self.pair), link: self.link.clone(), ..*self };
         procs.spawn("controller", &mut local.controller(domain, dir));
         procs.spawn("plant", &mut local.plant(domain, dir));
         procs.expect_exit("plant", 0, Duration::from_secs(300));
@@ -224,10 +274,12 @@ fn s1_in_lockstep_across_two_hosts_is_byte_identical_to_the_local_pair() {
         scratch_dir("two_hosts_lockstep_b"),
         scratch_dir("two_hosts_lockstep_local"),
     );
-    let pair = Pair { pair: pair_name("th-lockstep"), lockstep: true, seconds: "10" };
+    let name = pair_name("th-lockstep");
+    let pair =
+        Pair { link: Link::Tls(certs("two_hosts_lockstep_tls", &name)), pair: name, lockstep: true, seconds: "10" };
     pair.run_locally("th-lockstep-local", &local);
 
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, ("th-lockstep-a", &host_a), ("th-lockstep-b", &host_b));
     procs.expect_exit("plant", 0, LONG);
@@ -247,8 +299,9 @@ fn s1_in_lockstep_across_two_hosts_is_byte_identical_to_the_local_pair() {
 fn a_real_time_run_across_the_bridges_reports_its_misses() {
     let _guard = serial();
     let (host_a, host_b) = (scratch_dir("two_hosts_realtime_a"), scratch_dir("two_hosts_realtime_b"));
-    let pair = Pair { pair: pair_name("th-realtime"), lockstep: false, seconds: "5" };
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let name = pair_name("th-realtime");
+    let pair = Pair { link: real_time_link(), pair: name, lockstep: false, seconds: "5" };
+    let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, ("th-realtime-a", &host_a), ("th-realtime-b", &host_b));
     procs.expect_exit("plant", 0, Duration::from_secs(120));
@@ -271,8 +324,9 @@ fn a_real_time_run_across_the_bridges_reports_its_misses() {
 /// printed); returns the processes, the others still to be collected.
 fn kill_a_bridge(what: &str, victim: &str) -> Procs {
     let (host_a, host_b) = (scratch_dir(&format!("{what}_a")), scratch_dir(&format!("{what}_b")));
-    let pair = Pair { pair: pair_name(what), lockstep: false, seconds: "20" };
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let name = pair_name(what);
+    let pair = Pair { link: real_time_link(), pair: name, lockstep: false, seconds: "20" };
+    let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, (&format!("{what}-a"), &host_a), (&format!("{what}-b"), &host_b));
     // The plant's loop starts once the controller is reachable through both bridges.
@@ -343,10 +397,11 @@ fn a_payload_of_the_wrong_size_or_version_is_counted_and_dropped() {
     let _guard = serial();
     let (host_a, host_b, local) =
         (scratch_dir("two_hosts_forged_a"), scratch_dir("two_hosts_forged_b"), scratch_dir("two_hosts_forged_local"));
-    let pair = Pair { pair: pair_name("th-forged"), lockstep: true, seconds: "30" };
+    // Plain TCP: with mutual TLS the stranger could not connect at all (tested below).
+    let pair = Pair { pair: pair_name("th-forged"), lockstep: true, seconds: "30", link: Link::InsecureTcp };
     pair.run_locally("th-forged-local", &local);
 
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, ("th-forged-a", &host_a), ("th-forged-b", &host_b));
     let started = Instant::now();
@@ -390,6 +445,7 @@ fn a_payload_of_the_wrong_size_or_version_is_counted_and_dropped() {
     session.close().wait().unwrap();
     let last = bridge.lines().last().unwrap_or_default();
     assert!(last.contains("refused 3 (size 1, type 1, version 1)"), "{bridge}");
+    assert!(bridge.contains("warning: --insecure-tcp"), "an insecure link is warned of:\n{bridge}");
     assert!(bridge.contains("refused a payload from the other side"), "{bridge}");
 
     let stats = json(&host_b.join("controller_stats.json"));
@@ -403,13 +459,15 @@ fn launch_runs_a_two_host_pair_with_remote_controller_and_remote_plant() {
     let _guard = serial();
     let (out_a, out_b, local) =
         (scratch_dir("two_hosts_launch_a"), scratch_dir("two_hosts_launch_b"), scratch_dir("two_hosts_launch_local"));
-    let reference = Pair { pair: pair_name("th-launch"), lockstep: true, seconds: "5" };
+    let name = pair_name("th-launch");
+    let reference =
+        Pair { link: Link::Tls(certs("two_hosts_launch_tls", &name)), pair: name, lockstep: true, seconds: "5" };
     reference.run_locally("th-launch-local", &local);
     // Built for this test run, so that the launchers need not call cargo.
     binary("pair-bridge", "bridge");
     let launch = binary("bench", "launch");
 
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let endpoint = reference.link.endpoint();
     let mut procs = Procs::default();
     for (name, domain, option, out) in [
         ("plant-side launcher", "th-launch-a", "--remote-controller", &out_a),
@@ -419,7 +477,7 @@ fn launch_runs_a_two_host_pair_with_remote_controller_and_remote_plant() {
         let mut cmd = Command::new(&launch);
         cmd.env_remove("CARGO").current_dir(workspace_root()).arg(s1());
         cmd.args(["--lockstep", "--duration-s", "5", "--no-rt", "--no-progress", "--pair", &reference.pair]);
-        cmd.args(["--domain", domain, option, &endpoint, "--out"]).arg(out);
+        cmd.args(["--domain", domain, option, &endpoint]).args(reference.link.args()).arg("--out").arg(out);
         procs.spawn_with_stdout(name, &mut cmd, stdout);
     }
     procs.expect_exit("plant-side launcher", 0, LONG);
@@ -434,6 +492,7 @@ fn launch_runs_a_two_host_pair_with_remote_controller_and_remote_plant() {
     assert_eq!(plant_side["plant"]["cycles"], 5000, "{plant_side:#}");
     assert_eq!(plant_side["plant"]["plant_ending"], "Completed", "{plant_side:#}");
     assert_eq!(plant_side["plant"]["latency_ns"]["round_trip"]["count"], 5000, "{plant_side:#}");
+    assert_eq!(plant_side["link"], "mutual TLS", "{plant_side:#}");
     let controller_side = json(&dir_b.join("summary.json"));
     assert_eq!(controller_side["side"], "controller", "{controller_side:#}");
     assert_eq!(controller_side["controller"]["controller_ending"], "LastSample", "{controller_side:#}");
@@ -451,4 +510,153 @@ fn launch_runs_a_two_host_pair_with_remote_controller_and_remote_plant() {
         assert!(!dir.join("run.mcap").exists());
     }
     assert!(dir_a.join("round_trip.hgrm").exists(), "the plant side writes the histograms");
+}
+
+/// A zenoh client session to `endpoint` with these TLS settings (path, value) on top of the
+/// client defaults; `Err` when the session cannot be opened (the link refused it).
+fn open_client(endpoint: &str, tls: &[(&str, String)]) -> Result<zenoh::Session, String> {
+    use zenoh::Wait;
+    let mut config = zenoh::Config::default();
+    config.insert_json5("mode", "\"client\"").unwrap();
+    config.insert_json5("connect/endpoints", &format!("[{endpoint:?}]")).unwrap();
+    config.insert_json5("listen/endpoints", "[]").unwrap();
+    config.insert_json5("scouting/multicast/enabled", "false").unwrap();
+    for (key, value) in tls {
+        config.insert_json5(key, value).unwrap_or_else(|e| panic!("{key}: {e}"));
+    }
+    zenoh::open(config).wait().map_err(|e| e.to_string())
+}
+
+/// `path` as a JSON5 string.
+fn quoted(path: &Path) -> String {
+    format!("{:?}", path.display().to_string())
+}
+
+#[test]
+fn over_mutual_tls_a_connector_without_the_pairs_certificate_is_refused_and_reads_nothing() {
+    use zenoh::Wait;
+    let _guard = serial();
+    let (host_a, host_b, local) =
+        (scratch_dir("two_hosts_mtls_a"), scratch_dir("two_hosts_mtls_b"), scratch_dir("two_hosts_mtls_local"));
+    let name = pair_name("th-mtls");
+    let tls = certs("two_hosts_mtls_tls", &name);
+    let stranger_tls = certs("two_hosts_mtls_other_ca", &name);
+    let pair = Pair { link: Link::Tls(tls.clone()), pair: name, lockstep: true, seconds: "20" };
+    pair.run_locally("th-mtls-local", &local);
+    let endpoint = pair.link.endpoint();
+    let mut procs = Procs::default();
+    pair.start_across(&mut procs, &endpoint, ("th-mtls-a", &host_a), ("th-mtls-b", &host_b));
+    let started = Instant::now();
+    while !procs.get("controller-side bridge").stderr().contains("is there") {
+        assert!(started.elapsed() < Duration::from_secs(60), "the bridges never met\n{}", procs.all_stderr());
+        std::thread::sleep(Duration::from_millis(10));
+    }
+
+    let trusts_the_ca = ("transport/link/tls/root_ca_certificate", quoted(&tls.join("ca.pem")));
+    // 1. TLS that trusts the pair's CA but shows no certificate of its own.
+    let no_certificate = open_client(&endpoint, std::slice::from_ref(&trusts_the_ca));
+    // 2. A certificate of the pair's name from another CA.
+    let other_ca = open_client(
+        &endpoint,
+        &[
+            trusts_the_ca.clone(),
+            ("transport/link/tls/enable_mtls", "true".into()),
+            ("transport/link/tls/connect_certificate", quoted(&stranger_tls.join("controller.pem"))),
+            ("transport/link/tls/connect_private_key", quoted(&stranger_tls.join("controller.key"))),
+        ],
+    );
+    // 3. Plain TCP to the TLS port.
+    let plain = open_client(&endpoint.replacen("tls/", "tcp/", 1), &[]);
+    // 4. A subscriber on `**` that tries all of the above: it must hear nothing of the pair.
+    let heard = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let mut listeners = Vec::new();
+    for session in [&no_certificate, &other_ca, &plain].into_iter().flatten() {
+        let heard = heard.clone();
+        let subscriber = session
+            .declare_subscriber("**")
+            .callback(move |_| {
+                heard.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            })
+            .wait()
+            .unwrap();
+        listeners.push(subscriber);
+    }
+    std::thread::sleep(Duration::from_secs(2));
+    assert!(!procs.exited("plant"), "the run was over before the strangers tried; make it longer");
+    assert_eq!(heard.load(std::sync::atomic::Ordering::Relaxed), 0, "a stranger heard the pair's samples");
+    for (what, session) in [("no certificate", &no_certificate), ("another CA", &other_ca), ("plain TCP", &plain)] {
+        assert!(session.is_err(), "a connector with {what} was admitted to the pair's mutual-TLS link");
+    }
+    drop(listeners);
+
+    procs.expect_exit("plant", 0, LONG);
+    procs.expect_exit("controller", 0, Duration::from_secs(30));
+    procs.expect_exit("plant-side bridge", 0, Duration::from_secs(30));
+    procs.expect_exit("controller-side bridge", 0, Duration::from_secs(30));
+    assert_same_file("telemetry.csv", &local, &host_a);
+    assert_same_file("controller.csv", &local, &host_b);
+}
+
+#[test]
+fn launch_across_hosts_refuses_bad_links_before_anything_starts_naming_the_problem() {
+    let _guard = serial();
+    binary("pair-bridge", "bridge");
+    let launch = binary("bench", "launch");
+    let dir = scratch_dir("two_hosts_preflight");
+    let tls = certs("two_hosts_preflight_tls", "pair0");
+    let no_key = dir.join("no_key");
+    std::fs::create_dir_all(&no_key).unwrap();
+    for file in ["ca.pem", "plant.pem"] {
+        std::fs::copy(tls.join(file), no_key.join(file)).unwrap();
+    }
+    let bad_json5 = dir.join("bad.json5");
+    std::fs::write(&bad_json5, "{ mode: ").unwrap();
+    let fifo = dir.join("fifo");
+    let c_path = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: `c_path` is a NUL-terminated path that lives across the call.
+    assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o600) }, 0);
+    let tls_dir = tls.to_str().unwrap();
+    let cases: [(&str, Vec<&str>, &str); 9] = [
+        ("no TLS options", vec!["tls/127.0.0.1:7447"], "--tls-dir DIR"),
+        ("plain TCP", vec!["tcp/127.0.0.1:7447", "--tls-dir", tls_dir], "--insecure-tcp"),
+        ("tcp/nonsense", vec!["tcp/nonsense", "--insecure-tcp"], "PROTOCOL/HOST:PORT"),
+        ("udp", vec!["udp/127.0.0.1:7447", "--insecure-tcp"], "does not carry"),
+        ("missing key file", vec!["tls/127.0.0.1:7447", "--tls-dir", no_key.to_str().unwrap()], "plant.key"),
+        (
+            "missing config",
+            vec!["tls/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", "/nonexistent.json5"],
+            "/nonexistent.json5",
+        ),
+        (
+            "invalid JSON5",
+            vec!["tls/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", bad_json5.to_str().unwrap()],
+            "bad.json5",
+        ),
+        (
+            "/dev/zero",
+            vec!["tls/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", "/dev/zero"],
+            "not a regular file",
+        ),
+        ("a FIFO", vec!["tls/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", fifo.to_str().unwrap()], "FIFO"),
+    ];
+    for (i, (what, args, says)) in cases.into_iter().enumerate() {
+        let out_dir = dir.join(format!("run{i}"));
+        let started = Instant::now();
+        let out = Command::new(&launch)
+            .env_remove("CARGO")
+            .current_dir(workspace_root())
+            .args(["--lockstep", "--no-rt", "--no-progress", "--no-baseline", "--remote-controller"])
+            .args(&args)
+            .arg("--out")
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        let took = started.elapsed();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{what}: {stderr}");
+        assert!(stderr.contains(says), "{what}: the message does not say {says:?}:\n{stderr}");
+        assert!(!out_dir.exists(), "{what}: a run folder was left behind");
+        eprintln!("{what}: exit 2 after {took:?}: {}", stderr.lines().last().unwrap_or_default());
+        assert!(took < Duration::from_secs(5), "{what}: took {took:?}");
+    }
 }

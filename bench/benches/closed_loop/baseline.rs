@@ -14,7 +14,7 @@ use std::process::Command;
 use std::time::Duration;
 
 /// The loops' SCHED_FIFO priority (the processes' default `--priority`).
-const PRIORITY: u8 = 80;
+const PRIORITY: u8 = pair_runtime::process::options::RealtimeArgs::DEFAULT_PRIORITY;
 
 /// One measurement of one CPU: its label and sorted samples, ns.
 struct Measured {
@@ -159,8 +159,9 @@ fn run_cyclictest(
     extra: Option<&str>,
 ) -> Result<Vec<(usize, Vec<u64>)>, String> {
     let list = cpus.iter().map(ToString::to_string).collect::<Vec<_>>().join(",");
+    let priority_text = PRIORITY.to_string();
     let mut cmd = Command::new("cyclictest");
-    cmd.args(["-m", "-p", if fifo { "80" } else { "0" }, "-i", "1000", "-a", &list]).args([
+    cmd.args(["-m", "-p", if fifo { &priority_text } else { "0" }, "-i", "1000", "-a", &list]).args([
         "-t",
         &cpus.len().to_string(),
         "-d",

@@ -328,7 +328,7 @@ fn foreign_timing(root: &Path, foreign_seconds: u64) {
                 .arg("run")
                 .arg("--scenario")
                 .arg(&scenario)
-                .args(["--pair", &pair, "--wait", wait, "--log-capacity", "100000", "--run-dir"])
+                .args(["--pair", &pair, "--wait", wait, "--log-capacity", "100000", "--out"])
                 .arg(&out)
                 .stderr(std::process::Stdio::null())
                 .spawn()

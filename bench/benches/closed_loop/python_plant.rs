@@ -107,7 +107,7 @@ fn run_one(root: &Path, python: &Path, placement: Placement, wait: &[&str], pair
     args.push(root.join("scenarios/s1.toml").to_string_lossy().into_owned());
     args.extend(["--pair", pair, "--log-capacity", &(seconds * 1000 + 16).to_string()].map(String::from));
     args.extend(wait.iter().map(|w| (*w).to_owned()));
-    args.push("--run-dir".into());
+    args.push("--out".into());
     args.push(out.to_string_lossy().into_owned());
     let mut controller = placement
         .command(&root.join("target/release/controller"), &args)

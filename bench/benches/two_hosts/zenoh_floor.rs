@@ -1,9 +1,11 @@
 //! The floor: a minimal two-process ping-pong on zenoh alone, none of this project's code.
 //! Payloads of the contract's sizes (80 bytes out, 88 back), the ping side on absolute 1 ms
 //! ticks as the plant is, as `closed_loop/raw_floor.rs` does for iceoryx2. The zenoh setup is the
-//! bridge's (`ipc-types/pair-bridge/src/link.rs`): peer mode, explicit TCP endpoints, multicast
+//! bridge's (`ipc-types/pair-bridge/src/link.rs`): peer mode, explicit endpoints, multicast
 //! scouting off, publishers with `express(true)` and `CongestionControl::Block`, FIFO subscribers
-//! read with `recv_timeout`. No attachment: the floor carries the payload alone.
+//! read with `recv_timeout`, and over `tls/` the same mutual TLS with the same certificates (the
+//! ping side with the plant's, the pong side with the controller's). No attachment and no access
+//! control: the floor carries the payload alone.
 
 use std::time::{Duration, Instant};
 use zenoh::Wait;
@@ -25,8 +27,13 @@ const HELLO: u64 = u64::MAX - 1;
 /// Word 0 of the ping after the measured cycles that tells the pong to leave.
 const QUIT: u64 = u64::MAX;
 
-/// A peer-mode session with exactly these endpoints and multicast scouting off, as the bridge's.
-fn session(listen: &[String], connect: &[String]) -> zenoh::Session {
+/// Mutual TLS of one side: the folder `bridge certs` wrote, and the side's file stem
+/// ("plant" or "controller").
+pub type Tls<'a> = Option<(&'a std::path::Path, &'a str)>;
+
+/// A peer-mode session with exactly these endpoints and multicast scouting off, as the bridge's,
+/// with mutual TLS where `tls` says.
+fn session(listen: &[String], connect: &[String], tls: Tls<'_>) -> zenoh::Session {
     let list = |items: &[String]| {
         let quoted: Vec<String> = items.iter().map(|e| format!("{e:?}")).collect();
         format!("[{}]", quoted.join(","))
@@ -36,6 +43,19 @@ fn session(listen: &[String], connect: &[String]) -> zenoh::Session {
     config.insert_json5("listen/endpoints", &list(listen)).expect("listen endpoints");
     config.insert_json5("connect/endpoints", &list(connect)).expect("connect endpoints");
     config.insert_json5("scouting/multicast/enabled", "false").expect("scouting");
+    if let Some((dir, side)) = tls {
+        let file = |name: String| format!("{:?}", dir.join(name).display().to_string());
+        for (key, value) in [
+            ("root_ca_certificate", file("ca.pem".into())),
+            ("listen_certificate", file(format!("{side}.pem"))),
+            ("listen_private_key", file(format!("{side}.key"))),
+            ("connect_certificate", file(format!("{side}.pem"))),
+            ("connect_private_key", file(format!("{side}.key"))),
+            ("enable_mtls", "true".into()),
+        ] {
+            config.insert_json5(&format!("transport/link/tls/{key}"), &value).expect("TLS");
+        }
+    }
     zenoh::open(config).wait().expect("open the zenoh session")
 }
 
@@ -63,9 +83,9 @@ fn payload<const N: usize>(w0: u64) -> Vec<u8> {
 
 /// The pong process: connects to `endpoint`, answers every ping under `key_base` with its cycle
 /// until the quit ping, the ping process's end, or `give_up`.
-pub fn pong(endpoint: &str, key_base: &str, give_up: Duration) {
+pub fn pong(endpoint: &str, key_base: &str, give_up: Duration, tls: Tls<'_>) {
     let parent = std::os::unix::process::parent_id();
-    let session = session(&[], &[endpoint.to_owned()]);
+    let session = session(&[], &[endpoint.to_owned()], tls);
     let publisher = publisher(&session, format!("{key_base}/pong"));
     let subscriber = session.declare_subscriber(format!("{key_base}/ping")).wait().expect("declare the subscriber");
     let give_up = Instant::now() + give_up;
@@ -92,8 +112,14 @@ pub struct Floor {
 
 /// The ping process side: listens on `endpoint`, starts the pong with `spawn_pong`, then sends
 /// `cycles` pings at 1 kHz and times each answer.
-pub fn ping<C>(endpoint: &str, key_base: &str, cycles: u64, spawn_pong: impl FnOnce() -> C) -> (Floor, C) {
-    let session = session(&[endpoint.to_owned()], &[]);
+pub fn ping<C>(
+    endpoint: &str,
+    key_base: &str,
+    cycles: u64,
+    tls: Tls<'_>,
+    spawn_pong: impl FnOnce() -> C,
+) -> (Floor, C) {
+    let session = session(&[endpoint.to_owned()], &[], tls);
     let publisher = publisher(&session, format!("{key_base}/ping"));
     let subscriber = session.declare_subscriber(format!("{key_base}/pong")).wait().expect("declare the subscriber");
     let child = spawn_pong();

@@ -70,13 +70,13 @@ def run_cli(bin_dir: Path, *args: str) -> subprocess.CompletedProcess[str]:
 
 
 def replay_cli(bin_dir: Path, config: Path, input_csv: Path, output_csv: Path) -> None:
-    result = run_cli(bin_dir, "replay", "--config", str(config), "--input", str(input_csv), "--output", str(output_csv))
+    result = run_cli(bin_dir, "replay", "--scenario", str(config), "--input", str(input_csv), "--output", str(output_csv))
     assert result.returncode == 0, result.stderr
 
 
 def cli_error(bin_dir: Path, config: Path, input_csv: Path, output_csv: Path) -> str:
     """The message ``controller replay`` prints after ``error: `` (it fails, leaving no output)."""
-    result = run_cli(bin_dir, "replay", "--config", str(config), "--input", str(input_csv), "--output", str(output_csv))
+    result = run_cli(bin_dir, "replay", "--scenario", str(config), "--input", str(input_csv), "--output", str(output_csv))
     assert result.returncode != 0, "the CLI accepted what was meant to be refused"
     assert result.stderr.startswith("error: "), result.stderr
     assert result.stderr.endswith("\n") and not output_csv.exists()

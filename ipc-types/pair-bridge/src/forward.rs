@@ -9,6 +9,7 @@
 
 use crate::link::{Link, LinkError, Side};
 use crate::payload::{Refusal, Versioned};
+use crate::security::{self, Security};
 use crate::{Args, LinkOptionsError};
 use ipc_types::{SENSOR_FLAG_LAST_SAMPLE, SensorSample, ServiceNameError, TorqueCommand};
 use pair_runtime::console_line;
@@ -65,6 +66,8 @@ impl BridgeError {
     pub fn exit(&self) -> ProcessExit {
         match self {
             Self::Options(_) | Self::ServiceName(_) | Self::Domain(_) => ProcessExit::InvalidInput,
+            // A configuration zenoh itself refused (a TLS file it cannot use) is invalid input too.
+            Self::Link(LinkError::Config(_)) => ProcessExit::InvalidInput,
             Self::Open(e) if e.is_refusal() => ProcessExit::InvalidInput,
             Self::NoRemote(_) | Self::NoLocal => ProcessExit::PeerGone,
             _ => ProcessExit::RuntimeFailure,
@@ -98,10 +101,28 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
     let names = ipc_types::ServiceNames::new(&args.service.prefix, &args.pair)?;
     let domain = args.service.domain()?;
     domain.check_access()?;
+    let who = format!("bridge {} ({:?} side)", args.pair, args.side());
+    let security = match &options.security {
+        Security::MutualTls(files) => format!(
+            "mutual TLS (CA {}, certificate {}; the peer must be {})",
+            files.ca.display(),
+            files.cert.display(),
+            security::common_name(&args.pair, args.side().other())
+        ),
+        Security::InsecureTcp => "plain TCP".to_owned(),
+    };
+    if args.check {
+        console_line!("{who}: options and files are valid; the link would be {security}");
+        return Ok(ProcessExit::Ok);
+    }
+    if options.security == Security::InsecureTcp {
+        console_line!(
+            "{who}: warning: --insecure-tcp: the link is plain TCP without authentication; anyone who can reach the port can read the pair's samples and join it"
+        );
+    }
     shutdown::install_handler();
-    let who = format!("bridge {} ({:?} side)", args.pair, args.side);
 
-    let link = Link::open(args.side, &args.key_prefix, &args.pair, &options)?;
+    let link = Link::open(args.side(), &args.key_prefix, &args.pair, &options)?;
     let timeout = Duration::from_secs_f64(args.connect_timeout_s);
     let started = Instant::now();
     while !link.remote_alive() {
@@ -109,14 +130,14 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
             return Ok(ProcessExit::Ok);
         }
         if started.elapsed() > timeout {
-            return Err(BridgeError::NoRemote(args.side.other()));
+            return Err(BridgeError::NoRemote(args.side().other()));
         }
         std::thread::sleep(Duration::from_millis(5));
     }
-    console_line!("{who}: the {:?} side's bridge is there; opening the local services", args.side.other());
+    console_line!("{who}: the {:?} side's bridge is there; opening the local services", args.side().other());
     // Only now does the local process see its peer: a plant must not start its clock before the
     // controller is reachable.
-    match args.side {
+    match args.side() {
         Side::Plant => {
             let endpoint = ControllerEndpoint::open_controller(&args.pair, &names, &domain)?;
             Forwarder::new(who, &endpoint, &link, args).run(timeout)
@@ -259,7 +280,7 @@ where
                 console_line!(
                     "{}: the {:?} side is gone (its bridge left or the link was cut); leaving so that the local process sees its peer gone",
                     self.who,
-                    self.args.side.other()
+                    self.args.side().other()
                 );
                 return Ok(self.report(ProcessExit::PeerGone));
             }

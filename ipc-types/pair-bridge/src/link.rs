@@ -4,6 +4,7 @@
 //! expressions: `<key-prefix>/<pair>/sensor`, `…/torque`, `…/alive/plant`, `…/alive/controller`.
 
 use crate::payload::{Refusal, Versioned, from_bytes, to_bytes};
+use crate::security::{self, Security};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -119,8 +120,8 @@ pub enum Side {
 }
 
 impl Side {
-    /// The key word of this side's liveliness token.
-    fn word(self) -> &'static str {
+    /// The key word of this side's liveliness token and certificate name.
+    pub(crate) fn word(self) -> &'static str {
         match self {
             Self::Plant => "plant",
             Self::Controller => "controller",
@@ -137,7 +138,7 @@ impl Side {
 }
 
 /// How to reach the other host.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct LinkOptions {
     /// Endpoints to listen on (`tcp/0.0.0.0:7447`, `tls/…`).
     pub listen: Vec<String>,
@@ -145,9 +146,24 @@ pub struct LinkOptions {
     pub connect: Vec<String>,
     /// Multicast scouting on (off by default: the link goes where it is told).
     pub scouting: bool,
-    /// A zenoh JSON5 configuration file read first (TLS certificates, timeouts, …); the options
-    /// above override its mode, endpoints and scouting.
-    pub config_file: Option<std::path::PathBuf>,
+    /// The zenoh configuration read from `--zenoh-config` (timeouts, buffers, …), if any; the
+    /// options here override its mode, endpoints, scouting and security.
+    pub base_config: Option<zenoh::Config>,
+    /// Mutual TLS or plain TCP.
+    pub security: Security,
+}
+
+impl Default for LinkOptions {
+    /// No endpoint, over plain TCP (tests only: the bridge's default is mutual TLS).
+    fn default() -> Self {
+        Self {
+            listen: Vec::new(),
+            connect: Vec::new(),
+            scouting: false,
+            base_config: None,
+            security: Security::InsecureTcp,
+        }
+    }
 }
 
 /// Why the link could not be made.
@@ -181,8 +197,8 @@ impl Link {
     /// subscriber (the other's) and liveliness token.
     pub fn open(side: Side, key_prefix: &str, pair: &str, options: &LinkOptions) -> Result<Self, LinkError> {
         let config_error = |e: &dyn std::fmt::Display| LinkError::Config(e.to_string());
-        let mut config = match &options.config_file {
-            Some(path) => zenoh::Config::from_file(path).map_err(|e| config_error(&e))?,
+        let mut config = match &options.base_config {
+            Some(config) => config.clone(),
             None => {
                 // zenoh's default lease (10 s) is how long a silently cut link goes unnoticed:
                 // far too long for a 1 kHz loop. 1 s, with 4 keep-alives per lease, so that a
@@ -199,6 +215,9 @@ impl Link {
         config.insert_json5("connect/endpoints", &json_list(&options.connect)).map_err(|e| config_error(&e))?;
         let scouting = if options.scouting { "true" } else { "false" };
         config.insert_json5("scouting/multicast/enabled", scouting).map_err(|e| config_error(&e))?;
+        for (key, value) in security::zenoh_entries(&options.security, side, key_prefix, pair) {
+            config.insert_json5(key, &value).map_err(|e| config_error(&e))?;
+        }
         let zenoh_error = |e: zenoh::Error| LinkError::Zenoh(e.to_string());
         let session = zenoh::open(config).wait().map_err(zenoh_error)?;
         let key = |what: &str| format!("{key_prefix}/{pair}/{what}");

@@ -2,7 +2,7 @@
 //! pass. Every check panics on a violation, which libFuzzer reports as a crash and saves as an
 //! artifact. The same properties run under `cargo test` as proptest properties (see README.md).
 
-use controller::{ControlLaw, ControllerScenario, FunnelParams, PtppcParams, StepOutput, TdParams};
+use controller::{ControlLaw, ControllerScenario, PtppcParams, StepOutput, TdParams};
 use ipc_types::{CONTRACT_VERSION, TorqueCommand, status};
 use std::sync::OnceLock;
 
@@ -84,17 +84,8 @@ pub fn same_bits(a: &StepOutput, b: &StepOutput) -> bool {
 
 /// S1's typed parameters with the given torque limits and TD sub-steps.
 pub fn s1_params(torque_limit_nm: [f64; 6], substeps: u32) -> PtppcParams {
-    PtppcParams {
-        delta: 0.9,
-        gamma: 0.8,
-        xi: 0.6,
-        k: [3.0, 25.0, 6.0, 8.0, 25.0, 5.0],
-        settling_time_s: 20.0,
-        torque_limit_nm,
-        funnel_q: FunnelParams::uniform(1.32, 0.01),
-        funnel_x: FunnelParams::uniform(1.72, 0.1),
-        td: TdParams { substeps, ..TdParams::default() },
-    }
+    let s1 = PtppcParams::paper_s1();
+    PtppcParams { torque_limit_nm, td: TdParams { substeps, ..s1.td }, ..s1 }
 }
 
 /// A started law and the model of what it must answer: the last accepted time, the samples seen

@@ -14,6 +14,7 @@
 //! it is written; a second sweep in a live sweep's folder is refused, naming its pid.
 
 use clap::Parser;
+use pair_runtime::process::options::ScenarioArg;
 use paper::sweep::plan::Plan;
 use paper::sweep::point_scenario::BaseScenario;
 use paper::sweep::{plots, runner, table};
@@ -46,7 +47,8 @@ macro_rules! esay {
 )]
 struct Cli {
     /// Scenario file (TOML) the points start from.
-    scenario: Option<PathBuf>,
+    #[command(flatten)]
+    scenario: ScenarioArg,
     /// A swept key and its values: KEY=a:b:n (linear), KEY=a:b:n:log (log-spaced) or
     /// KEY=v1,v2,… ; KEY is a dotted path the scenario file sets (controller.funnel_x.steady,
     /// run.period_s). Repeat for a grid; the first key varies slowest.
@@ -62,7 +64,7 @@ struct Cli {
     #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "collect"])]
     plan: Option<PathBuf>,
     /// Gather the results of a planned sweep whose commands have run into its sweep.csv.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "sets", "out", "jobs"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "scenario_positional", "sets", "out", "jobs"])]
     collect: Option<PathBuf>,
     /// The launch binary the commands call (default: the one beside this program).
     #[arg(long)]
@@ -91,7 +93,11 @@ fn main() -> ExitCode {
 
 /// The plan of the sweep the options describe, written into `dir`.
 fn plan(cli: &Cli, dir: &std::path::Path) -> Result<Plan, Box<dyn Error>> {
-    let path = cli.scenario.clone().ok_or("give the scenario file the sweep starts from (e.g. scenarios/s5.toml)")?;
+    let path = cli
+        .scenario
+        .path()
+        .map(PathBuf::from)
+        .ok_or("give the scenario file the sweep starts from (e.g. scenarios/s5.toml)")?;
     // The options are checked before the scenario is read.
     paper::sweep::plan::grid_of(&cli.sets)?;
     let base = BaseScenario::read(&path)?;
@@ -138,7 +144,7 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let stem = cli.scenario.as_ref().and_then(|p| p.file_stem()).and_then(|s| s.to_str()).unwrap_or("scenario");
+    let stem = cli.scenario.path().and_then(|p| p.file_stem()).and_then(|s| s.to_str()).unwrap_or("scenario");
     let dir = cli.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("sweep-{stem}")));
     let plan = plan(&cli, &dir)?;
     let jobs = cli.jobs.unwrap_or_else(runner::default_jobs);

@@ -10,10 +10,6 @@ use pair_runtime::console_line;
 use pair_runtime::realtime::baseline::{MAX_DURATION, MIN_DURATION, probe, probe_request};
 use std::time::Duration;
 
-/// SCHED_FIFO priority of the loops: the processes' default `--priority`, which the launcher
-/// does not override.
-const LOOP_PRIORITY: u8 = 80;
-
 /// Parses `--baseline-s`: seconds within what the probe takes.
 pub fn parse_seconds(text: &str) -> Result<f64, String> {
     let (min, max) = (MIN_DURATION.as_secs_f64(), MAX_DURATION.as_secs_f64());
@@ -44,12 +40,12 @@ pub fn measure_before_start(cli: &Cli, hosts: &Hosts, cpus: usize) -> Result<Opt
     if cli.no_baseline || cli.lockstep || *hosts != Hosts::Local {
         return Ok(None);
     }
-    let requests: Vec<_> = if cli.no_rt {
-        vec![probe_request(false, false, 0, LOOP_PRIORITY)]
+    let requests: Vec<_> = if cli.realtime.no_rt {
+        vec![probe_request(false, false, 0, cli.realtime.priority)]
     } else {
         loop_cpus(cli.pairs, cpus)
             .into_iter()
-            .map(|cpu| probe_request(true, !cli.no_fifo, cpu, LOOP_PRIORITY))
+            .map(|cpu| probe_request(true, !cli.realtime.no_fifo, cpu, cli.realtime.priority))
             .collect()
     };
     let result = probe(&requests, Duration::from_secs_f64(cli.baseline_s)).map_err(|e| e.to_string())?;

@@ -85,7 +85,7 @@ fn run_info(dir: &Path, scenario: Option<&Path>, pair: Option<&str>) -> Result<R
     let scenario = scenario.map_or_else(|| PathBuf::from("scenarios/s1.toml"), Path::to_path_buf);
     if !scenario.is_file() {
         return Err(format!(
-            "scenario file {} not found; give the scenario the run used after --export-mcap RUN_DIR",
+            "scenario file {} not found; give the scenario the run used with --scenario FILE",
             scenario.display()
         ));
     }

@@ -14,7 +14,7 @@ use controller::ControllerScenario;
 use ipc_types::JOINT_COUNT;
 use pair_process::{Hosts, PairOptions, RunningPair};
 use pair_runtime::live::LiveArgs;
-use pair_runtime::process::options::{ServiceArgs, WaitArgs};
+use pair_runtime::process::options::{RealtimeArgs, ScenarioArg, ServiceArgs, TimeoutArgs, WaitArgs};
 use pair_runtime::{console_line, shutdown};
 use plant::config::PlantConfig;
 use plant::run_config::RunConfig;
@@ -26,16 +26,17 @@ use std::time::Duration;
 #[derive(Parser, Debug)]
 #[command(name = "launch", version, about = "Run a scenario as plant/controller process pairs and summarise the run")]
 struct Cli {
-    /// Scenario file (TOML); default scenarios/s1.toml.
-    scenario: Option<PathBuf>,
+    /// Scenario file (TOML) [default: scenarios/s1.toml].
+    #[command(flatten)]
+    scenario: ScenarioArg,
     /// Pairs to run side by side, each with its own service names and run folder (1-16).
     #[arg(long, default_value_t = 1)]
     pairs: usize,
     /// Lockstep: the plant waits for every torque and runs as fast as the pair can go.
     #[arg(long)]
     lockstep: bool,
-    /// Output folder (default runs/<scenario>-<unix time>); pair i writes to <out>/pair<i>.
-    #[arg(long)]
+    /// Output folder [default: runs/<scenario>-<unix time>]; pair i writes to <DIR>/pair<i>.
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Override run.duration_s of the scenario, s.
     #[arg(long)]
@@ -48,12 +49,12 @@ struct Cli {
     /// `pair_wait`.
     #[command(flatten)]
     wait: WaitArgs,
-    /// Do not apply real-time settings in either process.
-    #[arg(long)]
-    no_rt: bool,
-    /// Real time without SCHED_FIFO (memory locking and pinning still apply).
-    #[arg(long)]
-    no_fifo: bool,
+    /// Real-time settings of both processes.
+    #[command(flatten)]
+    realtime: RealtimeArgs,
+    /// Timeouts of both processes.
+    #[command(flatten)]
+    timeouts: TimeoutArgs,
     /// Service prefix and iceoryx2 domain of every pair.
     #[command(flatten)]
     service: ServiceArgs,
@@ -74,7 +75,8 @@ struct Cli {
     /// launcher that was killed), with the scenario argument as the scenario the run used
     /// (default scenarios/s1.toml), and --pair naming the pair if summary.json does not.
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = [
-        "pairs", "lockstep", "out", "duration_s", "deadline_us", "wait", "spin_us", "no_rt", "no_fifo",
+        "pairs", "lockstep", "out", "duration_s", "deadline_us", "wait", "spin_us", "no_rt", "no_fifo", "priority",
+        "peer_timeout_ms", "stall_timeout_ms", "connect_timeout_s",
         "no_mcap", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
     ])]
     export_mcap: Option<PathBuf>,
@@ -82,21 +84,29 @@ struct Cli {
     #[command(flatten)]
     live: LiveArgs,
     /// Two hosts, the plant's: run the plant and a bridge listening on this zenoh endpoint (e.g.
-    /// tcp/0.0.0.0:7447); the controller's host runs `launch --remote-plant`.
+    /// tls/0.0.0.0:7447, with --tls-dir); the controller's host runs `launch --remote-plant`.
     #[arg(long, value_name = "ENDPOINT")]
     remote_controller: Option<String>,
     /// Two hosts, the controller's: run the controller and a bridge connecting to this zenoh
-    /// endpoint (the plant's host, e.g. tcp/192.0.2.10:7447).
+    /// endpoint (the plant's host, e.g. tls/192.0.2.10:7447, with --tls-dir).
     #[arg(long, value_name = "ENDPOINT")]
     remote_plant: Option<String>,
     /// Name of a two-host pair, the same on both hosts (default pair0); only with
     /// --remote-controller or --remote-plant.
     #[arg(long)]
     pair: Option<String>,
-    /// zenoh JSON5 configuration of the bridge (TLS certificates and keys), with
-    /// --remote-controller or --remote-plant.
+    /// zenoh JSON5 configuration of the bridge (timeouts, buffers), with --remote-controller or
+    /// --remote-plant; the launcher's options override its endpoints and TLS.
     #[arg(long, value_name = "FILE")]
     zenoh_config: Option<PathBuf>,
+    /// This host's mutual-TLS files for the bridge, as `bridge certs --out DIR` writes them
+    /// (ca.pem and plant.* or controller.*), with --remote-controller or --remote-plant.
+    #[arg(long, value_name = "DIR")]
+    tls_dir: Option<PathBuf>,
+    /// The bridge's link is plain TCP without authentication (tcp/… endpoints): anyone who
+    /// reaches the port can join the pair. Recorded in the summary.
+    #[arg(long, conflicts_with = "tls_dir")]
+    insecure_tcp: bool,
     /// Whether --wait or --spin-us was given (set from the parsed matches, not an option).
     #[arg(skip)]
     wait_given: bool,
@@ -143,12 +153,20 @@ fn main() -> ExitCode {
 /// then summarise each and write its files.
 fn run(cli: Cli) -> Result<ExitCode, String> {
     if let Some(dir) = &cli.export_mcap {
-        return export::export_mcap(dir, cli.scenario.as_deref(), cli.pair.as_deref());
+        return export::export_mcap(dir, cli.scenario.path(), cli.pair.as_deref());
     }
     let checked = validate(&cli)?;
     shutdown::install_handler();
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     let options = plan(&cli, &checked, cpus)?;
+    for pair in &options {
+        pair.check_bridge(&checked.binaries)?;
+    }
+    if checked.hosts != Hosts::Local && !cli.insecure_tcp && !cli.lockstep {
+        console_line!(
+            "launch: warning: real time over mutual TLS: zenoh 1.10's TLS link has been seen to fail within a second under 1 kHz traffic both ways, ending the run (docs/two-hosts.md, \"Known limit\"); lockstep runs are not affected"
+        );
+    }
     let progress = indicatif::MultiProgress::new();
     if cli.no_progress {
         progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
@@ -178,10 +196,10 @@ struct Checked {
 /// Checks the scenario, the overrides and options, the output folder and the binaries: a run
 /// that would fail does so here, before any process starts.
 fn validate(cli: &Cli) -> Result<Checked, String> {
-    let scenario_path = cli.scenario.clone().unwrap_or_else(|| PathBuf::from("scenarios/s1.toml"));
+    let scenario_path = cli.scenario.path().map_or_else(|| PathBuf::from("scenarios/s1.toml"), PathBuf::from);
     if !scenario_path.exists() {
         return Err(format!(
-            "scenario file {} not found; give one as the first argument (see scenarios/)",
+            "scenario file {} not found; give one with --scenario FILE or as the first argument (see scenarios/)",
             scenario_path.display()
         ));
     }
@@ -198,6 +216,7 @@ fn validate(cli: &Cli) -> Result<Checked, String> {
     }
     run_config.validate().map_err(|e| format!("{e} (from the command line)"))?;
     cli.live.validate().map_err(|e| e.to_string())?;
+    cli.timeouts.validate().map_err(|e| e.to_string())?;
     if !(1..=16).contains(&cli.pairs) {
         return Err(format!("--pairs {} is out of range: allowed 1 to 16", cli.pairs));
     }
@@ -255,8 +274,8 @@ fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, S
             lockstep: cli.lockstep,
             wait: pair_wait(cli, hosts),
             bridge_wait: cli.wait,
-            no_rt: cli.no_rt,
-            no_fifo: cli.no_fifo,
+            realtime: cli.realtime,
+            timeouts: cli.timeouts,
             plant_cpu: (2 * i) % cpus,
             controller_cpu: (2 * i + 1) % cpus,
             pairs: cli.pairs,
@@ -266,6 +285,8 @@ fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, S
             live: cli.live.clone(),
             hosts: hosts.clone(),
             zenoh_config: cli.zenoh_config.clone(),
+            tls_dir: cli.tls_dir.clone(),
+            insecure_tcp: cli.insecure_tcp,
         })
         .collect())
 }
@@ -405,12 +426,12 @@ fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bo
 /// a CPU of its own or nothing is pinned.
 fn oversubscription_warning(pairs: usize, cpus: usize, hosts: &Hosts, cli: &Cli) -> Option<String> {
     let loops = if *hosts == Hosts::Local { 2 * pairs } else { 1 };
-    if cli.no_rt || loops <= cpus {
+    if cli.realtime.no_rt || loops <= cpus {
         return None;
     }
     let policy = if cli.lockstep {
         "in lockstep each spins its CPU, starving the other's peer"
-    } else if cli.no_fifo {
+    } else if cli.realtime.no_fifo {
         "they take turns on each CPU"
     } else {
         "at SCHED_FIFO they preempt each other"
@@ -434,7 +455,7 @@ fn hosts(cli: &Cli) -> Result<Hosts, String> {
     };
     if let Hosts::RemoteController(endpoint) | Hosts::RemotePlant(endpoint) = &hosts {
         if endpoint.is_empty() {
-            return Err("the zenoh endpoint is empty: give e.g. --remote-controller tcp/0.0.0.0:7447 on the plant's host and --remote-plant tcp/PLANT_HOST:7447 on the controller's".into());
+            return Err("the zenoh endpoint is empty: give e.g. --remote-controller tls/0.0.0.0:7447 on the plant's host and --remote-plant tls/PLANT_HOST:7447 on the controller's, each with --tls-dir".into());
         }
         if cli.pairs != 1 {
             return Err(format!("--pairs {}: a pair across two hosts is one pair (--pairs 1)", cli.pairs));
@@ -445,8 +466,8 @@ fn hosts(cli: &Cli) -> Result<Hosts, String> {
         if cli.pair.is_some() {
             return Err("--pair names a pair across two hosts: give it with --remote-controller or --remote-plant (local pairs are named after the scenario)".into());
         }
-        if cli.zenoh_config.is_some() {
-            return Err("--zenoh-config configures the bridge of a pair across two hosts: give it with --remote-controller or --remote-plant".into());
+        if cli.zenoh_config.is_some() || cli.tls_dir.is_some() || cli.insecure_tcp {
+            return Err("--zenoh-config, --tls-dir and --insecure-tcp configure the bridge of a pair across two hosts: give them with --remote-controller or --remote-plant".into());
         }
     }
     Ok(hosts)
@@ -460,7 +481,8 @@ fn summarize_one_side(pair: RunningPair, hosts: &Hosts, duration_s: f64) -> bool
     let name = pair.options.pair.clone();
     let plant_here = hosts.runs_plant();
     let mut ok = true;
-    match summarize_host_side(&dir, &name, plant_here) {
+    let link = if pair.options.insecure_tcp { bench::summary::INSECURE_LINK } else { bench::summary::MUTUAL_TLS_LINK };
+    match summarize_host_side(&dir, &name, plant_here, link) {
         Ok(side) => {
             print_line(&format_host_side(&side));
             ok &= side.incomplete_records.is_empty();

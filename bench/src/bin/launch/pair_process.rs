@@ -3,7 +3,7 @@
 
 use pair_runtime::console_line;
 use pair_runtime::live::LiveArgs;
-use pair_runtime::process::options::{ServiceArgs, WaitArgs};
+use pair_runtime::process::options::{RealtimeArgs, ServiceArgs, TimeoutArgs, WaitArgs};
 use pair_runtime::records::ReservedFile;
 use pair_runtime::records::reserved::STATS_FILE_ROOM;
 use std::io::BufRead;
@@ -89,10 +89,10 @@ pub struct PairOptions {
     pub wait: WaitArgs,
     /// Wait strategy of the bridge, for a pair across two hosts.
     pub bridge_wait: WaitArgs,
-    /// Real-time settings off.
-    pub no_rt: bool,
-    /// SCHED_FIFO off.
-    pub no_fifo: bool,
+    /// Real-time settings of both processes (lockstep adds `--no-fifo`).
+    pub realtime: RealtimeArgs,
+    /// Timeouts of both processes.
+    pub timeouts: TimeoutArgs,
     /// CPU of the plant's loop.
     pub plant_cpu: usize,
     /// CPU of the controller's loop.
@@ -111,6 +111,10 @@ pub struct PairOptions {
     pub hosts: Hosts,
     /// zenoh JSON5 configuration of the bridge (TLS), if any.
     pub zenoh_config: Option<PathBuf>,
+    /// The bridge's mutual-TLS folder, for a pair across two hosts.
+    pub tls_dir: Option<PathBuf>,
+    /// The bridge's link is plain TCP.
+    pub insecure_tcp: bool,
 }
 
 impl PairOptions {
@@ -121,8 +125,9 @@ impl PairOptions {
             .arg(&self.scenario)
             .args(["--pair", &self.pair, "--prefix", &self.service.prefix, "--domain", &self.service.domain])
             .args(["--cpu", &cpu.to_string()])
-            .arg("--run-dir")
-            .arg(&self.run_dir);
+            .arg("--out")
+            .arg(&self.run_dir)
+            .args(self.timeouts.to_args());
         // A lockstep pair alternates, and the default's spin is the fastest way through it even
         // unpinned (docs/performance.md, "Sweep throughput"); the controller cannot tell lockstep
         // at start, so it is told.
@@ -157,7 +162,28 @@ impl PairOptions {
         if let Some(config) = &self.zenoh_config {
             cmd.arg("--zenoh-config").arg(config);
         }
+        if let Some(dir) = &self.tls_dir {
+            cmd.arg("--tls-dir").arg(dir);
+        }
+        if self.insecure_tcp {
+            cmd.arg("--insecure-tcp");
+        }
         Some(cmd)
+    }
+
+    /// Runs this pair's bridge with `--check` (every option and file validated, nothing opened)
+    /// before anything starts, so that a wrong endpoint, TLS file or zenoh configuration is
+    /// named at once and leaves no run folder behind. Nothing to check for a local pair.
+    pub fn check_bridge(&self, binaries: &Binaries) -> Result<(), String> {
+        let Some(mut cmd) = self.bridge_command(binaries) else { return Ok(()) };
+        let output =
+            cmd.arg("--check").stdin(Stdio::null()).output().map_err(|e| format!("cannot run the bridge: {e}"))?;
+        if output.status.success() {
+            return Ok(());
+        }
+        // The bridge's own line already says "bridge PAIR (SIDE side): error: …".
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        Err(stderr.lines().filter(|l| !l.trim().is_empty()).collect::<Vec<_>>().join("; "))
     }
 }
 
@@ -239,14 +265,10 @@ impl RunningPair {
         if options.lockstep {
             plant.arg("--lockstep");
         }
-        if options.lockstep || options.no_fifo {
-            plant.arg("--no-fifo");
-            controller.arg("--no-fifo");
-        }
-        if options.no_rt {
-            plant.arg("--no-rt");
-            controller.arg("--no-rt");
-        }
+        // Lockstep is a batch computation: no SCHED_FIFO, whatever was asked.
+        let realtime = RealtimeArgs { no_fifo: options.realtime.no_fifo || options.lockstep, ..options.realtime };
+        plant.args(realtime.to_args());
+        controller.args(realtime.to_args());
         if let Some(d) = options.duration_s {
             plant.args(["--duration-s", &d.to_string()]);
         }

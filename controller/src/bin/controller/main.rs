@@ -28,8 +28,8 @@ enum Command {
     Run(RunArgs),
     /// Run the controller over a recorded CSV of joint angles (t,q1..q6) and write t,tau1..tau6,status.
     Replay {
-        /// Scenario file with [controller] and [reference] tables.
-        #[arg(long)]
+        /// Scenario file with [controller] and [reference] tables (`--config` is the older name).
+        #[arg(long = "scenario", alias = "config", value_name = "FILE")]
         config: PathBuf,
         /// Input CSV: header t,q1,q2,q3,q4,q5,q6 (s, rad), one row per control period.
         #[arg(long)]
@@ -46,11 +46,8 @@ pub struct RunArgs {
     /// Options every pair process takes.
     #[command(flatten)]
     pub process: ProcessArgs,
-    /// Keep normal scheduling (lock memory and pin only), e.g. for lockstep runs, which are
-    /// batch computations rather than real-time ones.
-    #[arg(long)]
-    pub no_fifo: bool,
-    /// Steps the log holds (allocated up front; later steps are counted, not logged).
+    /// Steps the log holds, allocated up front (the default is 60 s at 1 kHz; `launch` sizes it to
+    /// the run). Later steps are answered and counted but not logged, with a warning at the end.
     #[arg(long, default_value_t = 60_000)]
     pub log_capacity: usize,
 }

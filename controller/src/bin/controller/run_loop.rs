@@ -220,7 +220,12 @@ fn start_record_files(
 fn apply_realtime(args: &RunArgs, options: &ValidatedProcessArgs, law_name: &str) -> (String, PlacedWait) {
     let pair = &args.process.pair;
     let cpu = args.process.cpu.unwrap_or(DEFAULT_CPU);
-    let request = RtRequest::for_loop(!args.process.no_rt, !args.no_fifo, cpu, args.process.priority);
+    let request = RtRequest::for_loop(
+        !args.process.realtime.no_rt,
+        !args.process.realtime.no_fifo,
+        cpu,
+        args.process.realtime.priority,
+    );
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
         console_line!("controller {pair}: {warning}");

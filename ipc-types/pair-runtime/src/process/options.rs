@@ -72,6 +72,96 @@ impl WaitArgs {
     }
 }
 
+/// The scenario file, as every program names it: `--scenario FILE`. The launcher and the sweep
+/// also take it as their first argument (`launch scenarios/s5.toml`), the older form.
+#[derive(Args, Debug, Clone, Default, PartialEq, Eq)]
+pub struct ScenarioArg {
+    /// Scenario file (TOML), as the first argument; the same as --scenario.
+    #[arg(value_name = "SCENARIO", conflicts_with = "scenario")]
+    pub scenario_positional: Option<PathBuf>,
+    /// Scenario file (TOML) [launch's default: scenarios/s1.toml].
+    #[arg(long = "scenario", value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+}
+
+impl ScenarioArg {
+    /// The scenario file given, in either form.
+    pub fn path(&self) -> Option<&std::path::Path> {
+        self.scenario.as_deref().or(self.scenario_positional.as_deref())
+    }
+}
+
+/// Real-time settings of a pair process's loop, which the launcher passes to both processes.
+#[derive(Args, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RealtimeArgs {
+    /// SCHED_FIFO priority of the loop (1-99).
+    #[arg(long, default_value_t = Self::DEFAULT_PRIORITY, value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub priority: u8,
+    /// Do not apply real-time settings (memory locking, pinning, SCHED_FIFO).
+    #[arg(long)]
+    pub no_rt: bool,
+    /// Real time without SCHED_FIFO: memory locking and pinning still apply (e.g. for lockstep
+    /// runs, which are batch computations rather than real-time ones).
+    #[arg(long)]
+    pub no_fifo: bool,
+}
+
+impl RealtimeArgs {
+    /// The loop's SCHED_FIFO priority unless `--priority` says otherwise: above the kernel's
+    /// threaded interrupt handlers (50) and below its own real-time threads (99).
+    pub const DEFAULT_PRIORITY: u8 = 80;
+
+    /// The same options as command-line arguments, for a child process.
+    pub fn to_args(&self) -> Vec<String> {
+        let mut args = vec!["--priority".to_owned(), self.priority.to_string()];
+        if self.no_rt {
+            args.push("--no-rt".into());
+        }
+        if self.no_fifo {
+            args.push("--no-fifo".into());
+        }
+        args
+    }
+}
+
+/// How long a pair process waits for its peer, and when the peer's silence counts; the launcher
+/// passes them to both processes.
+#[derive(Args, Debug, Clone, Copy, PartialEq)]
+pub struct TimeoutArgs {
+    /// Silence after which the peer's node is checked, ms (1-60000).
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=60_000))]
+    pub peer_timeout_ms: u64,
+    /// Silence after which a peer that is alive but does not answer is reported as stalled, ms
+    /// (1-600000). The plant then applies zero torque in real time, and ends a lockstep run.
+    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(1..=600_000))]
+    pub stall_timeout_ms: u64,
+    /// How long to wait for the peer to connect, s (0-3600).
+    #[arg(long, default_value_t = 30.0)]
+    pub connect_timeout_s: f64,
+}
+
+impl TimeoutArgs {
+    /// Checks what clap's parsers cannot: the connect timeout's range.
+    pub fn validate(&self) -> Result<(), OptionsError> {
+        if !(0.0..=3600.0).contains(&self.connect_timeout_s) {
+            return Err(OptionsError::ConnectTimeout(self.connect_timeout_s));
+        }
+        Ok(())
+    }
+
+    /// The same options as command-line arguments, for a child process.
+    pub fn to_args(&self) -> [String; 6] {
+        [
+            "--peer-timeout-ms".into(),
+            self.peer_timeout_ms.to_string(),
+            "--stall-timeout-ms".into(),
+            self.stall_timeout_ms.to_string(),
+            "--connect-timeout-s".into(),
+            self.connect_timeout_s.to_string(),
+        ]
+    }
+}
+
 /// Options every pair process takes.
 #[derive(Args, Debug, Clone)]
 pub struct ProcessArgs {
@@ -98,25 +188,16 @@ pub struct ProcessArgs {
     /// does not spin beside them.
     #[arg(long, default_value_t = 0)]
     pub other_loops_on_cpu: usize,
-    /// SCHED_FIFO priority of the loop (1-99).
-    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u8).range(1..=99))]
-    pub priority: u8,
-    /// Do not apply real-time settings (memory locking, pinning, SCHED_FIFO).
-    #[arg(long)]
-    pub no_rt: bool,
-    /// Folder for the process's records (nothing is written without it).
-    #[arg(long)]
+    /// Real-time settings of the loop.
+    #[command(flatten)]
+    pub realtime: RealtimeArgs,
+    /// Folder for the process's records (nothing is written without it); `--run-dir` is the
+    /// older name of the same option.
+    #[arg(long = "out", alias = "run-dir", value_name = "DIR")]
     pub run_dir: Option<PathBuf>,
-    /// Silence after which the peer's node is checked, ms (1-60000).
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=60_000))]
-    pub peer_timeout_ms: u64,
-    /// Silence after which a peer that is alive but does not answer is reported as stalled, ms
-    /// (1-600000). The plant then applies zero torque in real time, and ends a lockstep run.
-    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(1..=600_000))]
-    pub stall_timeout_ms: u64,
-    /// How long to wait for the peer to connect, s (0-3600).
-    #[arg(long, default_value_t = 30.0)]
-    pub connect_timeout_s: f64,
+    /// How long to wait for the peer, and when its silence counts.
+    #[command(flatten)]
+    pub timeouts: TimeoutArgs,
     /// The live stream of this process's records (off unless `--live` is given).
     #[command(flatten)]
     pub live: LiveArgs,
@@ -171,9 +252,7 @@ impl ProcessArgs {
         let names = ServiceNames::new(&self.service.prefix, &self.pair)?;
         let domain = self.service.domain()?;
         domain.check_access()?;
-        if !(0.0..=3600.0).contains(&self.connect_timeout_s) {
-            return Err(OptionsError::ConnectTimeout(self.connect_timeout_s));
-        }
+        self.timeouts.validate()?;
         Ok(ValidatedProcessArgs {
             names,
             domain,
@@ -181,9 +260,9 @@ impl ProcessArgs {
             wait_given: self.wait.given(),
             peer_cpu: self.peer_cpu,
             other_loops_on_cpu: self.other_loops_on_cpu,
-            connect_timeout_ns: (self.connect_timeout_s * 1e9) as u64,
-            peer_timeout_ns: self.peer_timeout_ms * 1_000_000,
-            stall_timeout_ns: self.stall_timeout_ms * 1_000_000,
+            connect_timeout_ns: (self.timeouts.connect_timeout_s * 1e9) as u64,
+            peer_timeout_ns: self.timeouts.peer_timeout_ms * 1_000_000,
+            stall_timeout_ns: self.timeouts.stall_timeout_ms * 1_000_000,
             live: self.live.validate()?,
         })
     }

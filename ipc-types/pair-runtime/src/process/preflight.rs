@@ -9,7 +9,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum RunDirError {
     /// The folder (or one of its parents) could not be created.
-    #[error("run folder {} cannot be created: {source}; give a writable --run-dir", dir.display())]
+    #[error("run folder {} cannot be created: {source}; give a writable --out", dir.display())]
     CannotCreate {
         /// The run folder.
         dir: PathBuf,
@@ -18,7 +18,7 @@ pub enum RunDirError {
         source: std::io::Error,
     },
     /// A probe file could not be created in the folder, or removed from it.
-    #[error("run folder {} is not writable: {source}; give a writable --run-dir", dir.display())]
+    #[error("run folder {} is not writable: {source}; give a writable --out", dir.display())]
     NotWritable {
         /// The run folder.
         dir: PathBuf,
@@ -104,7 +104,7 @@ mod tests {
     #[test]
     fn a_run_dir_that_cannot_be_written_is_refused_naming_it() {
         let err = check_run_dir_writable(Path::new("/proc/space-arm-cannot-exist")).unwrap_err().to_string();
-        assert!(err.contains("/proc/space-arm-cannot-exist") && err.contains("writable --run-dir"), "{err}");
+        assert!(err.contains("/proc/space-arm-cannot-exist") && err.contains("writable --out"), "{err}");
         let dir = std::env::temp_dir().join(format!("preflight-{}", std::process::id()));
         check_run_dir_writable(&dir).unwrap();
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "the probe is removed");

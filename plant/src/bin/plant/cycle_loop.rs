@@ -251,7 +251,12 @@ fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<R
 /// priority. One warning line if anything is refused.
 fn apply_realtime(args: &Args, s: &mut Setup) {
     let cpu = args.process.cpu.unwrap_or(DEFAULT_CPU);
-    let request = RtRequest::for_loop(!args.process.no_rt, !args.lockstep && !args.no_fifo, cpu, args.process.priority);
+    let request = RtRequest::for_loop(
+        !args.process.realtime.no_rt,
+        !args.lockstep && !args.process.realtime.no_fifo,
+        cpu,
+        args.process.realtime.priority,
+    );
     let rt = realtime::apply(&request);
     if let Some(warning) = rt.warning() {
         console_line!("plant {}: {warning}", args.process.pair);
@@ -276,7 +281,7 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
             return Ok(PlantEnding::Interrupted);
         }
         if clock::monotonic_ns() > connect_deadline {
-            return Err(RunError::NeverConnected { seconds: args.process.connect_timeout_s });
+            return Err(RunError::NeverConnected { seconds: args.process.timeouts.connect_timeout_s });
         }
         std::thread::sleep(std::time::Duration::from_millis(1));
     }

@@ -29,9 +29,6 @@ pub struct Args {
     /// Lockstep: wait for every torque and run as fast as the pair can go (default: real time).
     #[arg(long)]
     pub lockstep: bool,
-    /// Keep normal scheduling in real time (lock memory and pin only): no SCHED_FIFO.
-    #[arg(long)]
-    pub no_fifo: bool,
     /// Override run.duration_s, s.
     #[arg(long)]
     pub duration_s: Option<f64>,
