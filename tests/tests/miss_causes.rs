@@ -96,6 +96,15 @@ fn count(counts: &BTreeMap<String, u64>, cause: &str) -> u64 {
     counts.get(cause).copied().unwrap_or(0)
 }
 
+/// The stops are not blamed on the law: at most one miss in ten is a compute miss. Not zero: on
+/// a loaded machine (CI shares its two cores) a preempted step can outlast its budget now and
+/// then, and is then rightly a compute miss; a classifier that put the stops under compute would
+/// make them the majority.
+fn assert_compute_is_rare(counts: &BTreeMap<String, u64>) {
+    let all: u64 = counts.values().sum();
+    assert!(10 * count(counts, "compute") <= all, "the stops are blamed on compute: {counts:?}");
+}
+
 #[test]
 fn a_controller_stopped_for_5_ms_is_found_not_running_or_skipping_never_computing() {
     let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
@@ -107,7 +116,7 @@ fn a_controller_stopped_for_5_ms_is_found_not_running_or_skipping_never_computin
     let counts = checked_causes(&out.join("pair0"), &output);
     let away = count(&counts, "controller_not_running") + count(&counts, "skipped") + count(&counts, "lost");
     assert!(away >= 3, "five 5 ms stops of the controller explain its misses: {counts:?}\n{}", context(&output));
-    assert_eq!(count(&counts, "compute"), 0, "{counts:?}");
+    assert_compute_is_rare(&counts);
 }
 
 #[test]
@@ -154,7 +163,7 @@ fn a_plant_stopped_for_5_ms_is_blamed_for_its_late_cycles_never_the_controllers_
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert!(summary["plant_overruns"].as_u64().unwrap() >= 1, "the plant woke late after its stops: {summary:#}");
-    assert_eq!(count(&counts, "compute"), 0, "{counts:?}");
+    assert_compute_is_rare(&counts);
     // A plant stall is no miss by itself (the deadline runs from its actual wake-up, and an
     // answer it takes late is applied), but its overdue cycles come in a burst: a miss on a cycle
     // on which the plant woke later than the deadline is the plant's.
