@@ -5,13 +5,13 @@
 //! after `--`: `--seconds N` (each configuration, default 20); `--pair-args "…"` and
 //! `--bridge-args "…"`, options for the bridged pair's processes and its bridges (for trying
 //! wait strategies; the pair's default is `--wait event`, as `launch --remote-…` starts it);
-//! `--mtls`, both the floor and the bridges over mutual TLS (certificates made by `bridge
-//! certs`) instead of plain TCP (`--insecure-tcp`). Real time over zenoh 1.10's TLS link fails
-//! within a second (docs/two-hosts.md, "Known limit"), so plain TCP is this benchmark's default.
+//! `--insecure-tcp`, both the floor and the bridges over plain TCP instead of the default mutual
+//! TLS over QUIC (certificates made by `bridge certs`, as `launch --remote-…` uses them).
 //!
 //! 1. The floor: raw zenoh ping-pong between two processes (this binary re-executed as the pong
-//!    side), on loopback over the same transport as the bridges (plain TCP, or mutual TLS with
-//!    the same certificates with `--mtls`), set up as the bridge sets up its link (`zenoh_floor`).
+//!    side), on loopback over the same transport as the bridges (mutual TLS over QUIC with the
+//!    same certificates, or plain TCP with `--insecure-tcp`), set up as the bridge sets up its
+//!    link (`zenoh_floor`).
 //! 2. The pair through the two bridges: S1 in real time, the plant and its bridge in one
 //!    iceoryx2 domain ("host A"), the controller and its bridge in another ("host B"), the
 //!    bridges linked on loopback. Round trip and misses from the plant's records, and the
@@ -115,8 +115,8 @@ struct Row {
     notes: Vec<String>,
 }
 
-/// The link of both the floor and the bridged pair: plain TCP (`--insecure-tcp` for the bridges),
-/// or with `--mtls` mutual TLS with certificates made by `bridge certs`.
+/// The link of both the floor and the bridged pair: mutual TLS over QUIC with certificates made
+/// by `bridge certs`, or with `--insecure-tcp` plain TCP.
 struct LinkSetup {
     /// The certificates' folder; `None` for plain TCP.
     tls: Option<PathBuf>,
@@ -124,11 +124,11 @@ struct LinkSetup {
 
 impl LinkSetup {
     fn protocol(&self) -> &'static str {
-        if self.tls.is_some() { "tls" } else { "tcp" }
+        if self.tls.is_some() { "quic" } else { "tcp" }
     }
 
     fn describe(&self) -> &'static str {
-        if self.tls.is_some() { "mutual TLS" } else { "plain TCP (--insecure-tcp)" }
+        if self.tls.is_some() { "mutual TLS over QUIC" } else { "plain TCP (--insecure-tcp)" }
     }
 
     /// The bridge's options for this link.
@@ -293,7 +293,7 @@ fn main() {
     let _ = std::fs::remove_dir_all(&runs);
     std::fs::create_dir_all(&runs).expect("the runs folder");
     let mut domains = Domains { names: Vec::new() };
-    let link = if !args.iter().any(|a| a == "--mtls") {
+    let link = if args.iter().any(|a| a == "--insecure-tcp") {
         LinkSetup { tls: None }
     } else {
         let dir = runs.join("tls");

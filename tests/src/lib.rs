@@ -43,23 +43,28 @@ fn newest_source_time() -> std::time::SystemTime {
 ///
 /// `cargo test` builds only the binaries of packages with integration tests and never rebuilds
 /// another package's binary for this crate, so a missing or stale one is built here with the same
-/// cargo. A fresh one is used as it is: rebuilding it with this package's feature set would only
-/// replace it with a differently-featured copy.
+/// cargo. All of the workspace's binaries are built at once (`cargo build --workspace --bins`):
+/// one feature resolution for all of them, where building each package alone would resolve, and
+/// compile, the shared dependencies once per package. A fresh binary is used as it is.
 pub fn binary(package: &str, name: &str) -> PathBuf {
+    static BUILDING: std::sync::Mutex<()> = std::sync::Mutex::new(());
     let exe = std::env::current_exe().expect("test executable path");
     // target/<profile>/deps/<test> → target/<profile>/<name>
     let profile_dir = exe.parent().and_then(Path::parent).expect("test runs from target/<profile>/deps");
     let path = profile_dir.join(name);
-    let fresh = std::fs::metadata(&path).and_then(|m| m.modified()).is_ok_and(|built| built >= newest_source_time());
-    if !fresh {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut cmd = Command::new(cargo);
-        cmd.current_dir(workspace_root()).args(["build", "--quiet", "-p", package, "--bin", name]);
-        if profile_dir.file_name().is_some_and(|p| p == "release") {
-            cmd.arg("--release");
+    let fresh = || std::fs::metadata(&path).and_then(|m| m.modified()).is_ok_and(|built| built >= newest_source_time());
+    if !fresh() {
+        let _one_build = BUILDING.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if !fresh() {
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let mut cmd = Command::new(cargo);
+            cmd.current_dir(workspace_root()).args(["build", "--quiet", "--workspace", "--bins"]);
+            if profile_dir.file_name().is_some_and(|p| p == "release") {
+                cmd.arg("--release");
+            }
+            let status = cmd.status().expect("run cargo build");
+            assert!(status.success(), "cargo build --workspace --bins failed (wanted {package}'s {name})");
         }
-        let status = cmd.status().expect("run cargo build");
-        assert!(status.success(), "cargo build -p {package} --bin {name} failed");
     }
     path
 }

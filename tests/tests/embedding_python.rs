@@ -22,12 +22,11 @@ fn the_python_package_installs_with_pip_and_its_tests_pass() {
     binary("plant", "plant");
     binary("bench", "launch");
     run_ok(
-        Command::new(&python).current_dir(workspace_root()).env("SPACE_ARM_BIN_DIR", &bin_dir).args([
-            "-m",
-            "pytest",
-            "-q",
-            "controller/python/tests",
-        ]),
+        Command::new(&python)
+            .current_dir(workspace_root())
+            .env_remove("CARGO")
+            .env("SPACE_ARM_BIN_DIR", &bin_dir)
+            .args(["-m", "pytest", "-q", "controller/python/tests"]),
         "pytest controller/python/tests",
     );
 }

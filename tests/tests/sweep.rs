@@ -22,6 +22,7 @@ const SETS: [&str; 3] = [
 
 fn sweep_command(out: &Path) -> Command {
     let mut cmd = Command::new(binary("paper", "sweep"));
+    cmd.env_remove("CARGO");
     binary("bench", "launch");
     cmd.current_dir(workspace_root()).arg("scenarios/s5.toml");
     for s in SETS {
@@ -100,6 +101,7 @@ fn a_3x3_sweep_matches_single_lockstep_runs_of_its_points() {
     for point in ["p0001", "p0009"] {
         let single = scratch_dir(&format!("sweep_single_{point}"));
         let mut launch = Command::new(binary("bench", "launch"));
+        launch.env_remove("CARGO");
         launch.current_dir(&dir).arg(format!("points/{point}.toml")).args(["--lockstep", "--no-progress", "--out"]);
         run_ok(launch.arg(&single), "a single lockstep run");
         assert_eq!(
@@ -163,6 +165,7 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     let planned = scratch_dir("sweep_plan");
     std::fs::remove_dir_all(&planned).unwrap();
     let mut plan = Command::new(binary("paper", "sweep"));
+    plan.env_remove("CARGO");
     plan.current_dir(workspace_root()).arg("scenarios/s5.toml");
     SETS.iter().for_each(|s| {
         plan.args(["--set", s]);
@@ -172,11 +175,13 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     assert_eq!(commands.lines().count(), 9, "{commands}");
     // A plain shell loop, from the sweep's folder, as a batch scheduler would run the lines.
     let mut shell = Command::new("sh");
+    shell.env_remove("CARGO");
     shell
         .current_dir(&planned)
         .args(["-c", "while IFS= read -r line; do sh -c \"$line\" || exit 1; done < commands.txt"]);
     run_ok(&mut shell, "the commands");
     let mut collect = Command::new(binary("paper", "sweep"));
+    collect.env_remove("CARGO");
     let text = run_ok(collect.arg("--collect").arg(&planned), "sweep --collect");
     assert!(text.contains("9 of 9 points collected"), "{text}");
     assert_eq!(without_run_time(&planned.join("sweep.csv")), without_run_time(&direct.join("sweep.csv")));
@@ -188,6 +193,7 @@ fn bad_sweeps_are_refused_before_any_point_runs() {
     let refused = |sets: &[&str], expect: &str| {
         let out_dir: PathBuf = dir.join(expect.replace(' ', "_"));
         let mut cmd = Command::new(binary("paper", "sweep"));
+        cmd.env_remove("CARGO");
         cmd.current_dir(workspace_root()).arg("scenarios/s5.toml");
         sets.iter().for_each(|s| {
             cmd.args(["--set", s]);
@@ -224,6 +230,7 @@ fn scenario_copy(dir: &Path, name: &str, model: &Path, edit: Option<(&str, &str)
 /// `sweep SCENARIO --set … --out OUT --no-progress --jobs 1`, from the workspace root.
 fn sweep_of(scenario: &Path, sets: &[&str], out: &Path) -> Command {
     let mut cmd = Command::new(binary("paper", "sweep"));
+    cmd.env_remove("CARGO");
     binary("bench", "launch");
     cmd.current_dir(workspace_root()).arg(scenario);
     sets.iter().for_each(|s| {
@@ -374,6 +381,7 @@ fn a_relative_launcher_is_written_absolute_and_runs_from_the_plan_folder() {
     // From the binaries' folder, the launcher given relative to it.
     let sweep_here = |mode: &str, out: &Path, launcher: &str| {
         let mut cmd = Command::new(binary("paper", "sweep"));
+        cmd.env_remove("CARGO");
         cmd.current_dir(bin_dir).arg(&scenario);
         sets.iter().for_each(|s| {
             cmd.args(["--set", s]);
@@ -387,6 +395,7 @@ fn a_relative_launcher_is_written_absolute_and_runs_from_the_plan_folder() {
     let first_word = commands.split_whitespace().next().unwrap();
     assert_eq!(Path::new(first_word), launch.canonicalize().unwrap(), "{commands}");
     let mut shell = Command::new("sh");
+    shell.env_remove("CARGO");
     run_ok(shell.current_dir(&planned).arg("commands.txt"), "sh commands.txt from the plan's folder");
     assert!(planned.join("runs/p0001/pair0/summary.json").exists(), "the planned point did not run");
     // The direct sweep runs its points from its folder too.

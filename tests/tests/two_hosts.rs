@@ -1,5 +1,5 @@
 //! One pair across two "hosts": each side in its own iceoryx2 domain, joined by two `bridge`
-//! processes over zenoh on 127.0.0.1, as a user would run them on two machines, over mutual TLS
+//! processes over zenoh on 127.0.0.1, as a user would run them on two machines, over mutual TLS on QUIC
 //! with certificates from `bridge certs` (plain TCP only where a test needs a stranger on the
 //! link). The records must equal a local pair's byte for byte, a dead bridge must end the plant
 //! like a dead controller, a connector without the pair's certificate must be refused, and what
@@ -37,15 +37,6 @@ fn pair_name(what: &str) -> String {
     format!("{what}-{}", std::process::id())
 }
 
-/// The link of the real-time tests: plain TCP. In real time a mutual-TLS link of zenoh 1.10
-/// fails about 130 ms after it opens ("TX task failed: handshake not complete" in zenoh's debug
-/// log, on the listening side), and both bridges then leave; lockstep runs, one message in
-/// flight at a time, are not affected. The likely cause is upstream: `zenoh-link-tls` reads and
-/// writes one rustls stream from its RX and TX tasks at once. See docs/two-hosts.md, "Known limit".
-fn real_time_link() -> Link {
-    Link::InsecureTcp
-}
-
 /// Certificates for `pair` made by `bridge certs` into a fresh folder named after `what`.
 fn certs(what: &str, pair: &str) -> PathBuf {
     let dir = scratch_dir(what).join("tls");
@@ -61,7 +52,7 @@ fn certs(what: &str, pair: &str) -> PathBuf {
 /// How a test's bridges are linked.
 #[derive(Clone)]
 enum Link {
-    /// Mutual TLS with the certificates in this folder (`bridge certs`).
+    /// Mutual TLS over QUIC with the certificates in this folder (`bridge certs`).
     Tls(PathBuf),
     /// `--insecure-tcp`.
     InsecureTcp,
@@ -70,7 +61,7 @@ enum Link {
 impl Link {
     /// A loopback endpoint of this link's protocol on a free port.
     fn endpoint(&self) -> String {
-        let protocol = if matches!(self, Self::Tls(_)) { "tls" } else { "tcp" };
+        let protocol = if matches!(self, Self::Tls(_)) { "quic" } else { "tcp" };
         format!("{protocol}/127.0.0.1:{}", free_port())
     }
 
@@ -300,7 +291,8 @@ fn a_real_time_run_across_the_bridges_reports_its_misses() {
     let _guard = serial();
     let (host_a, host_b) = (scratch_dir("two_hosts_realtime_a"), scratch_dir("two_hosts_realtime_b"));
     let name = pair_name("th-realtime");
-    let pair = Pair { link: real_time_link(), pair: name, lockstep: false, seconds: "5" };
+    let pair =
+        Pair { link: Link::Tls(certs("two_hosts_realtime_tls", &name)), pair: name, lockstep: false, seconds: "5" };
     let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, ("th-realtime-a", &host_a), ("th-realtime-b", &host_b));
@@ -325,7 +317,8 @@ fn a_real_time_run_across_the_bridges_reports_its_misses() {
 fn kill_a_bridge(what: &str, victim: &str) -> Procs {
     let (host_a, host_b) = (scratch_dir(&format!("{what}_a")), scratch_dir(&format!("{what}_b")));
     let name = pair_name(what);
-    let pair = Pair { link: real_time_link(), pair: name, lockstep: false, seconds: "20" };
+    let link = Link::Tls(certs(&format!("{what}_tls"), &name));
+    let pair = Pair { link, pair: name, lockstep: false, seconds: "20" };
     let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, (&format!("{what}-a"), &host_a), (&format!("{what}-b"), &host_b));
@@ -565,8 +558,8 @@ fn over_mutual_tls_a_connector_without_the_pairs_certificate_is_refused_and_read
             ("transport/link/tls/connect_private_key", quoted(&stranger_tls.join("controller.key"))),
         ],
     );
-    // 3. Plain TCP to the TLS port.
-    let plain = open_client(&endpoint.replacen("tls/", "tcp/", 1), &[]);
+    // 3. Plain TCP to the link's port.
+    let plain = open_client(&endpoint.replacen("quic/", "tcp/", 1), &[]);
     // 4. A subscriber on `**` that tries all of the above: it must hear nothing of the pair.
     let heard = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
     let mut listeners = Vec::new();
@@ -617,27 +610,27 @@ fn launch_across_hosts_refuses_bad_links_before_anything_starts_naming_the_probl
     assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o600) }, 0);
     let tls_dir = tls.to_str().unwrap();
     let cases: [(&str, Vec<&str>, &str); 9] = [
-        ("no TLS options", vec!["tls/127.0.0.1:7447"], "--tls-dir DIR"),
+        ("no TLS options", vec!["quic/127.0.0.1:7447"], "--tls-dir DIR"),
         ("plain TCP", vec!["tcp/127.0.0.1:7447", "--tls-dir", tls_dir], "--insecure-tcp"),
         ("tcp/nonsense", vec!["tcp/nonsense", "--insecure-tcp"], "PROTOCOL/HOST:PORT"),
         ("udp", vec!["udp/127.0.0.1:7447", "--insecure-tcp"], "does not carry"),
-        ("missing key file", vec!["tls/127.0.0.1:7447", "--tls-dir", no_key.to_str().unwrap()], "plant.key"),
+        ("missing key file", vec!["quic/127.0.0.1:7447", "--tls-dir", no_key.to_str().unwrap()], "plant.key"),
         (
             "missing config",
-            vec!["tls/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", "/nonexistent.json5"],
+            vec!["quic/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", "/nonexistent.json5"],
             "/nonexistent.json5",
         ),
         (
             "invalid JSON5",
-            vec!["tls/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", bad_json5.to_str().unwrap()],
+            vec!["quic/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", bad_json5.to_str().unwrap()],
             "bad.json5",
         ),
         (
             "/dev/zero",
-            vec!["tls/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", "/dev/zero"],
+            vec!["quic/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", "/dev/zero"],
             "not a regular file",
         ),
-        ("a FIFO", vec!["tls/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", fifo.to_str().unwrap()], "FIFO"),
+        ("a FIFO", vec!["quic/127.0.0.1:7447", "--tls-dir", tls_dir, "--zenoh-config", fifo.to_str().unwrap()], "FIFO"),
     ];
     for (i, (what, args, says)) in cases.into_iter().enumerate() {
         let out_dir = dir.join(format!("run{i}"));

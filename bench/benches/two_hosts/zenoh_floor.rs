@@ -3,7 +3,7 @@
 //! ticks as the plant is, as `closed_loop/raw_floor.rs` does for iceoryx2. The zenoh setup is the
 //! bridge's (`ipc-types/pair-bridge/src/link.rs`): peer mode, explicit endpoints, multicast
 //! scouting off, publishers with `express(true)` and `CongestionControl::Block`, FIFO subscribers
-//! read with `recv_timeout`, and over `tls/` the same mutual TLS with the same certificates (the
+//! read with `recv_timeout`, and over `quic/` the same mutual TLS with the same certificates (the
 //! ping side with the plant's, the pong side with the controller's). No attachment and no access
 //! control: the floor carries the payload alone.
 

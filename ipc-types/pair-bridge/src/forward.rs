@@ -120,6 +120,9 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
             "{who}: warning: --insecure-tcp: the link is plain TCP without authentication; anyone who can reach the port can read the pair's samples and join it"
         );
     }
+    if let Some(endpoint) = options.listen.iter().chain(&options.connect).find(|e| security::is_tls_over_tcp(e)) {
+        console_line!("{who}: warning: {endpoint}: {}", security::TLS_OVER_TCP_WARNING);
+    }
     shutdown::install_handler();
 
     let link = Link::open(args.side(), &args.key_prefix, &args.pair, &options)?;

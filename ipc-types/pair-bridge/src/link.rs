@@ -140,7 +140,7 @@ impl Side {
 /// How to reach the other host.
 #[derive(Debug, Clone)]
 pub struct LinkOptions {
-    /// Endpoints to listen on (`tcp/0.0.0.0:7447`, `tls/…`).
+    /// Endpoints to listen on (`quic/0.0.0.0:7447`, `tcp/…`).
     pub listen: Vec<String>,
     /// Endpoints to connect to.
     pub connect: Vec<String>,

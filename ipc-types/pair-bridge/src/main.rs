@@ -64,10 +64,10 @@ pub struct Args {
     /// How to wait for the local process's samples.
     #[command(flatten)]
     pub wait: WaitArgs,
-    /// zenoh endpoint to listen on (repeatable), e.g. tls/0.0.0.0:7447 (tcp/… with --insecure-tcp).
+    /// zenoh endpoint to listen on (repeatable), e.g. quic/0.0.0.0:7447 (tcp/… with --insecure-tcp).
     #[arg(long)]
     pub listen: Vec<String>,
-    /// zenoh endpoint to connect to (repeatable), e.g. tls/192.0.2.10:7447.
+    /// zenoh endpoint to connect to (repeatable), e.g. quic/192.0.2.10:7447.
     #[arg(long)]
     pub connect: Vec<String>,
     /// Folder with this side's mutual-TLS files as `bridge certs` writes them: ca.pem,

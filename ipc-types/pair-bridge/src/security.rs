@@ -6,6 +6,11 @@
 //! only the other side's name of this pair put, subscribe or declare anything under the pair's
 //! keys, so a certificate of another pair (or of this side) reaches nothing. `--insecure-tcp`
 //! turns all of it off, with a warning: anyone who reaches the port can then join.
+//!
+//! Mutual TLS runs over QUIC (`quic/HOST:PORT`, TLS 1.3) by default. `tls/HOST:PORT` (TLS over
+//! TCP) is accepted with a warning: zenoh 1.10's TLS link shares one rustls stream between its
+//! reading and its writing task without a lock between them, and drops when they meet
+//! ([`TLS_OVER_TCP_WARNING`], docs/decisions/0022-mutual-tls-over-quic.md).
 
 use crate::link::Side;
 use rustls_pki_types::pem::PemObject;
@@ -21,7 +26,7 @@ pub const MAX_ZENOH_CONFIG_BYTES: u64 = 1 << 20;
 /// How the link between the two hosts is secured.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Security {
-    /// Mutual TLS with these files (`tls/…` endpoints).
+    /// Mutual TLS with these files (`quic/…`, or `tls/…` endpoints).
     MutualTls(TlsFiles),
     /// Plain TCP (`tcp/…` endpoints): anyone who reaches the port can join.
     InsecureTcp,
@@ -139,7 +144,7 @@ pub fn read_zenoh_config(path: &Path) -> Result<zenoh::Config, FileError> {
 pub enum EndpointError {
     /// Not `PROTOCOL/HOST:PORT`.
     #[error(
-        "endpoint {endpoint:?} is not PROTOCOL/HOST:PORT; allowed: tls/HOST:PORT (or tcp/HOST:PORT with --insecure-tcp), e.g. tls/192.0.2.10:7447"
+        "endpoint {endpoint:?} is not PROTOCOL/HOST:PORT; allowed: quic/HOST:PORT or tls/HOST:PORT (or tcp/HOST:PORT with --insecure-tcp), e.g. quic/192.0.2.10:7447"
     )]
     Malformed {
         /// The endpoint given.
@@ -147,7 +152,7 @@ pub enum EndpointError {
     },
     /// A protocol the bridge does not carry.
     #[error(
-        "endpoint {endpoint:?} uses {protocol}/, which the bridge does not carry; allowed: tls/HOST:PORT (or tcp/HOST:PORT with --insecure-tcp)"
+        "endpoint {endpoint:?} uses {protocol}/, which the bridge does not carry; allowed: quic/HOST:PORT or tls/HOST:PORT (or tcp/HOST:PORT with --insecure-tcp)"
     )]
     Protocol {
         /// The endpoint given.
@@ -157,15 +162,15 @@ pub enum EndpointError {
     },
     /// A `tcp/` endpoint without `--insecure-tcp`.
     #[error(
-        "endpoint {endpoint:?} is plain TCP: anyone who can reach the port could join the pair; use tls/HOST:PORT with --tls-dir DIR (make one with `bridge certs --out DIR --pair PAIR`), or pass --insecure-tcp to run without authentication"
+        "endpoint {endpoint:?} is plain TCP: anyone who can reach the port could join the pair; use quic/HOST:PORT with --tls-dir DIR (make one with `bridge certs --out DIR --pair PAIR`), or pass --insecure-tcp to run without authentication"
     )]
     PlainTcp {
         /// The endpoint given.
         endpoint: String,
     },
-    /// A `tls/` endpoint with `--insecure-tcp`.
+    /// A `quic/` or `tls/` endpoint with `--insecure-tcp`.
     #[error(
-        "endpoint {endpoint:?} is TLS but --insecure-tcp was given; use tcp/HOST:PORT with --insecure-tcp, or tls/ with --tls-dir"
+        "endpoint {endpoint:?} is TLS but --insecure-tcp was given; use tcp/HOST:PORT with --insecure-tcp, or quic/ with --tls-dir"
     )]
     TlsWithoutFiles {
         /// The endpoint given.
@@ -181,8 +186,16 @@ pub enum EndpointError {
     },
 }
 
-/// Checks one `--listen`/`--connect` endpoint against the link's security: `tls/HOST:PORT` with
-/// mutual TLS, `tcp/HOST:PORT` only with `--insecure-tcp`.
+/// What the bridge prints at start for a `tls/` endpoint.
+pub const TLS_OVER_TCP_WARNING: &str = "zenoh 1.10's TLS-over-TCP link reads and writes one TLS stream from two threads without a lock between them and has been seen to drop within a second under 1 kHz traffic both ways, ending the run; quic/HOST:PORT carries the same mutual TLS without it (docs/two-hosts.md)";
+
+/// Whether `endpoint` is TLS over TCP (`tls/…`), which the bridge warns about.
+pub fn is_tls_over_tcp(endpoint: &str) -> bool {
+    endpoint.starts_with("tls/")
+}
+
+/// Checks one `--listen`/`--connect` endpoint against the link's security: `quic/HOST:PORT` or
+/// `tls/HOST:PORT` with mutual TLS, `tcp/HOST:PORT` only with `--insecure-tcp`.
 pub fn check_endpoint(endpoint: &str, security: &Security) -> Result<(), EndpointError> {
     let malformed = || EndpointError::Malformed { endpoint: endpoint.to_owned() };
     let (protocol, address) = endpoint.split_once('/').ok_or_else(malformed)?;
@@ -191,9 +204,9 @@ pub fn check_endpoint(endpoint: &str, security: &Security) -> Result<(), Endpoin
         return Err(malformed());
     }
     match (protocol, security) {
-        ("tls", Security::MutualTls(_)) | ("tcp", Security::InsecureTcp) => {}
+        ("quic" | "tls", Security::MutualTls(_)) | ("tcp", Security::InsecureTcp) => {}
         ("tcp", Security::MutualTls(_)) => return Err(EndpointError::PlainTcp { endpoint: endpoint.to_owned() }),
-        ("tls", Security::InsecureTcp) => {
+        ("quic" | "tls", Security::InsecureTcp) => {
             return Err(EndpointError::TlsWithoutFiles { endpoint: endpoint.to_owned() });
         }
         _ => return Err(EndpointError::Protocol { endpoint: endpoint.to_owned(), protocol: protocol.to_owned() }),
@@ -251,14 +264,17 @@ mod tests {
 
     #[test]
     fn endpoints_follow_the_links_security_and_say_what_is_allowed() {
+        assert_eq!(check_endpoint("quic/127.0.0.1:7447", &tls()), Ok(()));
         assert_eq!(check_endpoint("tls/127.0.0.1:7447", &tls()), Ok(()));
         assert_eq!(check_endpoint("tcp/0.0.0.0:7447", &Security::InsecureTcp), Ok(()));
-        assert_eq!(check_endpoint("tls/[::1]:7447", &tls()), Ok(()));
+        assert_eq!(check_endpoint("quic/[::1]:7447", &tls()), Ok(()));
+        assert!(is_tls_over_tcp("tls/127.0.0.1:7447") && !is_tls_over_tcp("quic/127.0.0.1:7447"));
         for (endpoint, security, says) in [
             ("tcp/127.0.0.1:7447", tls(), "--insecure-tcp"),
             ("tls/127.0.0.1:7447", Security::InsecureTcp, "--tls-dir"),
+            ("quic/127.0.0.1:7447", Security::InsecureTcp, "--tls-dir"),
             ("udp/127.0.0.1:7447", tls(), "does not carry"),
-            ("quic/127.0.0.1:7447", Security::InsecureTcp, "does not carry"),
+            ("ws/127.0.0.1:7447", Security::InsecureTcp, "does not carry"),
             ("tcp/nonsense", Security::InsecureTcp, "PROTOCOL/HOST:PORT"),
             ("nonsense", tls(), "PROTOCOL/HOST:PORT"),
             ("tls/:7447", tls(), "PROTOCOL/HOST:PORT"),

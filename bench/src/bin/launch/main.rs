@@ -84,11 +84,11 @@ struct Cli {
     #[command(flatten)]
     live: LiveArgs,
     /// Two hosts, the plant's: run the plant and a bridge listening on this zenoh endpoint (e.g.
-    /// tls/0.0.0.0:7447, with --tls-dir); the controller's host runs `launch --remote-plant`.
+    /// quic/0.0.0.0:7447, with --tls-dir); the controller's host runs `launch --remote-plant`.
     #[arg(long, value_name = "ENDPOINT")]
     remote_controller: Option<String>,
     /// Two hosts, the controller's: run the controller and a bridge connecting to this zenoh
-    /// endpoint (the plant's host, e.g. tls/192.0.2.10:7447, with --tls-dir).
+    /// endpoint (the plant's host, e.g. quic/192.0.2.10:7447, with --tls-dir).
     #[arg(long, value_name = "ENDPOINT")]
     remote_plant: Option<String>,
     /// Name of a two-host pair, the same on both hosts (default pair0); only with
@@ -161,11 +161,6 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     let options = plan(&cli, &checked, cpus)?;
     for pair in &options {
         pair.check_bridge(&checked.binaries)?;
-    }
-    if checked.hosts != Hosts::Local && !cli.insecure_tcp && !cli.lockstep {
-        console_line!(
-            "launch: warning: real time over mutual TLS: zenoh 1.10's TLS link has been seen to fail within a second under 1 kHz traffic both ways, ending the run (docs/two-hosts.md, \"Known limit\"); lockstep runs are not affected"
-        );
     }
     let progress = indicatif::MultiProgress::new();
     if cli.no_progress {
@@ -455,7 +450,7 @@ fn hosts(cli: &Cli) -> Result<Hosts, String> {
     };
     if let Hosts::RemoteController(endpoint) | Hosts::RemotePlant(endpoint) = &hosts {
         if endpoint.is_empty() {
-            return Err("the zenoh endpoint is empty: give e.g. --remote-controller tls/0.0.0.0:7447 on the plant's host and --remote-plant tls/PLANT_HOST:7447 on the controller's, each with --tls-dir".into());
+            return Err("the zenoh endpoint is empty: give e.g. --remote-controller quic/0.0.0.0:7447 on the plant's host and --remote-plant quic/PLANT_HOST:7447 on the controller's, each with --tls-dir".into());
         }
         if cli.pairs != 1 {
             return Err(format!("--pairs {}: a pair across two hosts is one pair (--pairs 1)", cli.pairs));
