@@ -10,7 +10,7 @@ use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
 use ipc_types::JOINT_COUNT;
 use pair_runtime::process::stats::{
-    ControllerEnding, ControllerStats, Mode, PlantEnding, PlantStats, StatsReadError, read_json,
+    BridgeStats, ControllerEnding, ControllerStats, Mode, PlantEnding, PlantStats, StatsReadError, read_json,
 };
 use pair_runtime::transport::Stranger;
 use serde::{Deserialize, Serialize};
@@ -651,6 +651,8 @@ pub struct HostSideSummary {
     pub incomplete_records: Vec<String>,
     /// How the two hosts' bridges were linked: "mutual TLS" or "insecure TCP".
     pub link: String,
+    /// What this host's bridge carried and refused (`bridge_stats.json`), if it wrote its counts.
+    pub bridge: Option<BridgeStats>,
 }
 
 /// The plant side of a two-host pair.
@@ -751,6 +753,7 @@ pub fn summarize_host_side(
         controller,
         incomplete_records: records.iter().filter(|r| !r.is_complete()).map(|r| r.describe()).collect(),
         link: link.to_owned(),
+        bridge: read_json(&dir.join("bridge_stats.json")).ok(),
     })
 }
 
@@ -790,6 +793,21 @@ pub fn format_host_side(s: &HostSideSummary) -> String {
         );
     } else {
         out.push_str(&format!("  link: {}\n", s.link));
+    }
+    match &s.bridge {
+        None => out.push_str("  strangers on the link: unknown (the bridge wrote no bridge_stats.json)\n"),
+        Some(b) if b.refused() == 0 && b.ignored_bridges.is_empty() => out.push_str("  strangers on the link: none\n"),
+        Some(b) => out.push_str(&format!(
+            "  strangers on the link: the bridge refused {} payloads (size {}, type {}, version {}, not from its peer {}, out of cycle order {}) and ignored {} other bridges of this pair ({}); none reached the local process\n",
+            b.refused(),
+            b.refused_size,
+            b.refused_type,
+            b.refused_version,
+            b.refused_stranger,
+            b.refused_order,
+            b.ignored_bridges.len(),
+            b.ignored_bridges.join(", ")
+        )),
     }
     if !s.incomplete_records.is_empty() {
         out.push_str(&format!("  records incomplete: {}\n", s.incomplete_records.join("; ")));

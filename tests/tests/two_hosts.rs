@@ -278,7 +278,7 @@ fn s1_in_lockstep_across_two_hosts_is_byte_identical_to_the_local_pair() {
     let plant_bridge = procs.expect_exit("plant-side bridge", 0, Duration::from_secs(30));
     let controller_bridge = procs.expect_exit("controller-side bridge", 0, Duration::from_secs(30));
     for (who, stderr) in [("plant side", &plant_bridge), ("controller side", &controller_bridge)] {
-        assert!(stderr.contains("refused 0 (size 0, type 0, version 0)"), "{who}:\n{stderr}");
+        assert!(stderr.contains("refused 0 (size 0, type 0, version 0, stranger 0, order 0)"), "{who}:\n{stderr}");
     }
 
     assert_same_file("telemetry.csv", &local, &host_a);
@@ -370,10 +370,10 @@ fn killing_the_controller_side_bridge_ends_the_plant_with_controller_gone() {
 
 /// The 80 bytes of a sensor sample as they sit in shared memory (little-endian x86_64 and
 /// aarch64: the contract's layout, fields in order, no padding).
-fn sensor_bytes(contract_version: u32, cycle: u64) -> Vec<u8> {
+fn sensor_bytes(contract_version: u32, flags: u32, cycle: u64) -> Vec<u8> {
     let mut out = Vec::with_capacity(80);
     out.extend(contract_version.to_ne_bytes());
-    out.extend(0u32.to_ne_bytes());
+    out.extend(flags.to_ne_bytes());
     out.extend(cycle.to_ne_bytes());
     out.extend((cycle as f64 * 1e-3).to_ne_bytes());
     out.extend(0u64.to_ne_bytes());
@@ -384,8 +384,30 @@ fn sensor_bytes(contract_version: u32, cycle: u64) -> Vec<u8> {
     out
 }
 
+/// The 88 bytes of a torque command of `tau` N m on every joint, answering `cycle`.
+fn torque_bytes(cycle: u64, tau: f64) -> Vec<u8> {
+    let mut out = Vec::with_capacity(88);
+    out.extend(ipc_types::CONTRACT_VERSION.to_ne_bytes());
+    out.extend(0u32.to_ne_bytes());
+    out.extend(cycle.to_ne_bytes());
+    for _ in 0..3 {
+        out.extend(0u64.to_ne_bytes());
+    }
+    for _ in 0..6 {
+        out.extend(tau.to_ne_bytes());
+    }
+    assert_eq!(out.len(), size_of::<ipc_types::TorqueCommand>());
+    out
+}
+
+/// The zenoh session id in a bridge's "… is there and bound to this one (zenoh id ZID)" line.
+fn own_zid(stderr: &str) -> String {
+    let line = stderr.lines().find(|l| l.contains("bound to this one")).unwrap_or_else(|| panic!("{stderr}"));
+    line.rsplit("(zenoh id ").next().and_then(|t| t.split(')').next()).expect("a zenoh id").to_owned()
+}
+
 #[test]
-fn a_payload_of_the_wrong_size_or_version_is_counted_and_dropped() {
+fn over_insecure_tcp_forged_samples_and_torques_change_nothing_and_are_counted() {
     use zenoh::Wait;
     let _guard = serial();
     let (host_a, host_b, local) =
@@ -403,26 +425,59 @@ fn a_payload_of_the_wrong_size_or_version_is_counted_and_dropped() {
         std::thread::sleep(Duration::from_millis(10));
     }
     std::thread::sleep(Duration::from_secs(2));
+    let plant_zid = own_zid(&procs.get("plant-side bridge").stderr());
+    let controller_zid = own_zid(&procs.get("controller-side bridge").stderr());
 
     // A stranger on the link: a zenoh session of its own, connected to the plant-side bridge's
     // listening endpoint. As a client: a zenoh peer does not forward one peer's puts to another,
     // so a stranger in peer mode would reach only the plant-side bridge (which subscribes to
-    // torque, not sensor); a client's puts are routed on by the peer it is connected to.
+    // torque, not sensor); a client's puts are routed on by the peer it is connected to. It
+    // knows the bridges' session ids, as anyone reading `**` on an insecure link does.
     let mut config = zenoh::Config::default();
     config.insert_json5("mode", "\"client\"").unwrap();
     config.insert_json5("connect/endpoints", &format!("[{endpoint:?}]")).unwrap();
     config.insert_json5("listen/endpoints", "[]").unwrap();
     config.insert_json5("scouting/multicast/enabled", "false").unwrap();
     let session = zenoh::open(config).wait().unwrap();
-    let key = format!("{}/{}/sensor", ipc_types::service::DEFAULT_PREFIX, pair.pair);
-    let name = ipc_types::SENSOR_SAMPLE_TYPE_NAME.as_bytes();
-    let good = sensor_bytes(ipc_types::CONTRACT_VERSION, 5);
-    let forged: [(&str, Vec<u8>, &[u8]); 3] = [
-        ("79 bytes", good[..79].to_vec(), name),
-        ("contract version 2", sensor_bytes(2, 5), name),
-        ("a torque command's type name", good.clone(), ipc_types::TORQUE_COMMAND_TYPE_NAME.as_bytes()),
+    let base = format!("{}/{}", ipc_types::service::DEFAULT_PREFIX, pair.pair);
+    let sensor = ipc_types::SENSOR_SAMPLE_TYPE_NAME.as_bytes();
+    let torque = ipc_types::TORQUE_COMMAND_TYPE_NAME.as_bytes();
+    let last = ipc_types::SENSOR_FLAG_LAST_SAMPLE;
+    let good = sensor_bytes(ipc_types::CONTRACT_VERSION, 0, 5);
+    let forged: [(&str, String, Vec<u8>, &[u8]); 9] = [
+        // To the controller's side.
+        (
+            "a last sample on the pair's key",
+            format!("{base}/sensor"),
+            sensor_bytes(ipc_types::CONTRACT_VERSION, last, 5),
+            sensor,
+        ),
+        (
+            "a last sample of another session",
+            format!("{base}/sensor/1234abcd"),
+            sensor_bytes(ipc_types::CONTRACT_VERSION, last, 5),
+            sensor,
+        ),
+        ("79 bytes", format!("{base}/sensor/{plant_zid}"), good[..79].to_vec(), sensor),
+        ("contract version 2", format!("{base}/sensor/{plant_zid}"), sensor_bytes(2, 0, 5), sensor),
+        ("a torque's type name", format!("{base}/sensor/{plant_zid}"), good.clone(), torque),
+        (
+            "a replayed last sample",
+            format!("{base}/sensor/{plant_zid}"),
+            sensor_bytes(ipc_types::CONTRACT_VERSION, last, 0),
+            sensor,
+        ),
+        // To the plant's side.
+        ("77 N m on the pair's key", format!("{base}/torque"), torque_bytes(5, 77.0), torque),
+        ("77 N m of another session", format!("{base}/torque/1234abcd"), torque_bytes(5, 77.0), torque),
+        (
+            "77 N m for a cycle never sent",
+            format!("{base}/torque/{controller_zid}"),
+            torque_bytes(1 << 40, 77.0),
+            torque,
+        ),
     ];
-    for (what, payload, attachment) in forged {
+    for (what, key, payload, attachment) in forged {
         session
             .put(key.as_str(), payload)
             .attachment(zenoh::bytes::ZBytes::from(attachment.to_vec()))
@@ -433,18 +488,83 @@ fn a_payload_of_the_wrong_size_or_version_is_counted_and_dropped() {
 
     procs.expect_exit("plant", 0, LONG);
     procs.expect_exit("controller", 0, Duration::from_secs(30));
-    procs.expect_exit("plant-side bridge", 0, Duration::from_secs(30));
-    let bridge = procs.expect_exit("controller-side bridge", 0, Duration::from_secs(30));
+    let plant_bridge = procs.expect_exit("plant-side bridge", 0, Duration::from_secs(30));
+    let controller_bridge = procs.expect_exit("controller-side bridge", 0, Duration::from_secs(30));
     session.close().wait().unwrap();
-    let last = bridge.lines().last().unwrap_or_default();
-    assert!(last.contains("refused 3 (size 1, type 1, version 1)"), "{bridge}");
-    assert!(bridge.contains("warning: --insecure-tcp"), "an insecure link is warned of:\n{bridge}");
-    assert!(bridge.contains("refused a payload from the other side"), "{bridge}");
+    let last_line = |stderr: &str| stderr.lines().last().unwrap_or_default().to_owned();
+    assert!(
+        last_line(&controller_bridge).contains("refused 6 (size 1, type 1, version 1, stranger 2, order 1)"),
+        "{controller_bridge}"
+    );
+    assert!(
+        last_line(&plant_bridge).contains("refused 3 (size 0, type 0, version 0, stranger 2, order 1)"),
+        "{plant_bridge}"
+    );
+    for bridge in [&plant_bridge, &controller_bridge] {
+        assert!(bridge.contains("warning: --insecure-tcp"), "an insecure link is warned of:\n{bridge}");
+        assert!(bridge.contains("warning: refused a payload not from the bridge this one is bound to"), "{bridge}");
+        assert!(bridge.contains("warning: refused a sample out of the pair's cycle order"), "{bridge}");
+    }
 
     let stats = json(&host_b.join("controller_stats.json"));
     assert_eq!(stats["version_mismatches"], 0, "{stats:#}");
     assert_same_file("controller.csv", &local, &host_b);
     assert_same_file("telemetry.csv", &local, &host_a);
+}
+
+#[test]
+fn a_second_controller_host_for_a_live_pair_is_refused_naming_the_live_one() {
+    let _guard = serial();
+    let (host_a, host_b, host_c, local) = (
+        scratch_dir("two_hosts_second_a"),
+        scratch_dir("two_hosts_second_b"),
+        scratch_dir("two_hosts_second_c"),
+        scratch_dir("two_hosts_second_local"),
+    );
+    let name = pair_name("th-second");
+    let tls = certs("two_hosts_second_tls", &name);
+    let pair = Pair { link: Link::Tls(tls.clone()), pair: name.clone(), lockstep: true, seconds: "20" };
+    pair.run_locally("th-second-local", &local);
+    let endpoint = pair.link.endpoint();
+    let mut procs = Procs::default();
+    pair.start_across(&mut procs, &endpoint, ("th-second-a", &host_a), ("th-second-b", &host_b));
+    let started = Instant::now();
+    while !procs.get("controller-side bridge").stderr().contains("is there") {
+        assert!(started.elapsed() < Duration::from_secs(60), "the bridges never met\n{}", procs.all_stderr());
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let live = own_zid(&procs.get("controller-side bridge").stderr());
+
+    // A third "host" with the pair's own controller certificate: `launch --remote-plant`.
+    binary("pair-bridge", "bridge");
+    let out = host_c.join("run");
+    let second = Command::new(binary("bench", "launch"))
+        .env_remove("CARGO")
+        .current_dir(workspace_root())
+        .args(["--scenario", s1().to_str().unwrap(), "--lockstep", "--no-rt", "--no-progress", "--no-baseline"])
+        .args(["--pair", &name, "--domain", "th-second-c", "--remote-plant", &endpoint, "--tls-dir"])
+        .arg(&tls)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "the second controller host:\n{stderr}");
+    assert!(
+        stderr.contains("is taken") && stderr.contains(&live),
+        "the refusal names the live bridge {live}:\n{stderr}"
+    );
+    eprintln!("{}", stderr.lines().find(|l| l.contains("is taken")).unwrap_or_default());
+    assert!(!procs.exited("plant"), "the run was over before the second host tried; make it longer");
+
+    procs.expect_exit("plant", 0, LONG);
+    procs.expect_exit("controller", 0, Duration::from_secs(30));
+    let plant_bridge = procs.expect_exit("plant-side bridge", 0, Duration::from_secs(30));
+    procs.expect_exit("controller-side bridge", 0, Duration::from_secs(30));
+    assert!(plant_bridge.contains("warning: another Controller-side bridge"), "{plant_bridge}");
+    assert!(plant_bridge.lines().last().unwrap_or_default().contains("1 other bridges ignored"), "{plant_bridge}");
+    assert_same_file("telemetry.csv", &local, &host_a);
+    assert_same_file("controller.csv", &local, &host_b);
 }
 
 #[test]
@@ -503,6 +623,13 @@ fn launch_runs_a_two_host_pair_with_remote_controller_and_remote_plant() {
         assert!(!dir.join("run.mcap").exists());
     }
     assert!(dir_a.join("round_trip.hgrm").exists(), "the plant side writes the histograms");
+    // Each side's bridge counted what it carried, and no stranger reached it.
+    for (summary, stdout, carried) in [(&plant_side, &stdout_a, "to_remote"), (&controller_side, &stdout_b, "to_local")]
+    {
+        assert_eq!(summary["bridge"][carried], 5000, "{summary:#}");
+        assert_eq!(summary["bridge"]["refused_stranger"], 0, "{summary:#}");
+        assert!(stdout.contains("strangers on the link: none"), "{stdout}");
+    }
 }
 
 /// A zenoh client session to `endpoint` with these TLS settings (path, value) on top of the

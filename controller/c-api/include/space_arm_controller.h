@@ -181,8 +181,8 @@ SpaceArmResult space_arm_controller_from_params(const struct SpaceArmPtppcParams
 //
 // # Safety
 // `controller` is NULL or a live handle; `q0` is NULL or valid for `q_len` reads; `tau_out`
-// is NULL or valid for `tau_len` writes; `status_out` is NULL or valid for a write; `error` is
-// NULL or valid for `error_len` bytes.
+// is NULL or valid for `tau_len` writes, and does not overlap `q0`; `status_out` is NULL or
+// valid for a write; `error` is NULL or valid for `error_len` bytes.
 SpaceArmResult space_arm_controller_start(struct SpaceArmController *controller,
                                           double t0,
                                           const double *q0,
@@ -203,7 +203,7 @@ SpaceArmResult space_arm_controller_start(struct SpaceArmController *controller,
 //
 // # Safety
 // `controller` is NULL or a live handle used by one thread at a time; `q` is NULL or valid for
-// `q_len` reads; `tau_out` is NULL or valid for `tau_len` writes.
+// `q_len` reads; `tau_out` is NULL or valid for `tau_len` writes, and does not overlap `q`.
 uint32_t space_arm_controller_step(struct SpaceArmController *controller,
                                    double t,
                                    const double *q,

@@ -183,8 +183,8 @@ pub unsafe extern "C" fn space_arm_controller_from_params(
 ///
 /// # Safety
 /// `controller` is NULL or a live handle; `q0` is NULL or valid for `q_len` reads; `tau_out`
-/// is NULL or valid for `tau_len` writes; `status_out` is NULL or valid for a write; `error` is
-/// NULL or valid for `error_len` bytes.
+/// is NULL or valid for `tau_len` writes, and does not overlap `q0`; `status_out` is NULL or
+/// valid for a write; `error` is NULL or valid for `error_len` bytes.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn space_arm_controller_start(
     controller: *mut SpaceArmController,
@@ -216,8 +216,8 @@ pub unsafe extern "C" fn space_arm_controller_start(
         return SpaceArmResult::NullArgument;
     }
     // SAFETY: `q0` and `tau_out` are non-NULL (checked above); the header's contract makes `q0`
-    // valid for `q_len` reads and `tau_out` for `tau_len` writes, for this call. It assumes, but
-    // the header does not yet say, that the two buffers do not overlap.
+    // valid for `q_len` reads and `tau_out` for `tau_len` writes, for this call, and the two do
+    // not overlap (header: "does not overlap `q0`").
     let (q0, tau) =
         unsafe { (std::slice::from_raw_parts(q0, q_len), std::slice::from_raw_parts_mut(tau_out, tau_len)) };
     let result = catch_unwind(AssertUnwindSafe(|| c.law.start(t0, q0, tau)));
@@ -262,7 +262,7 @@ pub unsafe extern "C" fn space_arm_controller_start(
 ///
 /// # Safety
 /// `controller` is NULL or a live handle used by one thread at a time; `q` is NULL or valid for
-/// `q_len` reads; `tau_out` is NULL or valid for `tau_len` writes.
+/// `q_len` reads; `tau_out` is NULL or valid for `tau_len` writes, and does not overlap `q`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn space_arm_controller_step(
     controller: *mut SpaceArmController,
@@ -291,7 +291,7 @@ pub unsafe extern "C" fn space_arm_controller_step(
         return SPACE_ARM_CALL_FAILED | SPACE_ARM_CALL_PANICKED;
     }
     // SAFETY: `q` is non-NULL (checked above) and valid for `q_len` reads (header: "`q` is NULL or
-    // valid for `q_len` reads"); as in `start`, it is assumed not to overlap `tau_out`.
+    // valid for `q_len` reads"), and it does not overlap `tau_out` (header: "does not overlap `q`").
     let q = unsafe { std::slice::from_raw_parts(q, q_len) };
     match catch_unwind(AssertUnwindSafe(|| c.law.step(t, q, tau))) {
         Ok(Ok(status)) => status,

@@ -1,20 +1,22 @@
 //! The forwarding loop of one bridge, top to bottom: validate → open the zenoh link → wait for
-//! the other side's bridge → open the local role's iceoryx2 endpoint → wait for the local
-//! process → loop { local sample → zenoh; zenoh sample → check → local, with its notification }
+//! the other side's bridge and bind to it (or leave if it is bound to another: one peer per pair)
+//! → open the local role's iceoryx2 endpoint → wait for the local process → loop { local sample →
+//! zenoh; zenoh sample → check (peer's key, contract, cycle order) → local, with its notification }
 //! until the run ends, the local process leaves, or the other side disappears.
 //!
 //! The protocol keeps one sample in flight, so the loop waits on the side whose turn it is: on
 //! the local process after forwarding the remote's sample, on zenoh after forwarding the local
 //! one, and looks at the other in slices of [`SLICE`] so that neither can be starved.
 
-use crate::link::{Link, LinkError, Side};
-use crate::payload::{Refusal, Versioned};
+use crate::link::{Binding, Link, LinkError, Side};
+use crate::payload::{CycleOrder, Refusal, Versioned};
 use crate::security::{self, Security};
 use crate::{Args, LinkOptionsError};
 use ipc_types::{SENSOR_FLAG_LAST_SAMPLE, SensorSample, ServiceNameError, TorqueCommand};
 use pair_runtime::console_line;
 use pair_runtime::domain::DomainError;
 use pair_runtime::process::exit::ProcessExit;
+use pair_runtime::process::stats::{BridgeStats, write_json};
 use pair_runtime::transport::{
     ControllerEndpoint, Endpoint, OpenError, PeerState, PlantEndpoint, ReceiveError, SendError,
 };
@@ -59,13 +61,31 @@ pub enum BridgeError {
     /// The local process never connected.
     #[error("the local process did not connect within the connect timeout")]
     NoLocal,
+    /// The other side's bridge is bound to another bridge of this side: one peer per pair.
+    #[error(
+        "pair {pair:?} is taken: the {other:?} side's bridge (zenoh id {peer}) is bound to another {side:?}-side bridge (zenoh id {live}), and a pair has one peer per side; stop that one first, or give this run another --pair"
+    )]
+    PairTaken {
+        /// The pair's name.
+        pair: String,
+        /// This bridge's side.
+        side: Side,
+        /// The other side.
+        other: Side,
+        /// The other side's session id.
+        peer: String,
+        /// The live bridge of this side it is bound to.
+        live: String,
+    },
 }
 
 impl BridgeError {
     /// The exit code.
     pub fn exit(&self) -> ProcessExit {
         match self {
-            Self::Options(_) | Self::ServiceName(_) | Self::Domain(_) => ProcessExit::InvalidInput,
+            Self::Options(_) | Self::ServiceName(_) | Self::Domain(_) | Self::PairTaken { .. } => {
+                ProcessExit::InvalidInput
+            }
             // A configuration zenoh itself refused (a TLS file it cannot use) is invalid input too.
             Self::Link(LinkError::Config(_)) => ProcessExit::InvalidInput,
             Self::Open(e) if e.is_refusal() => ProcessExit::InvalidInput,
@@ -83,15 +103,26 @@ struct Counts {
     refused_size: u64,
     refused_type: u64,
     refused_version: u64,
+    refused_stranger: u64,
+    refused_order: u64,
 }
 
 impl Counts {
-    fn refuse(&mut self, why: Refusal) {
-        match why {
-            Refusal::Size => self.refused_size += 1,
-            Refusal::TypeName => self.refused_type += 1,
-            Refusal::Version => self.refused_version += 1,
-        }
+    /// Counts a refusal; returns whether it is the first of its kind.
+    fn refuse(&mut self, why: Refusal) -> bool {
+        let count = match why {
+            Refusal::Size => &mut self.refused_size,
+            Refusal::TypeName => &mut self.refused_type,
+            Refusal::Version => &mut self.refused_version,
+            Refusal::Stranger => &mut self.refused_stranger,
+            Refusal::Order => &mut self.refused_order,
+        };
+        *count += 1;
+        *count == 1
+    }
+
+    fn refused(&self) -> u64 {
+        self.refused_size + self.refused_type + self.refused_version + self.refused_stranger + self.refused_order
     }
 }
 
@@ -137,7 +168,25 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
         }
         std::thread::sleep(Duration::from_millis(5));
     }
-    console_line!("{who}: the {:?} side's bridge is there; opening the local services", args.side().other());
+    // One peer per pair: both bridges say whom they are bound to before anything crosses.
+    loop {
+        match link.binding()? {
+            Binding::Bound => break,
+            Binding::Taken { peer, live } => {
+                let (side, other) = (args.side(), args.side().other());
+                return Err(BridgeError::PairTaken { pair: args.pair.clone(), side, other, peer, live });
+            }
+            Binding::Waiting if shutdown::requested() => return Ok(ProcessExit::Ok),
+            Binding::Waiting if started.elapsed() > timeout => return Err(BridgeError::NoRemote(args.side().other())),
+            Binding::Waiting => std::thread::sleep(Duration::from_millis(5)),
+        }
+    }
+    console_line!(
+        "{who}: the {:?} side's bridge (zenoh id {}) is there and bound to this one (zenoh id {}); opening the local services",
+        args.side().other(),
+        link.peer_zid().unwrap_or("?"),
+        link.zid()
+    );
     // Only now does the local process see its peer: a plant must not start its clock before the
     // controller is reachable.
     match args.side() {
@@ -200,6 +249,8 @@ struct Forwarder<'a, E> {
     link: &'a Link,
     args: &'a Args,
     counts: Counts,
+    order: CycleOrder,
+    ignored_peers: u64,
 }
 
 impl<'a, In, Out> Forwarder<'a, Endpoint<In, Out>>
@@ -208,7 +259,7 @@ where
     Out: Versioned + EndsRun,
 {
     fn new(who: String, endpoint: &'a Endpoint<In, Out>, link: &'a Link, args: &'a Args) -> Self {
-        Self { who, endpoint, link, args, counts: Counts::default() }
+        Self { who, endpoint, link, args, counts: Counts::default(), order: CycleOrder::default(), ignored_peers: 0 }
     }
 
     /// Forwards `In` from the local process to the other side and `Out` back, until the end.
@@ -244,6 +295,7 @@ where
             };
             if let Some(sample) = local {
                 self.link.send(&sample)?;
+                self.order.sent(sample.cycle());
                 self.counts.to_remote += 1;
                 awaiting_remote = true;
                 last_local = Instant::now();
@@ -251,27 +303,30 @@ where
             }
             // Remote → local.
             let wait = if awaiting_remote { SLICE } else { Duration::ZERO };
-            match self.link.receive::<Out>(wait) {
+            let received = self.link.receive::<Out>(wait).map(|payload| {
+                payload.and_then(|sample| self.order.take(sample.cycle(), Out::ANSWER).map(|()| sample))
+            });
+            match received {
                 Some(Ok(sample)) => {
                     self.endpoint.send(sample)?;
                     self.counts.to_local += 1;
                     awaiting_remote = false;
                     last.crossed(Direction::ToLocal, sample.ends_run());
                 }
-                Some(Err(why)) => {
-                    if self.counts.refused_size + self.counts.refused_type + self.counts.refused_version == 0 {
-                        console_line!(
-                            "{}: refused a payload from the other side ({why:?}: expected {} bytes of {} with contract version {}); dropping such payloads and counting them",
-                            self.who,
-                            size_of::<Out>(),
-                            Out::TYPE_NAME,
-                            ipc_types::CONTRACT_VERSION
-                        );
-                    }
-                    self.counts.refuse(why);
+                Some(Err(why)) if self.counts.refuse(why) => {
+                    console_line!(
+                        "{}: warning: refused {} ({why:?}; taken are {} bytes of {} with contract version {}, from the bound peer {}, in cycle order); dropping such payloads and counting them",
+                        self.who,
+                        why.describe(),
+                        size_of::<Out>(),
+                        Out::TYPE_NAME,
+                        ipc_types::CONTRACT_VERSION,
+                        self.link.peer_zid().unwrap_or("?")
+                    );
                 }
-                None => {}
+                Some(Err(_)) | None => {}
             }
+            self.warn_of_ignored_peers();
             // The ends.
             if shutdown::requested() {
                 return Ok(self.report(ProcessExit::Ok));
@@ -301,18 +356,56 @@ where
         }
     }
 
+    /// One warning line for each other-side bridge that appeared while this one was bound.
+    fn warn_of_ignored_peers(&mut self) {
+        let count = self.link.ignored_peer_count();
+        if count > self.ignored_peers {
+            self.ignored_peers = count;
+            let newest = self.link.newest_ignored_peer();
+            console_line!(
+                "{}: warning: another {:?}-side bridge (zenoh id {}) appeared for this pair; ignored: the pair's peer is {}",
+                self.who,
+                self.args.side().other(),
+                newest.as_deref().unwrap_or("?"),
+                self.link.peer_zid().unwrap_or("?")
+            );
+        }
+    }
+
     fn report(&self, exit: ProcessExit) -> ProcessExit {
         let c = &self.counts;
         console_line!(
-            "{}: {} samples to the other side, {} to the local process, refused {} (size {}, type {}, version {})",
+            "{}: {} samples to the other side, {} to the local process, refused {} (size {}, type {}, version {}, stranger {}, order {}), {} other bridges ignored",
             self.who,
             c.to_remote,
             c.to_local,
-            c.refused_size + c.refused_type + c.refused_version,
+            c.refused(),
             c.refused_size,
             c.refused_type,
-            c.refused_version
+            c.refused_version,
+            c.refused_stranger,
+            c.refused_order,
+            self.ignored_peers
         );
-        exit
+        let Some(path) = &self.args.stats_out else { return exit };
+        let stats = BridgeStats {
+            side: self.args.side().word().to_owned(),
+            peer: self.link.peer_zid().map(str::to_owned),
+            to_remote: c.to_remote,
+            to_local: c.to_local,
+            refused_size: c.refused_size,
+            refused_type: c.refused_type,
+            refused_version: c.refused_version,
+            refused_stranger: c.refused_stranger,
+            refused_order: c.refused_order,
+            ignored_bridges: self.link.ignored_peers(),
+        };
+        match write_json(path, &stats) {
+            Ok(()) => exit,
+            Err(e) => {
+                console_line!("{}: error: cannot write {}: {e}", self.who, path.display());
+                ProcessExit::RuntimeFailure
+            }
+        }
     }
 }

@@ -1,12 +1,18 @@
 //! The zenoh side of a bridge: a peer-mode session with explicit endpoints (multicast scouting
 //! off unless asked for), one publisher and one subscriber for the pair's two directions, and a
-//! liveliness token per side so that each bridge sees the other appear and disappear. Key
-//! expressions: `<key-prefix>/<pair>/sensor`, `…/torque`, `…/alive/plant`, `…/alive/controller`.
+//! liveliness token per side so that each bridge sees the other appear and disappear.
+//!
+//! One peer per pair: every key ends in the zenoh session id of the bridge that declares it, and
+//! a bridge binds to the first other-side bridge it sees. It then takes samples only under that
+//! bridge's keys, and says whom it is bound to with a `bound/…` token, so that a second bridge of
+//! the same side sees that the pair is taken and leaves ([`Link::binding`]). Key expressions,
+//! under `<key-prefix>/<pair>/`: `sensor/<plant zid>`, `torque/<controller zid>`,
+//! `alive/<side>/<zid>`, `bound/<side>/<the peer's zid>`.
 
 use crate::payload::{Refusal, Versioned, from_bytes, to_bytes};
 use crate::security::{self, Security};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 use zenoh::Wait;
 use zenoh::handlers::FifoChannelHandler;
@@ -14,15 +20,16 @@ use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::qos::CongestionControl;
 use zenoh::sample::{Sample, SampleKind};
 
-/// The longest key after `<key-prefix>/<pair>/`: the controller's liveliness token.
-const LONGEST_KEY_TAIL: &str = "alive/controller";
+/// The longest key after `<key-prefix>/<pair>/`: the controller's liveliness token, ending in a
+/// zenoh session id (at most 32 hexadecimal digits).
+const LONGEST_KEY_TAIL: &str = "alive/controller/0123456789abcdef0123456789abcdef";
 
 /// zenoh's longest key expression on the wire, bytes: its length is a `u16`
 /// (`zenoh_protocol::core::ExprLen`), so a longer key cannot be declared to the other side.
 pub const ZENOH_MAX_KEY_LEN: usize = u16::MAX as usize;
 
-/// Longest `--key-prefix`: 65 400 bytes, so that the longest key,
-/// `<key-prefix>/<pair>/alive/controller` with a pair name of
+/// Longest `--key-prefix`: 65 367 bytes, so that the longest key,
+/// `<key-prefix>/<pair>/alive/controller/<zid>` with a pair name of
 /// [`MAX_PAIR_LEN`](ipc_types::service::MAX_PAIR_LEN) characters, fits [`ZENOH_MAX_KEY_LEN`].
 pub const MAX_KEY_PREFIX_LEN: usize =
     ZENOH_MAX_KEY_LEN - 1 - ipc_types::service::MAX_PAIR_LEN - 1 - LONGEST_KEY_TAIL.len();
@@ -153,19 +160,6 @@ pub struct LinkOptions {
     pub security: Security,
 }
 
-impl Default for LinkOptions {
-    /// No endpoint, over plain TCP (tests only: the bridge's default is mutual TLS).
-    fn default() -> Self {
-        Self {
-            listen: Vec::new(),
-            connect: Vec::new(),
-            scouting: false,
-            base_config: None,
-            security: Security::InsecureTcp,
-        }
-    }
-}
-
 /// Why the link could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum LinkError {
@@ -177,14 +171,49 @@ pub enum LinkError {
     Zenoh(String),
 }
 
+/// Who the other side is: the first other-side bridge seen, kept for the run.
+#[derive(Default)]
+struct Peer {
+    /// The bound peer's zenoh session id.
+    zid: OnceLock<String>,
+    /// Whether the bound peer's liveliness token is there.
+    alive: AtomicBool,
+    /// Session ids of other bridges of the other side that appeared while bound (ignored).
+    others: Mutex<Vec<String>>,
+    /// How many entries `others` has, read without the lock.
+    other_count: AtomicU64,
+    /// Whom the other side says it is bound to (its `bound/…` token).
+    binds: OnceLock<String>,
+}
+
+/// Where this bridge stands with the other side ([`Link::binding`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Binding {
+    /// No other-side bridge seen yet, or it has not yet said whom it is bound to.
+    Waiting,
+    /// The other side is bound to this bridge: the pair is ours.
+    Bound,
+    /// The other side is bound to another bridge of this side: the pair is taken.
+    Taken {
+        /// The other side's session id.
+        peer: String,
+        /// The session id of the bridge it is bound to.
+        live: String,
+    },
+}
+
 /// An open link: the session, this side's publisher and the other side's subscriber.
 pub struct Link {
-    _session: zenoh::Session,
+    session: zenoh::Session,
     _token: zenoh::liveliness::LivelinessToken,
-    _watch: Subscriber<()>,
+    bound_token: OnceLock<zenoh::liveliness::LivelinessToken>,
+    _watches: [Subscriber<()>; 2],
     publisher: Publisher<'static>,
     subscriber: Subscriber<FifoChannelHandler<Sample>>,
-    remote_alive: Arc<AtomicBool>,
+    side: Side,
+    key_base: String,
+    zid: String,
+    peer: Arc<Peer>,
 }
 
 fn json_list(items: &[String]) -> String {
@@ -192,68 +221,137 @@ fn json_list(items: &[String]) -> String {
     format!("[{}]", quoted.join(","))
 }
 
+/// The last chunk of `key` (the session id of the bridge that declared it).
+fn last_chunk(key: &str) -> &str {
+    key.rsplit('/').next().unwrap_or_default()
+}
+
 impl Link {
     /// Opens the session for `side` of `pair` and declares its publisher (this side's direction),
     /// subscriber (the other's) and liveliness token.
     pub fn open(side: Side, key_prefix: &str, pair: &str, options: &LinkOptions) -> Result<Self, LinkError> {
-        let config_error = |e: &dyn std::fmt::Display| LinkError::Config(e.to_string());
-        let mut config = match &options.base_config {
-            Some(config) => config.clone(),
-            None => {
-                // zenoh's default lease (10 s) is how long a silently cut link goes unnoticed:
-                // far too long for a 1 kHz loop. 1 s, with 4 keep-alives per lease, so that a
-                // stopped remote bridge is seen within about a lease (`docs/two-hosts.md`,
-                // "Faults"). A configuration file keeps its own values.
-                let mut config = zenoh::Config::default();
-                config.insert_json5("transport/link/tx/lease", "1000").map_err(|e| config_error(&e))?;
-                config.insert_json5("transport/link/tx/keep_alive", "4").map_err(|e| config_error(&e))?;
-                config
-            }
-        };
-        config.insert_json5("mode", "\"peer\"").map_err(|e| config_error(&e))?;
-        config.insert_json5("listen/endpoints", &json_list(&options.listen)).map_err(|e| config_error(&e))?;
-        config.insert_json5("connect/endpoints", &json_list(&options.connect)).map_err(|e| config_error(&e))?;
-        let scouting = if options.scouting { "true" } else { "false" };
-        config.insert_json5("scouting/multicast/enabled", scouting).map_err(|e| config_error(&e))?;
-        for (key, value) in security::zenoh_entries(&options.security, side, key_prefix, pair) {
-            config.insert_json5(key, &value).map_err(|e| config_error(&e))?;
-        }
+        let session = open_session(side, key_prefix, pair, options)?;
         let zenoh_error = |e: zenoh::Error| LinkError::Zenoh(e.to_string());
-        let session = zenoh::open(config).wait().map_err(zenoh_error)?;
-        let key = |what: &str| format!("{key_prefix}/{pair}/{what}");
+        let zid = session.zid().to_string();
+        let key_base = format!("{key_prefix}/{pair}");
         let (outgoing, incoming) = match side {
             Side::Plant => ("sensor", "torque"),
             Side::Controller => ("torque", "sensor"),
         };
         // Express: sent at once rather than batched; Block: never dropped by zenoh itself.
         let publisher = session
-            .declare_publisher(key(outgoing))
+            .declare_publisher(format!("{key_base}/{outgoing}/{zid}"))
             .congestion_control(CongestionControl::Block)
             .express(true)
             .wait()
             .map_err(zenoh_error)?;
-        let subscriber = session.declare_subscriber(key(incoming)).wait().map_err(zenoh_error)?;
-        let token =
-            session.liveliness().declare_token(key(&format!("alive/{}", side.word()))).wait().map_err(zenoh_error)?;
-        let remote_alive = Arc::new(AtomicBool::new(false));
-        let watch = {
-            let alive = remote_alive.clone();
+        // Everything under the direction's key, so that what others put there is seen, refused and
+        // counted rather than never heard of.
+        let subscriber = session.declare_subscriber(format!("{key_base}/{incoming}/**")).wait().map_err(zenoh_error)?;
+        let token = session
+            .liveliness()
+            .declare_token(format!("{key_base}/alive/{}/{zid}", side.word()))
+            .wait()
+            .map_err(zenoh_error)?;
+        let peer = Arc::new(Peer::default());
+        let alive_watch = {
+            let peer = peer.clone();
             session
                 .liveliness()
-                .declare_subscriber(key(&format!("alive/{}", side.other().word())))
+                .declare_subscriber(format!("{key_base}/alive/{}/*", side.other().word()))
                 .history(true)
                 .callback(move |sample: Sample| {
-                    alive.store(sample.kind() == SampleKind::Put, Ordering::Release);
+                    let who = last_chunk(sample.key_expr().as_str()).to_owned();
+                    let put = sample.kind() == SampleKind::Put;
+                    if put && peer.zid.get().is_none() {
+                        let _ = peer.zid.set(who.clone());
+                    }
+                    if peer.zid.get() == Some(&who) {
+                        peer.alive.store(put, Ordering::Release);
+                    } else if put {
+                        let mut others = peer.others.lock().unwrap_or_else(|p| p.into_inner());
+                        others.push(who);
+                        peer.other_count.store(others.len() as u64, Ordering::Release);
+                    }
                 })
                 .wait()
                 .map_err(zenoh_error)?
         };
-        Ok(Self { _session: session, _token: token, _watch: watch, publisher, subscriber, remote_alive })
+        let bound_watch = {
+            let peer = peer.clone();
+            session
+                .liveliness()
+                .declare_subscriber(format!("{key_base}/bound/{}/*", side.other().word()))
+                .history(true)
+                .callback(move |sample: Sample| {
+                    if sample.kind() == SampleKind::Put {
+                        let _ = peer.binds.set(last_chunk(sample.key_expr().as_str()).to_owned());
+                    }
+                })
+                .wait()
+                .map_err(zenoh_error)?
+        };
+        Ok(Self {
+            session,
+            _token: token,
+            bound_token: OnceLock::new(),
+            _watches: [alive_watch, bound_watch],
+            publisher,
+            subscriber,
+            side,
+            key_base,
+            zid,
+            peer,
+        })
     }
 
-    /// Whether the other side's bridge is there now.
+    /// This bridge's zenoh session id.
+    pub fn zid(&self) -> &str {
+        &self.zid
+    }
+
+    /// The session id of the other side's bridge this one is bound to, once seen.
+    pub fn peer_zid(&self) -> Option<&str> {
+        self.peer.zid.get().map(String::as_str)
+    }
+
+    /// Whether the other side's bridge (the one this bridge is bound to) is there now.
     pub fn remote_alive(&self) -> bool {
-        self.remote_alive.load(Ordering::Acquire)
+        self.peer.alive.load(Ordering::Acquire)
+    }
+
+    /// Where this bridge stands with the other side. Once the other side's bridge is there, this
+    /// bridge says that it is bound to it (a `bound/…` token), and then waits for the other side
+    /// to say the same of it; if the other side names another bridge, the pair is taken.
+    pub fn binding(&self) -> Result<Binding, LinkError> {
+        let Some(peer) = self.peer.zid.get() else { return Ok(Binding::Waiting) };
+        if self.bound_token.get().is_none() {
+            let key = format!("{}/bound/{}/{peer}", self.key_base, self.side.word());
+            let token =
+                self.session.liveliness().declare_token(key).wait().map_err(|e| LinkError::Zenoh(e.to_string()))?;
+            let _ = self.bound_token.set(token);
+        }
+        Ok(match self.peer.binds.get() {
+            None => Binding::Waiting,
+            Some(live) if *live == self.zid => Binding::Bound,
+            Some(live) => Binding::Taken { peer: peer.clone(), live: live.clone() },
+        })
+    }
+
+    /// How many other bridges of the other side have appeared while this one was bound (each
+    /// ignored). Lock-free: the forwarding loop asks every slice.
+    pub fn ignored_peer_count(&self) -> u64 {
+        self.peer.other_count.load(Ordering::Acquire)
+    }
+
+    /// The session id of the newest ignored other-side bridge, if any.
+    pub fn newest_ignored_peer(&self) -> Option<String> {
+        self.peer.others.lock().unwrap_or_else(|p| p.into_inner()).last().cloned()
+    }
+
+    /// The session ids of every ignored other-side bridge, in the order they appeared.
+    pub fn ignored_peers(&self) -> Vec<String> {
+        self.peer.others.lock().unwrap_or_else(|p| p.into_inner()).clone()
     }
 
     /// Sends `sample` to the other side: its bytes, with its type name attached.
@@ -267,17 +365,61 @@ impl Link {
     }
 
     /// The next payload from the other side within `timeout`: `None` if none came, `Some(Err)`
-    /// for one that was refused.
+    /// for one that was refused (including one put under any key but the bound peer's).
     pub fn receive<T: Versioned>(&self, timeout: Duration) -> Option<Result<T, Refusal>> {
         let sample = if timeout.is_zero() {
             self.subscriber.try_recv().ok().flatten()?
         } else {
             self.subscriber.recv_timeout(timeout).ok().flatten()?
         };
+        let key = sample.key_expr().as_str();
+        let from_peer = self.peer.zid.get().is_some_and(|peer| {
+            key.len() == self.key_base.len() + 1 + incoming_word(self.side).len() + 1 + peer.len()
+                && last_chunk(key) == peer
+        });
+        if !from_peer {
+            return Some(Err(Refusal::Stranger));
+        }
         let payload = sample.payload().to_bytes();
         let attachment = sample.attachment().map(|a| a.to_bytes());
         Some(from_bytes::<T>(&payload, attachment.as_deref()))
     }
+}
+
+/// The key word of the direction `side` receives.
+fn incoming_word(side: Side) -> &'static str {
+    match side {
+        Side::Plant => "torque",
+        Side::Controller => "sensor",
+    }
+}
+
+/// The zenoh session of `side`: the base configuration (or the bridge's lease), peer mode, the
+/// endpoints, scouting and the security's entries.
+fn open_session(side: Side, key_prefix: &str, pair: &str, options: &LinkOptions) -> Result<zenoh::Session, LinkError> {
+    let config_error = |e: &dyn std::fmt::Display| LinkError::Config(e.to_string());
+    let mut config = match &options.base_config {
+        Some(config) => config.clone(),
+        None => {
+            // zenoh's default lease (10 s) is how long a silently cut link goes unnoticed:
+            // far too long for a 1 kHz loop. 1 s, with 4 keep-alives per lease, so that a
+            // stopped remote bridge is seen within about a lease (`docs/two-hosts.md`,
+            // "Faults"). A configuration file keeps its own values.
+            let mut config = zenoh::Config::default();
+            config.insert_json5("transport/link/tx/lease", "1000").map_err(|e| config_error(&e))?;
+            config.insert_json5("transport/link/tx/keep_alive", "4").map_err(|e| config_error(&e))?;
+            config
+        }
+    };
+    config.insert_json5("mode", "\"peer\"").map_err(|e| config_error(&e))?;
+    config.insert_json5("listen/endpoints", &json_list(&options.listen)).map_err(|e| config_error(&e))?;
+    config.insert_json5("connect/endpoints", &json_list(&options.connect)).map_err(|e| config_error(&e))?;
+    let scouting = if options.scouting { "true" } else { "false" };
+    config.insert_json5("scouting/multicast/enabled", scouting).map_err(|e| config_error(&e))?;
+    for (key, value) in security::zenoh_entries(&options.security, side, key_prefix, pair) {
+        config.insert_json5(key, &value).map_err(|e| config_error(&e))?;
+    }
+    zenoh::open(config).wait().map_err(|e| LinkError::Zenoh(e.to_string()))
 }
 
 #[cfg(test)]
@@ -299,13 +441,13 @@ mod tests {
 
     #[test]
     fn the_longest_key_prefix_fills_a_zenoh_key_and_one_more_byte_is_refused() {
-        assert_eq!(MAX_KEY_PREFIX_LEN, 65_400);
+        assert_eq!(MAX_KEY_PREFIX_LEN, 65_367);
         let longest = "k".repeat(MAX_KEY_PREFIX_LEN);
         assert_eq!(check_key_prefix(&longest), Ok(()));
         let key = format!("{longest}/{}/{LONGEST_KEY_TAIL}", "p".repeat(MAX_PAIR_LEN));
         assert_eq!(key.len(), ZENOH_MAX_KEY_LEN);
         let err = check_key_prefix(&format!("{longest}k")).unwrap_err().to_string();
-        assert!(err.contains("65401 bytes; allowed at most 65400"), "{err}");
+        assert!(err.contains("65368 bytes; allowed at most 65367"), "{err}");
     }
 
     /// A free TCP port on the loopback (free when asked; the test uses it at once).
@@ -318,8 +460,16 @@ mod tests {
         let prefix = "k".repeat(MAX_KEY_PREFIX_LEN);
         let pair = "p".repeat(MAX_PAIR_LEN);
         let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-        let listen = LinkOptions { listen: vec![endpoint.clone()], ..LinkOptions::default() };
-        let connect = LinkOptions { connect: vec![endpoint], ..LinkOptions::default() };
+        // Plain TCP, so that the test needs no certificates; the bridge itself never defaults to it.
+        let insecure = |listen: Vec<String>, connect: Vec<String>| LinkOptions {
+            listen,
+            connect,
+            scouting: false,
+            base_config: None,
+            security: Security::InsecureTcp,
+        };
+        let listen = insecure(vec![endpoint.clone()], Vec::new());
+        let connect = insecure(Vec::new(), vec![endpoint]);
         let plant_side = Link::open(Side::Plant, &prefix, &pair, &listen).unwrap();
         let controller_side = Link::open(Side::Controller, &prefix, &pair, &connect).unwrap();
         let started = std::time::Instant::now();

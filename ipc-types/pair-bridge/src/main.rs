@@ -100,9 +100,13 @@ pub struct Args {
     pub zenoh_config: Option<PathBuf>,
     /// Key-expression prefix on zenoh: keys are PREFIX/PAIR/sensor and PREFIX/PAIR/torque
     /// (non-empty '/'-separated chunks without '*', '$', '?', '#' or a leading '@'; at most
-    /// 65 400 bytes).
+    /// 65 367 bytes).
     #[arg(long, default_value = ipc_types::service::DEFAULT_PREFIX)]
     pub key_prefix: String,
+    /// Write what the bridge carried and refused to this JSON file at the end (`launch` gives
+    /// `RUN_DIR/bridge_stats.json`); its folder must exist.
+    #[arg(long, value_name = "FILE")]
+    pub stats_out: Option<PathBuf>,
     /// Seconds to wait for the other side's bridge and then for the local process.
     #[arg(long, default_value_t = 30.0)]
     pub connect_timeout_s: f64,
@@ -159,6 +163,9 @@ pub enum LinkOptionsError {
     /// An endpoint was refused.
     #[error(transparent)]
     Endpoint(#[from] EndpointError),
+    /// `--stats-out` names a file in a folder that does not exist.
+    #[error("--stats-out {}: its folder does not exist; give a file in an existing folder", .0.display())]
+    StatsFolder(PathBuf),
     /// A TLS file or the zenoh configuration was refused.
     #[error(transparent)]
     File(#[from] FileError),
@@ -200,6 +207,12 @@ impl Args {
         link::check_key_prefix(&self.key_prefix)?;
         if !(0.0..=3600.0).contains(&self.connect_timeout_s) {
             return Err(LinkOptionsError::ConnectTimeout(self.connect_timeout_s));
+        }
+        if let Some(path) = &self.stats_out {
+            let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+            if !folder.is_dir() {
+                return Err(LinkOptionsError::StatsFolder(path.clone()));
+            }
         }
         let security = self.security()?;
         for endpoint in self.listen.iter().chain(&self.connect) {

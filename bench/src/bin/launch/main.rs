@@ -341,7 +341,17 @@ fn wait_for(pairs: &mut [RunningPair]) {
 fn finish(cli: &Cli, checked: &Checked, pairs: Vec<RunningPair>, baseline_written: bool) -> ExitCode {
     let mut all_ok = baseline_written;
     let mut control_lost = false;
+    let mut refused = false;
     for pair in pairs {
+        if pair.bridge_refused() {
+            // Nothing crossed, so there is nothing to summarise.
+            refused = true;
+            console_line!(
+                "launch: pair {}: the bridge refused the pair (its line above says why); nothing crossed",
+                pair.options.pair
+            );
+            continue;
+        }
         all_ok &= pair.exit_ok();
         if checked.hosts != Hosts::Local {
             all_ok &= summarize_one_side(pair, &checked.hosts, checked.run_config.duration_s);
@@ -367,7 +377,9 @@ fn finish(cli: &Cli, checked: &Checked, pairs: Vec<RunningPair>, baseline_writte
         }
         print_line(&format!("  run folder: {}", dir.display()));
     }
-    if !all_ok || shutdown::requested() {
+    if refused {
+        ExitCode::from(2)
+    } else if !all_ok || shutdown::requested() {
         ExitCode::from(1)
     } else if control_lost {
         // Every process ran to its end, but the arm went without control for a stretch.

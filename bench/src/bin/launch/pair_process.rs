@@ -237,6 +237,7 @@ pub struct RunningPair {
     pub summary_file: ReservedFile,
     members: Vec<Member>,
     first_exit: Option<Instant>,
+    interrupted_after_refusal: bool,
 }
 
 impl RunningPair {
@@ -277,13 +278,15 @@ impl RunningPair {
         }
         let mut members = Vec::new();
         if let Some(mut bridge) = options.bridge_command(binaries) {
+            // Only the real run writes its counts (the check runs before the run folder exists).
+            bridge.arg("--stats-out").arg(options.run_dir.join("bridge_stats.json"));
             Member::spawn(&mut members, "bridge", &mut bridge)?;
         }
         if options.hosts.runs_controller() {
             Member::spawn(&mut members, "controller", &mut controller)?;
         }
         if !options.hosts.runs_plant() {
-            return Ok(Self { options, summary_file, members, first_exit: None });
+            return Ok(Self { options, summary_file, members, first_exit: None, interrupted_after_refusal: false });
         }
         let plant = Member::spawn(&mut members, "plant", &mut plant)?;
 
@@ -304,7 +307,7 @@ impl RunningPair {
             }
             bar.finish_and_clear();
         });
-        Ok(Self { options, summary_file, members, first_exit: None })
+        Ok(Self { options, summary_file, members, first_exit: None, interrupted_after_refusal: false })
     }
 
     /// Collects exits; terminates a survivor that outlives its peer by more than the grace
@@ -320,6 +323,12 @@ impl RunningPair {
         }
         if self.members.iter().all(|m| m.status.is_some()) {
             return true;
+        }
+        // A bridge that refused the pair (exit 2: it is taken, or the link's options) leaves the
+        // local process nothing to wait for: it is interrupted at once rather than after GRACE.
+        if self.bridge_refused() && !self.interrupted_after_refusal {
+            self.interrupted_after_refusal = true;
+            self.interrupt();
         }
         if self.first_exit.is_some_and(|t| t.elapsed() > GRACE) {
             for m in self.members.iter_mut().filter(|m| m.status.is_none() && !m.killed) {
@@ -342,6 +351,12 @@ impl RunningPair {
             // SAFETY: kill with a child's pid and SIGINT has no memory-safety preconditions.
             unsafe { libc::kill(m.child.id() as libc::pid_t, libc::SIGINT) };
         }
+    }
+
+    /// Whether this host's bridge exited with the invalid-input code (2): it refused the pair
+    /// (taken by another bridge of this side, or options the other side refused).
+    pub fn bridge_refused(&self) -> bool {
+        self.members.iter().any(|m| m.name == "bridge" && m.status.is_some_and(|s| s.code() == Some(2)))
     }
 
     /// Whether every process of the pair on this host exited with status 0.

@@ -182,6 +182,38 @@ pub struct ControllerStats {
     pub records: Vec<RecordFileReport>,
 }
 
+/// `bridge_stats.json`: what one host's bridge of a two-host pair carried and refused.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BridgeStats {
+    /// "plant" or "controller": the side this bridge stood in for, on its host.
+    pub side: String,
+    /// The zenoh session id of the other side's bridge it was bound to, if it ever saw one.
+    pub peer: Option<String>,
+    /// Samples sent to the other side.
+    pub to_remote: u64,
+    /// Samples handed to the local process.
+    pub to_local: u64,
+    /// Payloads of the wrong size, refused.
+    pub refused_size: u64,
+    /// Payloads without this contract's type name, refused.
+    pub refused_type: u64,
+    /// Samples of another contract version, refused.
+    pub refused_version: u64,
+    /// Payloads not under the bound peer's key (another session's), refused.
+    pub refused_stranger: u64,
+    /// Samples out of the pair's cycle order (replays, answers to no sample sent), refused.
+    pub refused_order: u64,
+    /// Session ids of other bridges of the other side that appeared and were ignored.
+    pub ignored_bridges: Vec<String>,
+}
+
+impl BridgeStats {
+    /// Payloads refused, for every reason.
+    pub fn refused(&self) -> u64 {
+        self.refused_size + self.refused_type + self.refused_version + self.refused_stranger + self.refused_order
+    }
+}
+
 /// Writes `value` as pretty JSON to `path`.
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
