@@ -39,10 +39,20 @@
   * No damping or friction: the paper's plant has none. <dynamics> still says damping="0" friction="0",
     because urdfdom (the parser of ROS, RViz, MoveIt and Pinocchio) refuses a <dynamics> element with
     neither attribute, and with it the whole file; the plant's loader applies the same rule.
+  * Visuals: each link is drawn as the solid its inertia was computed from, so the picture is the
+    physics: the base a cube of side sqrt(6 I / m) = 0.9487 m (200 kg, I = 30 kg m^2), the booms
+    cylinders of r = 0.05 m and 1.8 m, the short links cylinders of r = 0.04 m and 0.2 m, each centred
+    on its link's centre of mass and laid along the link (a URDF cylinder runs along its own z, so the
+    links along x turn it by pitch pi/2). plant/tests/urdfdom_compatibility.rs checks that every shape
+    reproduces its link's mass properties. Visuals and materials are ignored by the simulator.
   * tool0: a massless frame at the end of link 6 (fixed joint), for end-effector poses; the plant merges
     it into link 6 and it changes nothing in the dynamics.
 -->
 <robot name="space_arm">
+
+  <material name="hull"><color rgba="0.80 0.68 0.35 1.0"/></material>
+  <material name="boom"><color rgba="0.92 0.92 0.90 1.0"/></material>
+  <material name="wrist"><color rgba="0.30 0.33 0.38 1.0"/></material>
 
   <link name="base">
     <inertial>
@@ -50,6 +60,11 @@
       <mass value="200.0"/>
       <inertia ixx="30.0" ixy="0" ixz="0" iyy="30.0" iyz="0" izz="30.0"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.9487 0.9487 0.9487"/></geometry>
+      <material name="hull"/>
+    </visual>
   </link>
 
   <!-- Shoulder yaw: about the mount normal z. -->
@@ -68,6 +83,11 @@
       <mass value="1.2"/>
       <inertia ixx="0.00448" ixy="0" ixz="0" iyy="0.00448" iyz="0" izz="0.00096"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.2"/></geometry>
+      <material name="wrist"/>
+    </visual>
   </link>
 
   <!-- Shoulder pitch: about y, at the top of link 1. -->
@@ -86,6 +106,11 @@
       <mass value="6.5"/>
       <inertia ixx="0.008125" ixy="0" ixz="0" iyy="1.7590625" iyz="0" izz="1.7590625"/>
     </inertial>
+    <visual>
+      <origin xyz="0.9 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.05" length="1.8"/></geometry>
+      <material name="boom"/>
+    </visual>
   </link>
 
   <!-- Elbow pitch: about y, at the end of link 2. -->
@@ -104,6 +129,11 @@
       <mass value="6.5"/>
       <inertia ixx="0.008125" ixy="0" ixz="0" iyy="1.7590625" iyz="0" izz="1.7590625"/>
     </inertial>
+    <visual>
+      <origin xyz="0.9 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.05" length="1.8"/></geometry>
+      <material name="boom"/>
+    </visual>
   </link>
 
   <!-- Wrist roll: about x (the forearm's axis), at the end of link 3. -->
@@ -122,6 +152,11 @@
       <mass value="1.2"/>
       <inertia ixx="0.00096" ixy="0" ixz="0" iyy="0.00448" iyz="0" izz="0.00448"/>
     </inertial>
+    <visual>
+      <origin xyz="0.1 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.04" length="0.2"/></geometry>
+      <material name="wrist"/>
+    </visual>
   </link>
 
   <!-- Wrist pitch: about y. -->
@@ -140,6 +175,11 @@
       <mass value="1.2"/>
       <inertia ixx="0.00096" ixy="0" ixz="0" iyy="0.00448" iyz="0" izz="0.00448"/>
     </inertial>
+    <visual>
+      <origin xyz="0.1 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.04" length="0.2"/></geometry>
+      <material name="wrist"/>
+    </visual>
   </link>
 
   <!-- Wrist roll: about x. -->
@@ -158,6 +198,11 @@
       <mass value="1.2"/>
       <inertia ixx="0.00096" ixy="0" ixz="0" iyy="0.00448" iyz="0" izz="0.00448"/>
     </inertial>
+    <visual>
+      <origin xyz="0.1 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.04" length="0.2"/></geometry>
+      <material name="wrist"/>
+    </visual>
   </link>
 
   <!-- End-effector frame: massless, fixed at the tip of link 6. -->

@@ -4,6 +4,7 @@
 //! - [`dynamics`]: Featherstone's ABA, CRBA and RNEA on a floating (or fixed) base, plus momentum and
 //!   kinetic energy;
 //! - [`integrator`]: RK4 with the base orientation kept a unit quaternion;
+//! - [`kinematics`]: the world pose of every body and URDF link frame (for viewers and records);
 //! - [`environment`]: the base attitude PD loop and the sinusoidal disturbance;
 //! - [`config`]: the `[plant]` table of a scenario file;
 //! - [`telemetry`]: one record per step and its CSV form;
@@ -18,6 +19,7 @@ pub mod dynamics;
 pub mod environment;
 pub mod error;
 pub mod integrator;
+pub mod kinematics;
 pub mod math;
 pub mod model;
 mod plant;

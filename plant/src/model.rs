@@ -9,6 +9,7 @@
 //! loading methods to [`ModelLoader`] and [`ArmModel`], so the dependency runs one way only.
 
 use crate::error::ModelLoadError;
+use crate::kinematics::Pose;
 use crate::math::kernel::{M3, Rigid, Sym6, V3};
 use crate::math::{Axis, Matrix3, Matrix6, Rotation, Transform, Vector3, skew};
 
@@ -189,6 +190,33 @@ impl JointBody {
     }
 }
 
+/// A URDF link's frame, fixed in one body: the body's own link (at the body's origin) or a link hung
+/// on it by fixed joints (`tool0`, sensor frames). The dynamics never read these; viewers and
+/// recorders place the links with them ([`crate::kinematics::BodyPoses::link`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkFrame {
+    pub(crate) name: String,
+    pub(crate) body: usize,
+    pub(crate) pose_in_body: Pose,
+}
+
+impl LinkFrame {
+    /// The URDF link's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The body it is fixed in: 0 is the base, `i + 1` the body moved by joint `i`.
+    pub fn body(&self) -> usize {
+        self.body
+    }
+
+    /// Its pose in that body's frame (the identity for the body's own link).
+    pub fn pose_in_body(&self) -> &Pose {
+        &self.pose_in_body
+    }
+}
+
 /// A serial arm of `N` revolute joints on a floating or fixed base, ready for the dynamics algorithms.
 ///
 /// Built by [`ModelLoader`] from a URDF; the numeric data lives in fixed-size arrays so that the
@@ -203,13 +231,14 @@ pub struct ArmModel<const N: usize> {
     pub(crate) base_rigid: Rigid,
     pub(crate) joints: [JointBody; N],
     pub(crate) gravity: Vector3,
+    pub(crate) link_frames: Vec<LinkFrame>,
 }
 
 impl<const N: usize> ArmModel<N> {
     /// Builds a model from parts (used by the loader and by tests that build models in code).
     ///
     /// `base_inertia`: spatial inertia of the base at its frame origin, base frame. `joints` in chain
-    /// order. Gravity starts at zero.
+    /// order. `link_frames`: every URDF link, in body order. Gravity starts at zero.
     pub(crate) fn from_parts(
         name: String,
         base_link: String,
@@ -217,6 +246,7 @@ impl<const N: usize> ArmModel<N> {
         base_kind: BaseKind,
         base_inertia: Matrix6,
         joints: [JointBody; N],
+        link_frames: Vec<LinkFrame>,
     ) -> Self {
         let base_inertia = Sym6::from_na(&base_inertia);
         Self {
@@ -228,6 +258,7 @@ impl<const N: usize> ArmModel<N> {
             base_rigid: Rigid::from_sym(&base_inertia),
             joints,
             gravity: Vector3::zeros(),
+            link_frames,
         }
     }
 
@@ -291,6 +322,16 @@ impl<const N: usize> ArmModel<N> {
             joint.armature = a;
         }
         Ok(self)
+    }
+
+    /// Every URDF link's frame, in body order from the base (within a body, its own link first).
+    pub fn link_frames(&self) -> &[LinkFrame] {
+        &self.link_frames
+    }
+
+    /// The frame of the URDF link called `name`, if the model has one.
+    pub fn link_frame(&self, name: &str) -> Option<&LinkFrame> {
+        self.link_frames.iter().find(|frame| frame.name == name)
     }
 
     /// Gravitational acceleration in world coordinates (m/s²); zero unless set.

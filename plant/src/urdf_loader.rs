@@ -10,12 +10,13 @@ use std::path::Path;
 use urdf_rs::JointType;
 
 use crate::error::ModelLoadError;
+use crate::kinematics::Pose;
 use crate::math::{Matrix3, Matrix6, Vector3, rigid_body_inertia, rpy_matrix};
 use crate::model::limits::{
     MAX_ABS_ANGLE_RAD, MAX_ABS_AXIS_COMPONENT, MAX_ABS_POSITION_M, MAX_ARMATURE_KG_M2, MAX_INERTIA_KG_M2, MAX_MASS_KG,
     MAX_URDF_FILE_BYTES, MIN_MASS_KG,
 };
-use crate::model::{ArmModel, BaseKind, JointBody, ModelLoader};
+use crate::model::{ArmModel, BaseKind, JointBody, LinkFrame, ModelLoader};
 use scenario_file::{BoundedReadError, read_bounded_file};
 
 /// The allowed range of a link's mass, in messages.
@@ -267,6 +268,7 @@ fn build_model<const N: usize>(
         base_kind,
         base_inertia,
         joints,
+        chain.frames,
     ))
 }
 
@@ -371,6 +373,8 @@ struct Chain {
     bodies: Vec<(usize, Matrix6)>,
     /// The moving joints, from the base out; joint `i` carries body `i + 1`.
     moving: Vec<MovingJoint>,
+    /// Every link's frame in its body, in body order.
+    frames: Vec<LinkFrame>,
 }
 
 /// Walks body by body from the root. Within a body, links hang on fixed joints; the walk keeps
@@ -386,6 +390,7 @@ fn walk_bodies(
     let mut visited = vec![false; robot.links.len()];
     let mut bodies: Vec<(usize, Matrix6)> = Vec::new();
     let mut moving: Vec<MovingJoint> = Vec::new();
+    let mut frames: Vec<LinkFrame> = Vec::new();
     let mut body_root = root;
     loop {
         let mut inertia = Matrix6::zeros();
@@ -394,6 +399,11 @@ fn walk_bodies(
         let mut stack = vec![(body_root, Matrix3::identity(), Vector3::zeros())];
         while let Some((link, rot, pos)) = stack.pop() {
             visited[link] = true;
+            frames.push(LinkFrame {
+                name: robot.links[link].name.clone(),
+                body: bodies.len(),
+                pose_in_body: Pose { axes: rot, origin: pos },
+            });
             let m = &masses[link];
             if m.mass > 0.0 {
                 let com = pos + rot * m.com;
@@ -427,7 +437,7 @@ fn walk_bodies(
                 body_root = joint.child;
                 moving.push(joint);
             }
-            None => return Ok(Chain { visited, bodies, moving }),
+            None => return Ok(Chain { visited, bodies, moving, frames }),
         }
     }
 }

@@ -45,7 +45,8 @@ fn the_claims_that_held_still_hold_for_s1_s2_s3_and_s5() {
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     assert!(report.contains("| claim | scenarios | measured | holds |"), "{report}");
 
-    // The figures of these scenarios exist as PNGs of the documented size, with content.
+    // The figures of these scenarios exist as PNGs of the documented size, with content (the arm's
+    // pose, two square views, is wider than the time plots).
     let figures = [
         "fig04_s1_joint_errors.png",
         "fig05_s1_velocity_errors.png",
@@ -63,14 +64,15 @@ fn the_claims_that_held_still_hold_for_s1_s2_s3_and_s5() {
         "fig20_s5_auxiliary_states.png",
         "latency_percentiles.png",
     ];
-    for name in figures {
+    let sized = figures.iter().map(|name| (*name, paper::plots::FIGURE_SIZE));
+    for (name, size) in sized.chain([("arm_pose_s1.png", paper::arm_pose::POSE_FIGURE_SIZE)]) {
         let bytes = std::fs::read(out.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name} is not a PNG");
         // IHDR: width and height, big-endian, at bytes 16..24.
         let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
         let height = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
-        assert_eq!((width, height), paper::plots::FIGURE_SIZE, "{name}");
-        // A blank 1200×900 PNG compresses to a few kB; a drawn figure with text is far larger.
+        assert_eq!((width, height), size, "{name}");
+        // A blank PNG of that size compresses to a few kB; a drawn figure with text is far larger.
         assert!(bytes.len() > 30_000, "{name} is only {} bytes", bytes.len());
         assert!(report.contains(name), "REPORT.md does not show {name}");
     }

@@ -1,5 +1,7 @@
-//! The paper's figures 4–20 from run folders, plus the loop-latency percentile plot.
+//! The paper's figures 4–20 from run folders, plus the arm's pose over S1 and the loop-latency
+//! percentile plot.
 
+use crate::arm_pose::{draw_arm_poses, snapshots};
 use crate::claims::RunFacts;
 use crate::plots::{Curve, DrawError, Panel, draw_figure, draw_percentiles};
 use bench::font::FontError;
@@ -8,6 +10,7 @@ use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
 use ipc_types::JOINT_COUNT;
 use pair_runtime::process::stats::{ControllerStats, StatsReadError, read_json};
+use plant::model::ArmModel;
 use std::path::{Path, PathBuf};
 
 /// Every `STRIDE`-th sample is drawn (2000 points over 40 s at 1 kHz).
@@ -48,6 +51,8 @@ pub struct FigureRun<'a> {
     pub facts: &'a RunFacts,
     /// Its scenario.
     pub scenario: &'a ControllerScenario,
+    /// The arm its plant simulated (for the pose figure).
+    pub model: &'a ArmModel<JOINT_COUNT>,
 }
 
 impl FigureRun<'_> {
@@ -224,6 +229,20 @@ impl FigureRun<'_> {
             draw(out, names[0], "attitude (rad)", &[attitude], (1, 1), None)?,
             draw(out, names[1], "torque (N m)", &[torques], (1, 1), None)?,
         ])
+    }
+
+    /// The arm's pose at the start, on its way in before the prescribed time T, and at the end, from the plant's
+    /// kinematics of `telemetry.csv`'s states.
+    fn draw_arm_poses(&self, out: &Path) -> Result<Figure, FigureError> {
+        let t = self.t()?;
+        let end = t.last().copied().unwrap_or(0.0);
+        let prescribed = self.t_mark().unwrap_or(end / 2.0);
+        let instants = [0.0, prescribed / 20.0, prescribed / 8.0, prescribed / 4.0, prescribed / 2.0, end];
+        let shots = snapshots(&self.facts.telemetry, &instants)?;
+        let file = "arm_pose_s1.png";
+        let caption = "S1: the arm and its base at six instants, from the plant's kinematics";
+        draw_arm_poses(&out.join(file), caption, self.model, &shots)?;
+        Ok(Figure { file: file.into(), caption: caption.into() })
     }
 
     /// The HDR percentile plot of this run's loop latencies.
@@ -420,8 +439,9 @@ pub fn draw_all(out: &Path, runs: &[(String, FigureRun)]) -> Result<Vec<Figure>,
             drawn.extend(run.draw_base_figures(out)?);
         }
     }
-    // The latency plot is not one of the paper's: it comes last.
+    // The pose and latency plots are not the paper's: they come last.
     if let Some(s1) = get("s1") {
+        drawn.push(s1.draw_arm_poses(out)?);
         drawn.push(s1.draw_latency(out)?);
     }
     Ok(drawn)

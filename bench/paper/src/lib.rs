@@ -2,6 +2,7 @@
 //! scenarios' figures and checked claims (`report`), the smallest funnels S1 holds
 //! (`feasibility`) and sweeps over a scenario's keys (`sweep`).
 
+pub mod arm_pose;
 pub mod claims;
 pub mod figures;
 pub mod lockstep;

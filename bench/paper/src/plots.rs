@@ -47,7 +47,8 @@ pub struct Panel {
     pub curves: Vec<Curve>,
 }
 
-const PALETTE: [RGBColor; 6] = [
+/// The colours of curves, in order.
+pub(crate) const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),

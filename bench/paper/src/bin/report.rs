@@ -4,10 +4,13 @@
 
 use clap::Parser;
 use controller::ControllerScenario;
+use ipc_types::JOINT_COUNT;
 use paper::claims::{RunFacts, evaluate, markdown_table};
 use paper::figures::{Figure, FigureRun, draw_all};
 use paper::sweep::point_result::PointResult;
 use paper::sweep_claims::{S4_RATES, S5_GRID};
+use plant::config::PlantConfig;
+use plant::model::ArmModel;
 use std::collections::BTreeMap;
 use std::error::Error;
 use std::path::{Path, PathBuf};
@@ -69,19 +72,25 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
 
     let mut runs = BTreeMap::new();
     let mut scenarios = BTreeMap::new();
+    let mut models = BTreeMap::new();
     for name in &chosen {
         let scenario = cli.scenario_dir.join(format!("{name}.toml"));
         eprintln!("report: running {} in lockstep", scenario.display());
         let dir = paper::lockstep::run(&launch, &scenario, &cli.out.join("runs").join(name))?;
         runs.insert(name.clone(), RunFacts::read(&dir)?);
         scenarios.insert(name.clone(), ControllerScenario::from_file(&scenario)?);
+        models.insert(name.clone(), scenario_model(&scenario)?);
     }
 
     let figure_runs: Vec<(String, FigureRun)> = chosen
         .iter()
         .map(|n| {
-            let run =
-                FigureRun { dir: cli.out.join("runs").join(n).join("pair0"), facts: &runs[n], scenario: &scenarios[n] };
+            let run = FigureRun {
+                dir: cli.out.join("runs").join(n).join("pair0"),
+                facts: &runs[n],
+                scenario: &scenarios[n],
+                model: &models[n],
+            };
             (n.clone(), run)
         })
         .collect();
@@ -105,6 +114,12 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     }
     println!("report written to {}", cli.out.join("REPORT.md").display());
     Ok(())
+}
+
+/// The arm a scenario file's `[plant]` table names, loaded as its plant loads it.
+fn scenario_model(scenario: &Path) -> Result<ArmModel<JOINT_COUNT>, Box<dyn Error>> {
+    let config = PlantConfig::from_toml_file(scenario)?;
+    Ok(config.load_model(scenario.parent().unwrap_or(Path::new(".")))?)
 }
 
 /// The three claims settled by sweeps, and their figures.
