@@ -568,6 +568,42 @@ fn a_second_controller_host_for_a_live_pair_is_refused_naming_the_live_one() {
 }
 
 #[test]
+fn two_hosts_given_different_pair_names_are_told_so_not_left_to_a_timeout() {
+    let _guard = serial();
+    let (ours, theirs) = (pair_name("th-names-a"), pair_name("th-names-b"));
+    // Over mutual TLS the certificate names its pair: a bridge given another --pair is refused
+    // before it opens the link, naming both names.
+    let tls = certs("two_hosts_names_tls", &ours);
+    let wrong = Pair { link: Link::Tls(tls), pair: theirs.clone(), lockstep: true, seconds: "5" };
+    let started = Instant::now();
+    let out = wrong.bridge("controller", "th-names-tls", &wrong.link.endpoint()).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&format!("\"{ours}.controller\"")) && stderr.contains(&format!("\"{theirs}.controller\"")),
+        "the refusal names the certificate's pair and this one:\n{stderr}"
+    );
+    eprintln!("mutual TLS, after {:?}: {}", started.elapsed(), stderr.lines().last().unwrap_or_default());
+
+    // Over insecure TCP both bridges meet on the link but for different pairs: at the connect
+    // timeout each names the other's pair instead of "did not appear".
+    let endpoint = Link::InsecureTcp.endpoint();
+    let side = |pair: &str| Pair { link: Link::InsecureTcp, pair: pair.to_owned(), lockstep: true, seconds: "5" };
+    let mut procs = Procs::default();
+    let timeout = ["--connect-timeout-s", "3"];
+    procs.spawn("plant-side bridge", side(&ours).bridge("plant", "th-names-a", &endpoint).args(timeout));
+    procs.spawn("controller-side bridge", side(&theirs).bridge("controller", "th-names-b", &endpoint).args(timeout));
+    for (bridge, other) in [("plant-side bridge", &theirs), ("controller-side bridge", &ours)] {
+        let stderr = procs.expect_exit(bridge, 2, Duration::from_secs(30));
+        assert!(
+            stderr.contains("different --pair names") && stderr.contains(&format!("\"{other}\"")),
+            "{bridge} names the other host's pair {other}:\n{stderr}"
+        );
+        eprintln!("insecure TCP, {bridge}: {}", stderr.lines().last().unwrap_or_default());
+    }
+}
+
+#[test]
 fn launch_runs_a_two_host_pair_with_remote_controller_and_remote_plant() {
     let _guard = serial();
     let (out_a, out_b, local) =

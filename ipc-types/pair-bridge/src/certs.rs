@@ -147,13 +147,32 @@ mod tests {
         let args = CertsArgs { out: out.clone(), pair: "arm1".into(), plant_host: Vec::new(), days: 2 };
         let written = make(&args).unwrap();
         assert_eq!(written.len(), 5);
-        TlsFiles::in_dir(&out, Side::Plant).check().unwrap();
-        TlsFiles::in_dir(&out, Side::Controller).check().unwrap();
+        TlsFiles::in_dir(&out, Side::Plant).check("arm1", Side::Plant).unwrap();
+        TlsFiles::in_dir(&out, Side::Controller).check("arm1", Side::Controller).unwrap();
         use std::os::unix::fs::PermissionsExt;
         let mode = std::fs::metadata(out.join("plant.key")).unwrap().permissions().mode();
         assert_eq!(mode & 0o077, 0, "a private key readable by others: {mode:o}");
         let err = make(&args).unwrap_err().to_string();
         assert!(err.contains("exists") && err.contains("never overwritten"), "{err}");
         std::fs::remove_dir_all(&out).unwrap();
+    }
+
+    #[test]
+    fn certificates_of_another_pair_side_or_ca_are_refused_naming_what_they_are() {
+        let root = std::env::temp_dir().join(format!("bridge-certs-names-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        for (pair, dir) in [("arm1", "one"), ("arm2", "two")] {
+            make(&CertsArgs { out: root.join(dir), pair: pair.into(), plant_host: Vec::new(), days: 2 }).unwrap();
+        }
+        let plant = TlsFiles::in_dir(&root.join("one"), Side::Plant);
+        let err = plant.check("arm9", Side::Plant).unwrap_err().to_string();
+        assert!(err.contains(r#"common name is "arm1.plant""#) && err.contains(r#"needs "arm9.plant""#), "{err}");
+        assert!(err.contains("--pair"), "{err}");
+        let err = plant.check("arm1", Side::Controller).unwrap_err().to_string();
+        assert!(err.contains(r#"needs "arm1.controller""#), "{err}");
+        let mixed = TlsFiles { ca: root.join("two/ca.pem"), ..plant.clone() };
+        let err = mixed.check("arm1", Side::Plant).unwrap_err().to_string();
+        assert!(err.contains("not signed by --tls-ca") && err.contains("two/ca.pem"), "{err}");
+        std::fs::remove_dir_all(&root).unwrap();
     }
 }

@@ -58,6 +58,20 @@ pub enum BridgeError {
         "the {0:?} side's bridge did not appear within the connect timeout; is it running, and are --listen/--connect right?"
     )]
     NoRemote(Side),
+    /// This pair's other-side bridge never appeared, but other pairs' did: the two hosts were
+    /// given different `--pair` names (seen over insecure TCP; with mutual TLS the certificate's
+    /// name is checked against the pair before the link opens).
+    #[error(
+        "no {other:?}-side bridge of pair {pair:?} appeared within the connect timeout, but the link carries {other:?}-side bridges of pair {seen}: the two hosts were given different --pair names; give both the same"
+    )]
+    OtherPair {
+        /// This bridge's pair.
+        pair: String,
+        /// The other side.
+        other: Side,
+        /// The other pairs seen, quoted and comma-separated.
+        seen: String,
+    },
     /// The local process never connected.
     #[error("the local process did not connect within the connect timeout")]
     NoLocal,
@@ -83,9 +97,11 @@ impl BridgeError {
     /// The exit code.
     pub fn exit(&self) -> ProcessExit {
         match self {
-            Self::Options(_) | Self::ServiceName(_) | Self::Domain(_) | Self::PairTaken { .. } => {
-                ProcessExit::InvalidInput
-            }
+            Self::Options(_)
+            | Self::ServiceName(_)
+            | Self::Domain(_)
+            | Self::PairTaken { .. }
+            | Self::OtherPair { .. } => ProcessExit::InvalidInput,
             // A configuration zenoh itself refused (a TLS file it cannot use) is invalid input too.
             Self::Link(LinkError::Config(_)) => ProcessExit::InvalidInput,
             Self::Open(e) if e.is_refusal() => ProcessExit::InvalidInput,
@@ -93,6 +109,18 @@ impl BridgeError {
             _ => ProcessExit::RuntimeFailure,
         }
     }
+}
+
+/// Why the other side's bridge did not come: different `--pair` names when other pairs' bridges
+/// were seen on the link, else nobody there.
+fn no_remote(link: &Link, args: &Args) -> BridgeError {
+    let other = args.side().other();
+    let seen = link.other_pairs_seen();
+    if seen.is_empty() {
+        return BridgeError::NoRemote(other);
+    }
+    let seen = seen.iter().map(|p| format!("{p:?}")).collect::<Vec<_>>().join(", ");
+    BridgeError::OtherPair { pair: args.pair.clone(), other, seen }
 }
 
 /// Counters of one bridge's run.
@@ -164,7 +192,7 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
             return Ok(ProcessExit::Ok);
         }
         if started.elapsed() > timeout {
-            return Err(BridgeError::NoRemote(args.side().other()));
+            return Err(no_remote(&link, args));
         }
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -177,7 +205,7 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
                 return Err(BridgeError::PairTaken { pair: args.pair.clone(), side, other, peer, live });
             }
             Binding::Waiting if shutdown::requested() => return Ok(ProcessExit::Ok),
-            Binding::Waiting if started.elapsed() > timeout => return Err(BridgeError::NoRemote(args.side().other())),
+            Binding::Waiting if started.elapsed() > timeout => return Err(no_remote(&link, args)),
             Binding::Waiting => std::thread::sleep(Duration::from_millis(5)),
         }
     }

@@ -184,6 +184,9 @@ struct Peer {
     other_count: AtomicU64,
     /// Whom the other side says it is bound to (its `bound/…` token).
     binds: OnceLock<String>,
+    /// Pair names of other-side bridges of other pairs seen on the link (insecure TCP only: with
+    /// mutual TLS the certificate names the pair and is checked before the link opens).
+    other_pairs: Mutex<Vec<String>>,
 }
 
 /// Where this bridge stands with the other side ([`Link::binding`]).
@@ -207,7 +210,7 @@ pub struct Link {
     session: zenoh::Session,
     _token: zenoh::liveliness::LivelinessToken,
     bound_token: OnceLock<zenoh::liveliness::LivelinessToken>,
-    _watches: [Subscriber<()>; 2],
+    _watches: Vec<Subscriber<()>>,
     publisher: Publisher<'static>,
     subscriber: Subscriber<FifoChannelHandler<Sample>>,
     side: Side,
@@ -219,6 +222,35 @@ pub struct Link {
 fn json_list(items: &[String]) -> String {
     let quoted: Vec<String> = items.iter().map(|e| format!("{e:?}")).collect();
     format!("[{}]", quoted.join(","))
+}
+
+/// Watches the other side's liveliness tokens of every pair under `key_prefix` and records the
+/// pair names other than `pair` in `peer.other_pairs`.
+fn other_pairs_watch(
+    session: &zenoh::Session,
+    side: Side,
+    key_prefix: &str,
+    pair: &str,
+    peer: &Arc<Peer>,
+) -> Result<Subscriber<()>, LinkError> {
+    let (peer, own, prefix) = (peer.clone(), pair.to_owned(), format!("{key_prefix}/"));
+    session
+        .liveliness()
+        .declare_subscriber(format!("{key_prefix}/*/alive/{}/*", side.other().word()))
+        .history(true)
+        .callback(move |sample: Sample| {
+            let key = sample.key_expr().as_str();
+            let Some(their) = key.strip_prefix(&prefix).and_then(|rest| rest.split('/').next()) else { return };
+            if sample.kind() == SampleKind::Put && their != own {
+                let mut pairs = peer.other_pairs.lock().unwrap_or_else(|p| p.into_inner());
+                if !pairs.iter().any(|p| p == their) {
+                    pairs.push(their.to_owned());
+                    pairs.sort();
+                }
+            }
+        })
+        .wait()
+        .map_err(|e| LinkError::Zenoh(e.to_string()))
 }
 
 /// The last chunk of `key` (the session id of the bridge that declared it).
@@ -291,11 +323,15 @@ impl Link {
                 .wait()
                 .map_err(zenoh_error)?
         };
+        let mut watches = vec![alive_watch, bound_watch];
+        if options.security == Security::InsecureTcp {
+            watches.push(other_pairs_watch(&session, side, key_prefix, pair, &peer)?);
+        }
         Ok(Self {
             session,
             _token: token,
             bound_token: OnceLock::new(),
-            _watches: [alive_watch, bound_watch],
+            _watches: watches,
             publisher,
             subscriber,
             side,
@@ -313,6 +349,13 @@ impl Link {
     /// The session id of the other side's bridge this one is bound to, once seen.
     pub fn peer_zid(&self) -> Option<&str> {
         self.peer.zid.get().map(String::as_str)
+    }
+
+    /// The pairs of the other-side bridges of other pairs seen on the link, sorted (insecure TCP
+    /// only): when this pair's peer never comes, the likely cause is that the hosts were given
+    /// different `--pair` names.
+    pub fn other_pairs_seen(&self) -> Vec<String> {
+        self.peer.other_pairs.lock().unwrap_or_else(|p| p.into_inner()).clone()
     }
 
     /// Whether the other side's bridge (the one this bridge is bound to) is there now.

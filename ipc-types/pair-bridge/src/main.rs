@@ -193,7 +193,7 @@ impl Args {
             (Some(ca), Some(cert), Some(key)) => TlsFiles { ca, cert, key },
             _ => return Err(LinkOptionsError::NoTls),
         };
-        files.check()?;
+        files.check(&self.pair, self.side())?;
         Ok(Security::MutualTls(files))
     }
 

@@ -75,6 +75,36 @@ pub enum FileError {
         /// The PEM object expected, e.g. "a CERTIFICATE".
         expected: &'static str,
     },
+    /// The certificate names another pair or side than this bridge's: the other host's access
+    /// control would refuse everything it sends, and the run would end in a timeout.
+    #[error(
+        "--tls-cert {}: its common name is {found:?}, but this is the {side} side of pair {pair:?}, which needs {expected:?}; give both hosts the --pair that `bridge certs --pair` was given, or make this pair's certificates (`bridge certs --out DIR --pair {pair}`)",
+        path.display()
+    )]
+    WrongName {
+        /// The certificate file.
+        path: PathBuf,
+        /// The common name it holds (empty when it holds none).
+        found: String,
+        /// The common name this side of this pair needs ([`common_name`]).
+        expected: String,
+        /// This bridge's pair.
+        pair: String,
+        /// This bridge's side.
+        side: &'static str,
+    },
+    /// The certificate is not signed by the CA given: the other host would refuse it.
+    #[error(
+        "--tls-cert {}: it is not signed by --tls-ca {}; both sides' certificates must come from the pair's CA (one `bridge certs` run, copied to both hosts)",
+        cert.display(),
+        ca.display()
+    )]
+    NotSignedByCa {
+        /// The certificate file.
+        cert: PathBuf,
+        /// The CA file.
+        ca: PathBuf,
+    },
     /// The zenoh configuration is not valid JSON5 or not zenoh's.
     #[error("--zenoh-config {}: {reason}", path.display())]
     ZenohConfig {
@@ -112,22 +142,46 @@ impl TlsFiles {
         }
     }
 
-    /// Checks that the three files exist and load: a certificate in `ca` and `cert`, a private
-    /// key in `key`. Run before anything starts, so a wrong path is named at once.
-    pub fn check(&self) -> Result<(), FileError> {
-        let not_pem = |what, path: &Path, expected, e: rustls_pki_types::pem::Error| FileError::NotPem {
+    /// Checks that the three files exist and load (a certificate in `ca` and `cert`, a private
+    /// key in `key`), that the certificate is signed by the CA, and that its common name is the
+    /// one `side` of `pair` needs ([`common_name`]). Run before anything starts, so a wrong path,
+    /// or certificates of another pair, are named at once rather than ending in a timeout.
+    pub fn check(&self, pair: &str, side: Side) -> Result<(), FileError> {
+        let not_pem = |what, path: &Path, expected, reason: String| FileError::NotPem {
             what,
             path: path.to_owned(),
-            reason: e.to_string(),
+            reason,
             expected,
         };
+        let mut certificates = Vec::new();
         for (what, path) in [("--tls-ca", &self.ca), ("--tls-cert", &self.cert)] {
             let text = read_text(what, path, MAX_PEM_FILE_BYTES)?;
-            CertificateDer::from_pem_slice(text.as_bytes()).map_err(|e| not_pem(what, path, "a CERTIFICATE", e))?;
+            let der = CertificateDer::from_pem_slice(text.as_bytes())
+                .map_err(|e| not_pem(what, path, "a CERTIFICATE", e.to_string()))?;
+            certificates.push(der);
         }
         let text = read_text("--tls-key", &self.key, MAX_PEM_FILE_BYTES)?;
         PrivateKeyDer::from_pem_slice(text.as_bytes())
-            .map_err(|e| not_pem("--tls-key", &self.key, "a PRIVATE KEY", e))?;
+            .map_err(|e| not_pem("--tls-key", &self.key, "a PRIVATE KEY", e.to_string()))?;
+        fn parse<'a>(der: &'a [u8]) -> Result<x509_parser::certificate::X509Certificate<'a>, String> {
+            x509_parser::parse_x509_certificate(der).map(|(_, certificate)| certificate).map_err(|e| e.to_string())
+        }
+        let ca = parse(&certificates[0]).map_err(|e| not_pem("--tls-ca", &self.ca, "an X.509 CERTIFICATE", e))?;
+        let cert = parse(&certificates[1]).map_err(|e| not_pem("--tls-cert", &self.cert, "an X.509 CERTIFICATE", e))?;
+        if cert.verify_signature(Some(ca.public_key())).is_err() {
+            return Err(FileError::NotSignedByCa { cert: self.cert.clone(), ca: self.ca.clone() });
+        }
+        let found = cert.subject().iter_common_name().next().and_then(|cn| cn.as_str().ok()).unwrap_or_default();
+        let expected = common_name(pair, side);
+        if found != expected {
+            return Err(FileError::WrongName {
+                path: self.cert.clone(),
+                found: found.to_owned(),
+                expected,
+                pair: pair.to_owned(),
+                side: side.word(),
+            });
+        }
         Ok(())
     }
 }
@@ -291,12 +345,13 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("bridge-tls-check-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let files = TlsFiles::in_dir(&dir, Side::Controller);
-        let err = files.check().unwrap_err().to_string();
+        let check = |files: &TlsFiles| files.check("arm1", Side::Controller).unwrap_err().to_string();
+        let err = check(&files);
         assert!(err.contains("--tls-ca") && err.contains("ca.pem"), "{err}");
         std::fs::write(&files.ca, "not a certificate").unwrap();
-        let err = files.check().unwrap_err().to_string();
+        let err = check(&files);
         assert!(err.contains("--tls-ca") && err.contains("a CERTIFICATE"), "{err}");
-        let err = TlsFiles { ca: "/dev/zero".into(), ..files.clone() }.check().unwrap_err().to_string();
+        let err = check(&TlsFiles { ca: "/dev/zero".into(), ..files.clone() });
         assert!(err.contains("not a regular file"), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
