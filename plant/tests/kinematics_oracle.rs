@@ -21,13 +21,9 @@ struct Case {
 }
 
 fn read_cases() -> Vec<Case> {
-    let text = std::fs::read_to_string(common::test_data("pinocchio_frames.csv")).expect("reference data exists");
-    let body: String = text.lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>().join("\n");
-    let mut reader = csv::Reader::from_reader(body.as_bytes());
-    reader
-        .records()
-        .map(|record| {
-            let v: Vec<f64> = record.expect("well-formed CSV").iter().map(|x| x.parse().expect("a number")).collect();
+    common::reference_rows("pinocchio_frames.csv")
+        .into_iter()
+        .map(|v| {
             assert_eq!(v.len(), 13 + 12 * FRAMES.len());
             let state = State {
                 base_position: Vector3::new(v[0], v[1], v[2]),

@@ -19,13 +19,9 @@ struct Case {
 }
 
 fn read_cases() -> Vec<Case> {
-    let text = std::fs::read_to_string(common::test_data("pinocchio_reference.csv")).expect("reference data exists");
-    let body: String = text.lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>().join("\n");
-    let mut reader = csv::Reader::from_reader(body.as_bytes());
-    reader
-        .records()
-        .map(|record| {
-            let v: Vec<f64> = record.expect("well-formed CSV").iter().map(|x| x.parse().expect("a number")).collect();
+    common::reference_rows("pinocchio_reference.csv")
+        .into_iter()
+        .map(|v| {
             assert_eq!(v.len(), 8 + 18 + 12 + 12 + 12 + 144);
             let quat = nalgebra::Quaternion::new(v[4], v[5], v[6], v[7]);
             Case {

@@ -159,6 +159,15 @@ impl Procs {
         stderr
     }
 
+    /// Waits up to 60 s until `bridge` says the other side's bridge is there.
+    fn wait_until_met(&self, bridge: &str) {
+        let started = Instant::now();
+        while !self.0.iter().any(|p| p.name == bridge && p.stderr().contains("is there")) {
+            assert!(started.elapsed() < Duration::from_secs(60), "the bridges never met\n{}", self.all_stderr());
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
     /// SIGKILL to `name`, waiting for it to be gone.
     fn kill(&mut self, name: &str) {
         let p = self.get(name);
@@ -419,11 +428,7 @@ fn over_insecure_tcp_forged_samples_and_torques_change_nothing_and_are_counted()
     let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, ("th-forged-a", &host_a), ("th-forged-b", &host_b));
-    let started = Instant::now();
-    while !procs.get("controller-side bridge").stderr().contains("is there") {
-        assert!(started.elapsed() < Duration::from_secs(60), "the bridges never met\n{}", procs.all_stderr());
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    procs.wait_until_met("controller-side bridge");
     std::thread::sleep(Duration::from_secs(2));
     let plant_zid = own_zid(&procs.get("plant-side bridge").stderr());
     let controller_zid = own_zid(&procs.get("controller-side bridge").stderr());
@@ -528,11 +533,7 @@ fn a_second_controller_host_for_a_live_pair_is_refused_naming_the_live_one() {
     let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, ("th-second-a", &host_a), ("th-second-b", &host_b));
-    let started = Instant::now();
-    while !procs.get("controller-side bridge").stderr().contains("is there") {
-        assert!(started.elapsed() < Duration::from_secs(60), "the bridges never met\n{}", procs.all_stderr());
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    procs.wait_until_met("controller-side bridge");
     let live = own_zid(&procs.get("controller-side bridge").stderr());
 
     // A third "host" with the pair's own controller certificate: `launch --remote-plant`.
@@ -702,11 +703,7 @@ fn over_mutual_tls_a_connector_without_the_pairs_certificate_is_refused_and_read
     let endpoint = pair.link.endpoint();
     let mut procs = Procs::default();
     pair.start_across(&mut procs, &endpoint, ("th-mtls-a", &host_a), ("th-mtls-b", &host_b));
-    let started = Instant::now();
-    while !procs.get("controller-side bridge").stderr().contains("is there") {
-        assert!(started.elapsed() < Duration::from_secs(60), "the bridges never met\n{}", procs.all_stderr());
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    procs.wait_until_met("controller-side bridge");
 
     let trusts_the_ca = ("transport/link/tls/root_ca_certificate", quoted(&tls.join("ca.pem")));
     // 1. TLS that trusts the pair's CA but shows no certificate of its own.

@@ -5,7 +5,7 @@
 //! URDF's `<visual>` shows); the arm as the chain of its link frames' origins, from the base's centre
 //! through every joint to the last link frame (`tool0` for the paper's arm).
 
-use crate::plots::{DrawError, PALETTE};
+use crate::plots::{DrawError, PALETTE, legend, mesh};
 use bench::run_folder::{Columns, NoColumnError};
 use ipc_types::JOINT_COUNT;
 use nalgebra::Quaternion;
@@ -104,15 +104,7 @@ pub fn draw_arm_poses(
             .y_label_area_size(56)
             .build_cartesian_2d(x.0..x.1, y.0..y.1)
             .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc(y_label)
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 14))
-            .max_light_lines(0)
-            .draw()
-            .map_err(|e| err(&e))?;
+        mesh(&mut chart, "x (m)", y_label).map_err(|e| err(&e))?;
         for (i, (picture, snapshot)) in pictures.iter().zip(snapshots).enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
             for edge in &picture.edges {
@@ -129,14 +121,7 @@ pub fn draw_arm_poses(
                 .draw_series(picture.chain.iter().map(|p| Circle::new(project(p), 3, colour.filled())))
                 .map_err(|e| err(&e))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|e| err(&e))?;
+        legend(&mut chart, 13, SeriesLabelPosition::UpperRight).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))
 }

@@ -4,6 +4,7 @@
 //! Text is drawn with DejaVu Sans, loaded from the system (Debian package `fonts-dejavu-core`).
 
 use plotters::coord::CoordTranslate;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -96,15 +97,7 @@ pub fn draw_figure(
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .y_desc(y_label)
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 14))
-            .max_light_lines(0)
-            .draw()
-            .map_err(|e| err(&e))?;
+        mesh(&mut chart, "t (s)", y_label).map_err(|e| err(&e))?;
         for c in &panel.curves {
             let colour = PALETTE[c.colour % PALETTE.len()];
             let style =
@@ -128,8 +121,24 @@ pub fn draw_figure(
     root.present().map_err(|e| err(&e))
 }
 
+/// Draws the axes of a panel of `chart`, labelled `x_desc` and `y_desc`, in the figures' style.
+pub(crate) fn mesh<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .max_light_lines(0)
+        .draw()
+}
+
 /// Draws the legend of `chart`'s labelled series, in `font_size` at `position`.
-fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     font_size: u32,
     position: SeriesLabelPosition,

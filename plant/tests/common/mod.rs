@@ -41,6 +41,16 @@ pub fn test_data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
 }
 
+/// The rows of a reference CSV in `tests/data` (Pinocchio's, with `#` comment lines), as numbers.
+pub fn reference_rows(name: &str) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(test_data(name)).unwrap_or_else(|e| panic!("reference data {name}: {e}"));
+    let body: String = text.lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>().join("\n");
+    csv::Reader::from_reader(body.as_bytes())
+        .records()
+        .map(|record| record.expect("well-formed CSV").iter().map(|x| x.parse().expect("a number")).collect())
+        .collect()
+}
+
 pub fn space_arm() -> ArmModel<6> {
     ArmModel::from_urdf_file(space_arm_path()).expect("models/space_arm.urdf loads")
 }
