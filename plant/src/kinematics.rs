@@ -35,7 +35,10 @@ impl Pose {
 
     /// The rotation as a unit quaternion (for formats that carry quaternions, such as `/tf`).
     pub fn quaternion(&self) -> UnitQuaternion {
-        UnitQuaternion::from_matrix(&self.axes)
+        // The axes are a rotation to rounding, so the closed form (Shepperd's method) is exact
+        // enough and, unlike the iterative `from_matrix`, cheap enough to call for every link
+        // every cycle.
+        UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(self.axes))
     }
 
     /// The child body's pose in its parent body's frame across `joint` at angle `q` (rad).

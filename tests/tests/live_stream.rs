@@ -8,9 +8,10 @@ use tests::{binary, scratch_dir, workspace_root};
 
 /// Fields every datagram of each sender carries (a wide record may be split over datagrams with
 /// the same timestamp, so they are checked over all datagrams of one timestamp).
-const PLANT_FIELDS: [&str; 4] = ["plant.q1_rad", "plant.qd6_radps", "plant.tau3_nm", "timing.round_trip_us"];
+const PLANT_FIELDS: [&str; 4] =
+    ["plant/state/q[0]", "plant/state/qd[5]", "plant/applied/joint_torque[2]", "timing/round_trip_ns"];
 const CONTROLLER_FIELDS: [&str; 4] =
-    ["controller.q_err1_rad", "controller.alpha_q6_rad", "controller.tau2_nm", "controller.status"];
+    ["controller/step/q_err[0]", "controller/step/alpha_q[5]", "controller/step/tau[1]", "controller/step/status"];
 
 /// Asks for a receive buffer big enough for a lockstep run's burst.
 fn enlarge_receive_buffer(socket: &UdpSocket) {
@@ -37,13 +38,14 @@ fn every_live_datagram_of_a_lockstep_run_is_json_under_2_kib_with_the_documented
     binary("plant", "plant");
     binary("controller", "controller");
     let out = scratch_dir("live_stream");
+    let launch_out = out.clone();
     let launch = std::thread::spawn(move || {
         Command::new(binary("bench", "launch"))
             .env_remove("CARGO")
             .current_dir(workspace_root())
             .args(["scenarios/s1.toml", "--lockstep", "--duration-s", "10", "--no-progress", "--live", &url])
             .arg("--out")
-            .arg(out.join("run"))
+            .arg(launch_out.join("run"))
             .output()
             .unwrap()
     });
@@ -87,4 +89,26 @@ fn every_live_datagram_of_a_lockstep_run_is_json_under_2_kib_with_the_documented
         .filter(|fields| PLANT_FIELDS.iter().chain(&CONTROLLER_FIELDS).all(|f| fields.contains_key(*f)))
         .count();
     assert!(complete >= 900, "only {complete} of {} timestamps carry every documented field", by_time.len());
+
+    // One naming: every field of the stream is a series of the run's run.mcap, as PlotJuggler
+    // names both (so one layout serves a live run and a recording).
+    let mut names: Vec<&String> =
+        by_time.values().flat_map(|fields| fields.keys()).filter(|k| *k != "timestamp").collect();
+    names.sort();
+    names.dedup();
+    let run_dir = out.join("run/pair0");
+    let names_file = out.join("live_field_names.txt");
+    std::fs::write(&names_file, names.iter().map(|n| format!("{n}\n")).collect::<String>()).unwrap();
+    let python = tests::python::venv_with(&["mcap>=1.1,<2", "protobuf>=5,<8"]);
+    let checked = tests::python::run_ok(
+        Command::new(python)
+            .current_dir(workspace_root())
+            .arg(workspace_root().join("tests/python/check_mcap.py"))
+            .arg(&run_dir)
+            .arg("--series")
+            .arg(&names_file),
+        "check_mcap.py --series",
+    );
+    let line = String::from_utf8_lossy(&checked.stdout);
+    assert!(line.contains(&format!("{} live field names found", names.len())), "{line}");
 }

@@ -1,7 +1,9 @@
-//! `run.mcap`, the launcher's MCAP file of a run, read back by an independent reader: the Python
-//! `mcap` package, pip-installed into the virtual environment under the target directory that
+//! `run.mcap`, the launcher's MCAP file of a run, read back by independent readers: the Python
+//! `mcap` package and Google's `protobuf` (each message decoded with its channel's schema),
+//! pip-installed into the virtual environment under the target directory that
 //! `embedding_python.rs` uses too. `tests/python/check_mcap.py` compares every message with the
-//! CSV files it was made from.
+//! CSV files it was made from, and the tool frame composed from `/tf` with the plant's forward
+//! kinematics of `telemetry.csv`.
 //!
 //! These tests share the machine's two cores, so they run one at a time; none asserts on time.
 
@@ -20,24 +22,75 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
-/// The shared venv's Python with the `mcap` package.
+/// The shared venv's Python with the `mcap` and `protobuf` packages.
 fn python_with_mcap() -> PathBuf {
-    python::venv_with(&["mcap>=1.1,<2"])
+    python::venv_with(&["mcap>=1.1,<2", "protobuf>=5,<8"])
 }
 
-/// Runs `tests/python/check_mcap.py` on `run_dir`; returns its one-line report.
-fn check_mcap(run_dir: &Path, partial: bool) -> String {
+/// How complete the file to check is.
+#[derive(Clone, Copy, PartialEq)]
+enum Expect {
+    /// Every process and the launcher ended well.
+    Whole,
+    /// A process was killed; the launcher finished the file.
+    Partial,
+    /// The launcher was killed: no summary section, metadata or attachments.
+    Unfinished,
+}
+
+/// Runs `tests/python/check_mcap.py` on `run_dir` (with the tool frame's forward kinematics);
+/// returns its one-line report.
+fn check_mcap(run_dir: &Path, expect: Expect) -> String {
     let python = python_with_mcap();
+    let fk = tool_frame_kinematics(run_dir);
     let mut cmd = Command::new(python);
     cmd.current_dir(workspace_root()).arg(workspace_root().join("tests/python/check_mcap.py")).arg(run_dir);
-    if partial {
-        cmd.arg("--partial");
+    cmd.arg("--tool-fk").arg(&fk);
+    match expect {
+        Expect::Whole => {}
+        Expect::Partial => {
+            cmd.arg("--partial");
+        }
+        Expect::Unfinished => {
+            cmd.arg("--unfinished");
+        }
     }
     let out = python::run_ok(&mut cmd, "check_mcap.py");
     let line = String::from_utf8_lossy(&out.stdout).trim().to_owned();
     assert!(line.starts_with("check_mcap: OK"), "{line}");
     eprintln!("{line}");
     line
+}
+
+/// Writes `tool0_fk.csv` beside the run folder: the world position of the tool frame for each
+/// `telemetry.csv` row, by the plant's forward kinematics of the row's state; returns its path.
+fn tool_frame_kinematics(run_dir: &Path) -> PathBuf {
+    use nalgebra::Quaternion;
+    use plant::math::{UnitQuaternion, Vector3};
+    let model: plant::model::ArmModel<{ ipc_types::JOINT_COUNT }> =
+        plant::model::ArmModel::from_urdf_file(workspace_root().join("models/space_arm.urdf")).expect("the URDF loads");
+    let tool = model.link_frame("tool0").expect("the URDF has tool0").clone();
+    let mut reader = csv::Reader::from_path(run_dir.join("telemetry.csv")).expect("telemetry.csv");
+    let header = reader.headers().expect("a header").clone();
+    let at = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let (t, p, o, q) = (at("t_s"), at("base_px_m"), at("base_qw"), at("q1_rad"));
+    let mut out = String::from("t_s,x_m,y_m,z_m\n");
+    for record in reader.records() {
+        let Ok(record) = record else { break };
+        let v = |i: usize| record[i].parse::<f64>().expect("a number");
+        let state = plant::state::State {
+            base_position: Vector3::new(v(p), v(p + 1), v(p + 2)),
+            base_orientation: UnitQuaternion::from_quaternion(Quaternion::new(v(o), v(o + 1), v(o + 2), v(o + 3))),
+            q: std::array::from_fn::<f64, { ipc_types::JOINT_COUNT }, _>(|j| v(q + j)).into(),
+            ..Default::default()
+        };
+        let pose = plant::kinematics::body_poses(&model, &state).link(&tool).expect("tool0 is on the arm");
+        let w = pose.origin;
+        out.push_str(&format!("{},{:?},{:?},{:?}\n", &record[t], w.x, w.y, w.z));
+    }
+    let path = run_dir.with_file_name(format!("{}-tool0_fk.csv", run_dir.file_name().unwrap().to_string_lossy()));
+    std::fs::write(&path, out).expect("write the forward kinematics");
+    path
 }
 
 /// The launcher, with the process binaries built first; it need not call cargo.
@@ -73,9 +126,10 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
     assert!(dir.join("round_trip.hgrm").is_file());
     assert_eq!(rows(&dir.join("telemetry.csv")), 40_000);
 
-    let line = check_mcap(&dir, false);
+    let line = check_mcap(&dir, Expect::Whole);
     assert!(line.contains("/plant/state 40000") && line.contains("/controller/step 40000"), "{line}");
-    assert!(line.contains("time base simulated") && line.contains("5 attachment(s)"), "{line}");
+    assert!(line.contains("/tf 40000") && line.contains("/robot_description 1"), "{line}");
+    assert!(line.contains("time base simulated") && line.contains("6 attachment(s)"), "{line}");
 
     // The same folder exported again gives the same file, but for the scenario's path (given
     // absolute here, relative to the workspace by the launcher above).
@@ -94,7 +148,7 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
     let written = bench::mcap_export::export(&dir, &info, &again).expect("export");
     let took = started.elapsed();
     assert!(written.notes.is_empty(), "{:?}", written.notes);
-    assert_eq!(written.messages.values().sum::<u64>(), 160_000, "{:?}", written.messages);
+    assert_eq!(written.messages.values().sum::<u64>(), 200_001, "{:?}", written.messages);
     let first = std::fs::metadata(dir.join("run.mcap")).unwrap().len();
     let extra = (scenario.to_str().unwrap().len() - "scenarios/s1.toml".len()) as u64;
     assert_eq!(written.bytes, first + extra, "exporting the same folder twice gave files of different sizes");
@@ -104,19 +158,32 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
     );
 }
 
-/// The pid of the `controller run` process writing into `run_dir`, found by its command line.
-fn controller_pid(run_dir: &Path) -> Option<i32> {
+/// The pids of the pair's processes (`plant`, `controller run`) writing into `run_dir`, found by
+/// their command lines, with their names.
+fn pair_pids(run_dir: &Path) -> Vec<(&'static str, i32)> {
     let wanted = run_dir.as_os_str().as_encoded_bytes();
-    for entry in std::fs::read_dir("/proc").ok()?.flatten() {
+    let mut found = Vec::new();
+    let Ok(entries) = std::fs::read_dir("/proc") else { return found };
+    for entry in entries.flatten() {
         let Some(pid) = entry.file_name().to_str().and_then(|s| s.parse::<i32>().ok()) else { continue };
         let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else { continue };
         let args: Vec<&[u8]> = cmdline.split(|b| *b == 0).collect();
-        let is_controller = args.first().is_some_and(|a| Path::new(OsStr::from_bytes(a)).ends_with("controller"));
-        if is_controller && args.get(1) == Some(&&b"run"[..]) && args.contains(&wanted) {
-            return Some(pid);
+        if !args.contains(&wanted) {
+            continue;
+        }
+        let program = args.first().map(|a| Path::new(OsStr::from_bytes(a)));
+        if program.is_some_and(|p| p.ends_with("controller")) && args.get(1) == Some(&&b"run"[..]) {
+            found.push(("controller", pid));
+        } else if program.is_some_and(|p| p.ends_with("plant")) {
+            found.push(("plant", pid));
         }
     }
-    None
+    found
+}
+
+/// The pid of the `controller run` process writing into `run_dir`.
+fn controller_pid(run_dir: &Path) -> Option<i32> {
+    pair_pids(run_dir).into_iter().find(|(name, _)| *name == "controller").map(|(_, pid)| pid)
 }
 
 /// Waits for `child` at most `limit`; kills it and fails if it takes longer.
@@ -135,19 +202,36 @@ fn wait_at_most(child: &mut Child, limit: Duration, what: &str) -> std::process:
     }
 }
 
+/// Starts the launcher on 10 s of S1 in real time (without real-time settings) into `out`, its
+/// standard output and error going to `output`.
+fn ten_second_run(out: &Path, output: fn() -> Stdio) -> Child {
+    launcher()
+        .arg(workspace_root().join("scenarios/s1.toml"))
+        .args(["--duration-s", "10", "--no-rt", "--no-progress", "--out"])
+        .arg(out)
+        .stdout(output())
+        .stderr(output())
+        .spawn()
+        .expect("start the launcher")
+}
+
+/// Waits until `run_dir/telemetry.csv` has more than `lines` lines, failing if the launcher ends
+/// first or it takes over 60 s.
+fn wait_for_telemetry(run_dir: &Path, lines: usize, launch: &mut Child) {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !std::fs::read_to_string(run_dir.join("telemetry.csv")).is_ok_and(|t| t.lines().count() > lines) {
+        assert!(Instant::now() < deadline, "the pair did not get going within 60 s");
+        assert!(launch.try_wait().unwrap().is_none(), "the launcher ended early");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 #[test]
 fn a_real_time_run_whose_controller_is_killed_still_gets_a_finished_run_mcap_of_what_the_csvs_hold() {
     let _guard = serial();
     let out = scratch_dir("mcap_controller_killed");
     let run_dir = out.join("pair0");
-    let mut launch = launcher()
-        .arg(workspace_root().join("scenarios/s1.toml"))
-        .args(["--duration-s", "10", "--no-rt", "--no-progress", "--out"])
-        .arg(&out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start the launcher");
+    let mut launch = ten_second_run(&out, Stdio::piped);
     let mut stdout = launch.stdout.take().unwrap();
     let mut stderr = launch.stderr.take().unwrap();
     let stdout = std::thread::spawn(move || {
@@ -161,17 +245,9 @@ fn a_real_time_run_whose_controller_is_killed_still_gets_a_finished_run_mcap_of_
         s
     });
 
-    // About 2 s in: the controller is found, and the plant has written a second of telemetry.
-    let deadline = Instant::now() + Duration::from_secs(60);
-    let pid = loop {
-        let running = std::fs::read_to_string(run_dir.join("telemetry.csv")).is_ok_and(|t| t.lines().count() > 1000);
-        if let (true, Some(pid)) = (running, controller_pid(&run_dir)) {
-            break pid;
-        }
-        assert!(Instant::now() < deadline, "the pair did not get going within 60 s");
-        assert!(launch.try_wait().unwrap().is_none(), "the launcher ended early");
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    // About 2 s in: the plant has written a second of telemetry, and the controller is found.
+    wait_for_telemetry(&run_dir, 1000, &mut launch);
+    let pid = controller_pid(&run_dir).expect("the controller runs");
     std::thread::sleep(Duration::from_secs(1));
     // SAFETY: kill has no memory preconditions; the pid is the controller's, found just now.
     assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0, "cannot kill the controller");
@@ -193,10 +269,109 @@ fn a_real_time_run_whose_controller_is_killed_still_gets_a_finished_run_mcap_of_
     assert!(logged > 0 && logged < 10_000, "controller.csv has {logged} rows");
 
     // The Python reader: summary section present, one message per CSV row, values equal.
-    let line = check_mcap(&run_dir, true);
+    let line = check_mcap(&run_dir, Expect::Partial);
     assert!(line.contains(&format!("/plant/state {telemetry},")), "telemetry.csv has {telemetry} rows: {line}");
-    assert!(line.contains(&format!("/controller/step {logged} ")), "controller.csv has {logged} rows: {line}");
+    assert!(line.contains(&format!("/controller/step {logged},")), "controller.csv has {logged} rows: {line}");
     assert!(line.contains("time base clock_monotonic"), "{line}");
+}
+
+#[test]
+fn a_launcher_killed_mid_run_leaves_a_run_mcap_readable_up_to_the_kill() {
+    let _guard = serial();
+    let out = scratch_dir("mcap_launcher_killed");
+    let run_dir = out.join("pair0");
+    let mut launch = ten_second_run(&out, Stdio::null);
+    // About 3 s in, the recorder has written several chunks.
+    wait_for_telemetry(&run_dir, 3000, &mut launch);
+    let pids = pair_pids(&run_dir);
+    assert_eq!(pids.len(), 2, "the pair's processes: {pids:?}");
+    launch.kill().expect("SIGKILL the launcher");
+    launch.wait().unwrap();
+    // Its processes are told to stop when it dies (PR_SET_PDEATHSIG): wait for them to be gone.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !pair_pids(&run_dir).is_empty() {
+        assert!(Instant::now() < deadline, "the pair outlived its launcher by 60 s");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+
+    let line = check_mcap(&run_dir, Expect::Unfinished);
+    let states: u64 = line
+        .split("/plant/state ")
+        .nth(1)
+        .and_then(|rest| rest.split(',').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no /plant/state count: {line}"));
+    assert!(states >= 1000, "the recording holds only {states} cycles of the 3000 before the kill: {line}");
+}
+
+/// Runs S1 with `options`, serving it live on 127.0.0.1:`port`, into `out`.
+fn serving_foxglove(options: &[&str], port: u16, out: &Path) -> std::process::Output {
+    launcher()
+        .arg("scenarios/s1.toml")
+        .args(options)
+        .args(["--no-progress", "--foxglove", &format!("127.0.0.1:{port}"), "--out"])
+        .arg(out)
+        .output()
+        .expect("run the launcher")
+}
+
+#[test]
+fn a_foxglove_websocket_client_decodes_the_live_tf_and_state_of_a_five_second_run() {
+    let _guard = serial();
+    let out = scratch_dir("foxglove_live");
+    let run_dir = out.join("pair0");
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let python = python::venv_with(&["websockets>=12,<16", "protobuf>=5,<8"]);
+    // 50 Hz of a 1 kHz run: every 20th cycle. The client retries until the server is up.
+    let client = Command::new(python)
+        .arg(workspace_root().join("tests/python/foxglove_live_client.py"))
+        .arg(port.to_string())
+        .arg(&run_dir)
+        .args(["20", "0.001"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start the WebSocket client");
+    let run = serving_foxglove(&["--duration-s", "5", "--no-rt"], port, &out);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "launcher failed:\n{stderr}");
+    assert!(stderr.contains(&format!("Foxglove live on ws://127.0.0.1:{port}")), "{stderr}");
+    let client = client.wait_with_output().expect("the client ends when the server closes");
+    let said = String::from_utf8_lossy(&client.stdout).trim().to_owned();
+    assert!(client.status.success(), "client: {said}\n{}", String::from_utf8_lossy(&client.stderr));
+    let report: serde_json::Value = serde_json::from_str(&said).expect("the client's JSON line");
+    let cycles = report["cycles"].as_u64().expect("cycles");
+    let expected = cycles.div_ceil(20);
+    for topic in ["/tf", "/plant/state"] {
+        let decoded = report["decoded"][topic].as_u64().unwrap_or(0);
+        assert!(
+            decoded * 10 >= expected * 9,
+            "{topic}: {decoded} of the {expected} messages of a {cycles}-cycle run decoded (at least 90 % wanted): {said}"
+        );
+    }
+    eprintln!("live: {said}");
+}
+
+#[test]
+fn a_taken_foxglove_port_stops_the_run_before_any_process_starts() {
+    let _guard = serial();
+    let out = scratch_dir("foxglove_port_taken");
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port();
+    let run = serving_foxglove(&["--lockstep", "--duration-s", "1"], port, &out);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(&format!("--foxglove 127.0.0.1:{port}: cannot serve")), "{stderr}");
+    assert!(!out.join("pair0/telemetry.csv").exists(), "a process ran although the port was taken");
+    // And what --foxglove does not go with is refused before anything starts.
+    let refused = launcher()
+        .args(["scenarios/s1.toml", "--lockstep", "--no-mcap", "--foxglove", "--out"])
+        .arg(out.join("no-mcap"))
+        .output()
+        .expect("run the launcher");
+    assert_eq!(refused.status.code(), Some(2), "{}", String::from_utf8_lossy(&refused.stderr));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--no-mcap"));
+    drop(taken);
 }
 
 #[test]
@@ -217,9 +392,9 @@ fn a_run_without_mcap_can_be_exported_afterwards() {
     assert_eq!(export.status.code(), Some(0), "{stderr}");
     assert!(stderr.contains("wrote") && stderr.contains("lockstep mode"), "{stderr}");
     assert!(!dir.join("run.mcap.partial").exists(), "the temporary file was left behind");
-    let line = check_mcap(&dir, false);
+    let line = check_mcap(&dir, Expect::Whole);
     assert!(line.contains("/plant/state 2000") && line.contains("/controller/step 2000"), "{line}");
-    assert!(line.contains("time base simulated") && line.contains("5 attachment(s)"), "{line}");
+    assert!(line.contains("time base simulated") && line.contains("6 attachment(s)"), "{line}");
 
     // The pair's name comes from summary.json, as the launcher would have written it.
     let summary: serde_json::Value =

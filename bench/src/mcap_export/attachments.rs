@@ -1,10 +1,34 @@
-//! The attachments: every `*.hgrm` histogram of the run folder, as the text file it is.
+//! The attachments: the scenario's URDF and every `*.hgrm` histogram of the run folder, as the
+//! text files they are.
 
 use super::ExportError;
 use super::writer::Out;
-use mcap::Attachment;
+use foxglove::McapAttachment as Attachment;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
+
+/// Attaches the URDF `text` of the file `path`, stamped `log_time`; returns its name.
+pub(super) fn attach_urdf(out: &mut Out, path: &Path, text: &str, log_time: u64) -> Result<String, ExportError> {
+    let name = path.file_name().map_or_else(|| "model.urdf".to_owned(), |n| n.to_string_lossy().into_owned());
+    let attachment = Attachment {
+        log_time,
+        create_time: modified_ns(path),
+        name: name.clone(),
+        media_type: "application/xml".to_owned(),
+        data: Cow::Borrowed(text.as_bytes()),
+    };
+    out.attach(&attachment)?;
+    Ok(name)
+}
+
+/// When `path` was last modified, ns since the epoch (0 if unknown).
+fn modified_ns(path: &Path) -> u64 {
+    std::fs::metadata(path)
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
+}
 
 /// Attaches the run folder's histograms, stamped `log_time` (the last message's); returns their
 /// names. A file that cannot be read is noted and left out.
@@ -24,11 +48,7 @@ pub(super) fn attach_histograms(
                 continue;
             }
         };
-        let create_time = std::fs::metadata(&hgrm)
-            .and_then(|m| m.modified())
-            .ok()
-            .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-            .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX));
+        let create_time = modified_ns(&hgrm);
         let attachment = Attachment {
             log_time,
             create_time,

@@ -3,26 +3,27 @@
 
 use super::JOINTS;
 use super::csv_rows::Rows;
-use serde::Serialize;
+use super::plant_state::joints;
+use foxglove::Encode;
 
 /// A message of [`TOPIC_CONTROLLER_STEP`](super::TOPIC_CONTROLLER_STEP).
-#[derive(Debug, Serialize)]
-pub(super) struct ControllerStep<'a> {
+#[derive(Debug, Clone, Encode)]
+pub(super) struct ControllerStep {
     cycle: u64,
     t: f64,
     status: u64,
-    q_err: &'a [f64],
-    x: &'a [f64],
-    omega: &'a [f64],
-    alpha_q: &'a [f64],
-    alpha_x: &'a [f64],
-    tau: &'a [f64],
+    q_err: [f64; JOINTS],
+    x: [f64; JOINTS],
+    omega: [f64; JOINTS],
+    alpha_q: [f64; JOINTS],
+    alpha_x: [f64; JOINTS],
+    tau: [f64; JOINTS],
 }
 
-impl<'a> ControllerStep<'a> {
+impl ControllerStep {
     /// From a row of `cycle,t_s,status` and six groups of [`JOINTS`] (the CSV's order).
-    pub(super) fn from_row(r: &'a [f64]) -> Self {
-        let group = |g: usize| &r[3 + g * JOINTS..3 + (g + 1) * JOINTS];
+    pub(super) fn from_row(r: &[f64]) -> Self {
+        let group = |g: usize| joints(&r[3 + g * JOINTS..]);
         Self {
             cycle: r[0] as u64,
             t: r[1],

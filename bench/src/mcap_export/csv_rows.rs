@@ -1,8 +1,9 @@
 //! Reading a record file row by row, only the current row in memory; a missing file or column,
 //! or a cut or unreadable row, ends the file with a note instead of an error.
 
+use super::follow::{Follow, WriterExited};
 use std::fs::File;
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 use std::str::FromStr;
 
@@ -10,7 +11,7 @@ use std::str::FromStr;
 pub(super) struct Rows<T> {
     file: &'static str,
     /// `None` once the file ended, or could not be read further.
-    reader: Option<BufReader<File>>,
+    reader: Option<BufReader<Box<dyn Read + Send>>>,
     line: String,
     /// Line number of the current row (the header is line 1).
     pub(super) line_no: u64,
@@ -20,6 +21,8 @@ pub(super) struct Rows<T> {
     picks: Vec<Option<usize>>,
     /// The wanted columns of the current row.
     values: Vec<T>,
+    /// Byte ranges of the current row's cells in `line`.
+    cells: Vec<(usize, usize)>,
     current: bool,
     /// Rows read so far, the current one included.
     pub(super) count: u64,
@@ -27,12 +30,14 @@ pub(super) struct Rows<T> {
 
 impl<T: FromStr + Copy + Default> Rows<T> {
     /// Opens `dir/file` and reads its first row. A missing file or column is noted, and the file
-    /// then has no rows.
+    /// then has no rows. With `writer`, the file is followed as it grows until that process has
+    /// exited ([`Follow`]); without, it is read as it is.
     pub(super) fn open(
         dir: &Path,
         file: &'static str,
         wanted: &[&str],
         optional: &[&str],
+        writer: Option<&WriterExited>,
         notes: &mut Vec<String>,
     ) -> Self {
         let mut rows = Self {
@@ -43,11 +48,16 @@ impl<T: FromStr + Copy + Default> Rows<T> {
             width: 0,
             picks: Vec::new(),
             values: vec![T::default(); wanted.len()],
+            cells: Vec::new(),
             current: false,
             count: 0,
         };
-        let mut reader = match File::open(dir.join(file)) {
-            Ok(f) => BufReader::new(f),
+        let opened: std::io::Result<Box<dyn Read + Send>> = match writer {
+            None => File::open(dir.join(file)).map(|f| Box::new(f) as Box<dyn Read + Send>),
+            Some(exited) => Ok(Box::new(Follow::new(dir.join(file), exited.clone()))),
+        };
+        let mut reader = match opened {
+            Ok(f) => BufReader::with_capacity(1 << 16, f),
             Err(e) => {
                 notes.push(format!("{file}: cannot open ({e}); its channel has no messages"));
                 return rows;
@@ -56,6 +66,10 @@ impl<T: FromStr + Copy + Default> Rows<T> {
         let mut header = String::new();
         match reader.read_line(&mut header) {
             Ok(_) if header.ends_with('\n') => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                notes.push(format!("{file}: cannot open ({e}); its channel has no messages"));
+                return rows;
+            }
             Ok(_) => {
                 notes.push(format!("{file}: no header line; its channel has no messages"));
                 return rows;
@@ -117,11 +131,19 @@ impl<T: FromStr + Copy + Default> Rows<T> {
             self.stop();
             return false;
         }
-        let cells: Vec<&str> = self.line.trim_end_matches(['\n', '\r']).split(',').collect();
-        if cells.len() != self.width {
+        // The cells' byte ranges, in a buffer kept from row to row (no allocation per row).
+        let line = self.line.trim_end_matches(['\n', '\r']);
+        self.cells.clear();
+        let mut start = 0;
+        for (at, _) in line.match_indices(',') {
+            self.cells.push((start, at));
+            start = at + 1;
+        }
+        self.cells.push((start, line.len()));
+        if self.cells.len() != self.width {
             notes.push(format!(
                 "{file} line {n}: {} cells, the header has {}; the rows from there on are left out",
-                cells.len(),
+                self.cells.len(),
                 self.width
             ));
             self.stop();
@@ -130,17 +152,21 @@ impl<T: FromStr + Copy + Default> Rows<T> {
         for (value, pick) in self.values.iter_mut().zip(&self.picks) {
             *value = match pick {
                 None => T::default(),
-                Some(i) => match cells[*i].parse() {
-                    Ok(v) => v,
-                    Err(_) => {
-                        notes.push(format!(
-                            "{file} line {n}: {:?} is not a number; the rows from there on are left out",
-                            cells[*i]
-                        ));
-                        self.stop();
-                        return false;
+                Some(i) => {
+                    let (a, b) = self.cells[*i];
+                    match line[a..b].parse() {
+                        Ok(v) => v,
+                        Err(_) => {
+                            notes.push(format!(
+                                "{file} line {n}: {:?} is not a number; the rows from there on are left out",
+                                &line[a..b]
+                            ));
+                            self.current = false;
+                            self.reader = None;
+                            return false;
+                        }
                     }
-                },
+                }
             };
         }
         self.current = true;
@@ -161,7 +187,7 @@ mod tests {
         std::fs::write(dir.join("b.csv"), "n,m\n1,2\n3,x\n5,6\n").unwrap();
         let mut notes = Vec::new();
         for (file, rows) in [("a.csv", 2), ("b.csv", 1)] {
-            let mut r = Rows::<f64>::open(&dir, file, &["m"], &[], &mut notes);
+            let mut r = Rows::<f64>::open(&dir, file, &["m"], &[], None, &mut notes);
             let mut n = 0;
             while r.row().is_some() {
                 n += 1;

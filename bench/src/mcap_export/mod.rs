@@ -1,28 +1,35 @@
-//! `run.mcap`: one run folder's records as an [MCAP](https://mcap.dev) file, for Foxglove and
-//! PlotJuggler.
+//! `run.mcap`: one run's records as an [MCAP](https://mcap.dev) file written with the Foxglove SDK,
+//! for Foxglove (3D view of the arm and plots) and PlotJuggler, and the same channels live.
 //!
-//! The launcher writes it after the pair's processes have exited, from the files of the run folder,
-//! so it is always a finished file (summary section included) and holds exactly what the CSV files
-//! hold, also when the run ended by Ctrl-C or by the death of a process.
+//! The launcher records it **while the run goes on** ([`Recording`]): a normal-priority thread
+//! reads the rows the processes' record writer threads append to the run folder's CSV files
+//! (every 100 ms, [`follow`]), and logs each as it comes, so the file is finished moments after
+//! the loop is. One file holds both processes' records, so it is written by the one process that
+//! sees both (the launcher), from what their writer threads stream. `launch --export-mcap` writes
+//! the same file afterwards from a finished run folder ([`write_run_mcap`]). Either way it holds
+//! exactly what the CSV files hold, also when the run ended by Ctrl-C or by the death of a process.
 //!
 //! # Channels
 //!
-//! Every channel has a JSON-schema schema (`jsonschema`) and JSON messages (`json`): PlotJuggler
-//! skips channels without a schema, and Foxglove derives its message paths from the schema.
+//! Every message is protobuf, encoded by the SDK (`#[derive(Encode)]`, whose schema is a
+//! `FileDescriptorSet`; `/tf` is Foxglove's well-known `foxglove.FrameTransforms`). Foxglove and
+//! PlotJuggler both open protobuf MCAP channels; an f64 is its 8 bytes, so a reader gets the very
+//! value of the CSV, `+inf` included (`alpha_q` of the traditional PPC). A latency a cycle does not
+//! have is an absent proto3 `optional` field, not a 0.
 //!
 //! | topic | one message per | fields |
 //! | --- | --- | --- |
 //! | [`TOPIC_PLANT_STATE`] | `telemetry.csv` row | `t`, `base_position.{x,y,z}`, `base_orientation.{w,x,y,z}`, `base_linear_velocity.{x,y,z}`, `base_angular_velocity.{x,y,z}`, `q[0..6]`, `qd[0..6]` |
 //! | [`TOPIC_PLANT_APPLIED`] | `telemetry.csv` row | `t`, `joint_torque[0..6]`, `base_torque[0..3]` (x, y, z) |
 //! | [`TOPIC_CONTROLLER_STEP`] | `controller.csv` row | `cycle`, `t`, `status`, `q_err`, `x`, `omega`, `alpha_q`, `alpha_x`, `tau` (arrays of 6) |
-//! | [`TOPIC_TIMING`] | `timing.csv` row | `cycle`, `round_trip_ns`, `compute_ns`, `sensor_one_way_ns`, `torque_one_way_ns`, `wake_lateness_ns`, `missed`, `rejected`, `stalled`, `status` |
+//! | [`TOPIC_TIMING`] | `timing.csv` row | `cycle`, optional `round_trip_ns`, `compute_ns`, `sensor_one_way_ns`, `torque_one_way_ns`, `wake_lateness_ns`; `missed`, `rejected`, `stalled`, `status` |
+//! | [`TOPIC_TF`] | `telemetry.csv` row | `transforms`: `world` → base, each joint's parent → child link, each fixed frame (`tool0`) |
+//! | [`TOPIC_ROBOT_DESCRIPTION`] | run (the first cycle) | `data`: the URDF text |
 //!
 //! Array index `i` is joint `i + 1` of the CSV columns (6 = [`ipc_types::JOINT_COUNT`] joints).
-//! Numbers are the CSV's numbers: floats are printed in their shortest round-trip form, so a
-//! reader gets the very `f64` the CSV holds. A non-finite float (`alpha_q` of the traditional PPC
-//! is `+inf`) cannot be JSON and is `null`. The latencies are those of
-//! [`crate::summary::latency_samples`]: `null` for the four answer latencies of a missed or
-//! rejected cycle, and for `wake_lateness_ns` in lockstep.
+//! The latencies are those of [`crate::summary::latency_samples`]: absent for the four answer
+//! latencies of a missed or rejected cycle, and for `wake_lateness_ns` in lockstep. The `/tf`
+//! transforms come from the plant's own kinematics ([`plant::kinematics`]) of the row's state.
 //!
 //! # Times
 //!
@@ -35,38 +42,44 @@
 //! # Metadata and attachments
 //!
 //! Metadata records `run` (mode, law, time base, pair, cycles, period, versions), `scenario` (the
-//! scenario file's TOML text) and `realtime` (what each process got); attachments: every `*.hgrm`
-//! histogram of the run folder.
+//! scenario file's TOML text) and `realtime` (what each process got); attachments: the URDF and
+//! every `*.hgrm` histogram of the run folder.
 //!
 //! # Where each part is written
 //!
-//! The writer and its channels are in `writer`, their JSON schemas in `schemas`; each channel's
-//! message in a file of its own (`plant_state`, `plant_applied`, `controller_step`, `timing`),
-//! read from the CSV files row by row (`csv_rows`) and stamped by the log-time clock (`clock`);
-//! the metadata records in `metadata`, the histograms in `attachments`. The size of the file and
-//! the time it takes are in `docs/performance.md` ("MCAP size and write time"); how to read it in
-//! `docs/records-and-viewers.md`.
+//! The writer and its channels are in `writer`, the live server in `live`; each channel's message
+//! in a file of its own (`plant_state`, `plant_applied`, `controller_step`, `timing`, `frames`),
+//! read from the CSV files row by row (`csv_rows`, `follow`) and stamped by the log-time clock
+//! (`clock`); the metadata records in `metadata`, the attachments in `attachments`. The size of
+//! the file and the time it takes are in `docs/performance.md` ("MCAP size and write time"); how
+//! to read it in `docs/records-and-viewers.md`.
 
 mod attachments;
 mod clock;
 mod controller_step;
 mod csv_rows;
+mod follow;
+mod frames;
+pub mod live;
 mod metadata;
 mod plant_applied;
 mod plant_state;
-mod schemas;
 mod timing;
 mod writer;
 
 use clock::Clock;
 use controller_step::ControllerStep;
 use csv_rows::Rows;
+pub use follow::WriterExited;
+pub use frames::WORLD_FRAME;
+use frames::{RobotDescription, RunModel};
+use live::Live;
 use plant_applied::PlantApplied;
 use plant_state::PlantState;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use timing::{CycleTiming, T_CYCLE, T_WAKE, TIMING_COLUMNS, TIMING_OPTIONAL};
-use writer::{Out, Topic};
+use writer::Out;
 
 /// File name of the MCAP file in a run folder.
 pub const FILE_NAME: &str = "run.mcap";
@@ -78,8 +91,13 @@ pub const TOPIC_PLANT_APPLIED: &str = "/plant/applied";
 pub const TOPIC_CONTROLLER_STEP: &str = "/controller/step";
 /// Each cycle's latencies and flags (from `timing.csv`).
 pub const TOPIC_TIMING: &str = "/timing";
-/// The topics in the order they are written within a cycle.
-pub const TOPICS: [&str; 4] = [TOPIC_PLANT_STATE, TOPIC_PLANT_APPLIED, TOPIC_TIMING, TOPIC_CONTROLLER_STEP];
+/// Where every URDF link is, each cycle (`foxglove.FrameTransforms`).
+pub const TOPIC_TF: &str = "/tf";
+/// The URDF of the arm, once (Foxglove's 3D panel loads the arm from it).
+pub const TOPIC_ROBOT_DESCRIPTION: &str = "/robot_description";
+/// The topics, in the order of `writer::Topic`.
+pub const TOPICS: [&str; 6] =
+    [TOPIC_PLANT_STATE, TOPIC_PLANT_APPLIED, TOPIC_TIMING, TOPIC_CONTROLLER_STEP, TOPIC_TF, TOPIC_ROBOT_DESCRIPTION];
 
 /// Joints of the arm (the wire contract's).
 const JOINTS: usize = ipc_types::JOINT_COUNT;
@@ -134,9 +152,9 @@ pub enum ExportError {
     Write {
         /// The file.
         path: PathBuf,
-        /// What the MCAP writer said.
+        /// What the SDK's MCAP writer said.
         #[source]
-        source: mcap::McapError,
+        source: foxglove::FoxgloveError,
     },
     /// The file's last bytes could not be written out.
     #[error("cannot write {}: {source}", path.display())]
@@ -147,15 +165,9 @@ pub enum ExportError {
         #[source]
         source: std::io::Error,
     },
-    /// A message could not be encoded as JSON.
-    #[error("cannot encode a {topic} message as JSON: {source}")]
-    Encode {
-        /// The message's topic.
-        topic: &'static str,
-        /// What the encoder said.
-        #[source]
-        source: serde_json::Error,
-    },
+    /// The recorder thread could not be started, or it panicked.
+    #[error("the run.mcap recorder thread: {0}")]
+    Thread(String),
     /// The finished file could not be given its name.
     #[error("cannot rename {} to {}: {source}", from.display(), to.display())]
     Rename {
@@ -169,26 +181,24 @@ pub enum ExportError {
     },
 }
 
-/// Writes `run.mcap` into the run folder `dir` (see [`export`]).
+/// Writes `run.mcap` into the run folder `dir` from its finished files (see [`export`]).
 pub fn write_run_mcap(dir: &Path, info: &RunInfo) -> Result<McapSummary, ExportError> {
     export(dir, info, &dir.join(FILE_NAME))
 }
 
-/// Writes the records of the run folder `dir` as MCAP to `out`.
+/// Writes the records of the finished run folder `dir` as MCAP to `out`.
 ///
 /// Missing or cut records are not an error: a channel whose file is missing has no messages, a
 /// file is read up to its first incomplete or unreadable row, and each such case is named in
 /// [`McapSummary::notes`]. The error is for a file that cannot be written. The file is written
 /// under a temporary name and renamed when finished, so `out` never holds a half-written file.
 pub fn export(dir: &Path, info: &RunInfo, out: &Path) -> Result<McapSummary, ExportError> {
-    let partial = out.with_extension("mcap.partial");
-    let result = export_to(dir, info, &partial).and_then(|summary| {
-        std::fs::rename(&partial, out).map_err(|source| ExportError::Rename {
-            from: partial.clone(),
-            to: out.to_owned(),
-            source,
-        })?;
-        Ok(McapSummary { path: out.to_owned(), ..summary })
+    let partial = partial_path(out);
+    let result = Out::create(&partial, None).and_then(|mut file| {
+        let mut notes = Vec::new();
+        let mut model = RunModel::load(&info.scenario, &mut notes);
+        let clock = write_messages(dir, info, &mut file, model.as_mut(), None, &mut notes);
+        finish_file(Streamed { out: file, clock, notes, model }, dir, info, &partial, out)
     });
     if result.is_err() {
         let _ = std::fs::remove_file(&partial);
@@ -196,31 +206,143 @@ pub fn export(dir: &Path, info: &RunInfo, out: &Path) -> Result<McapSummary, Exp
     result
 }
 
-/// Writes the whole file to `path`: the messages, then the metadata (the counts are known by
-/// then), then the histograms, then the summary section.
-fn export_to(dir: &Path, info: &RunInfo, path: &Path) -> Result<McapSummary, ExportError> {
-    let mut notes = Vec::new();
-    let mut out = Out::create(path)?;
-    let clock = write_messages(dir, info, &mut out, &mut notes)?;
-    // `Topic` discriminants are indexes into TOPICS.
-    let messages: BTreeMap<String, u64> = TOPICS.iter().map(|t| (*t).to_owned()).zip(out.counts).collect();
-    metadata::write(&mut out, dir, info, &clock, &messages, &mut notes)?;
-    let attachments = attachments::attach_histograms(&mut out, dir, clock.last.unwrap_or(0), &mut notes)?;
-    let bytes = out.finish()?;
-    Ok(McapSummary { path: path.to_owned(), messages, attachments, notes, bytes })
+/// Where a file is written before it is finished and given its name.
+fn partial_path(out: &Path) -> PathBuf {
+    out.with_extension("mcap.partial")
 }
 
-/// Writes every channel's messages, merging the three CSV files cycle by cycle; returns the clock
-/// that stamped them (its time base and last log time are for the metadata and attachments).
-fn write_messages(dir: &Path, info: &RunInfo, out: &mut Out, notes: &mut Vec<String>) -> Result<Clock, ExportError> {
+/// The processes whose files a recording follows.
+struct Writers {
+    /// Writes `telemetry.csv` and `timing.csv`.
+    plant: WriterExited,
+    /// Writes `controller.csv`.
+    controller: WriterExited,
+}
+
+/// What the recorder thread hands back: the file with its messages written.
+struct Streamed {
+    out: Out,
+    clock: Clock,
+    notes: Vec<String>,
+    model: Option<RunModel>,
+}
+
+/// `run.mcap` being written while the run goes on: a thread follows the run folder's record
+/// files as the processes' writer threads append to them, and logs every row as it arrives
+/// (to the live server too, with `--foxglove`). [`Recording::finish`], once both processes have
+/// exited, adds the metadata and attachments and closes the file.
+pub struct Recording {
+    thread: std::thread::JoinHandle<Streamed>,
+    /// Set when the plant has exited.
+    pub plant: WriterExited,
+    /// Set when the controller has exited.
+    pub controller: WriterExited,
+    dir: PathBuf,
+    info: RunInfo,
+}
+
+impl Recording {
+    /// Creates `dir/run.mcap` and starts following `dir`'s record files (which the processes
+    /// may not have created yet). `live` also serves the channels live.
+    ///
+    /// The file has its name from the start, as a recorder's does: a launcher killed mid-run
+    /// leaves a `run.mcap` that holds every chunk written before the kill (without the summary
+    /// section, which readers rebuild by reading it through).
+    pub fn start(dir: &Path, info: &RunInfo, live: Option<Live>) -> Result<Self, ExportError> {
+        let mut out = Out::create(&dir.join(FILE_NAME), live)?;
+        let writers = Writers { plant: WriterExited::default(), controller: WriterExited::default() };
+        let (plant, controller) = (writers.plant.clone(), writers.controller.clone());
+        let (thread_dir, thread_info) = (dir.to_owned(), info.clone());
+        let thread = std::thread::Builder::new()
+            .name("record-run.mcap".into())
+            .spawn(move || {
+                let mut notes = Vec::new();
+                let mut model = RunModel::load(&thread_info.scenario, &mut notes);
+                let clock =
+                    write_messages(&thread_dir, &thread_info, &mut out, model.as_mut(), Some(&writers), &mut notes);
+                Streamed { out, clock, notes, model }
+            })
+            .map_err(|e| ExportError::Thread(format!("cannot start: {e}")))?;
+        Ok(Self { thread, plant, controller, dir: dir.to_owned(), info: info.clone() })
+    }
+
+    /// Waits for the last rows (both processes must have exited, or be taken as such), writes
+    /// the metadata and the attachments (the histograms, which the launcher writes after the
+    /// run) and closes the file under its name.
+    ///
+    /// A streamed file whose rows hit a cut or unreadable line (a record writer's failed write
+    /// is cut back and written again, which a follower cannot see) is written again from the
+    /// finished files, so `run.mcap` always holds exactly what the CSV files hold.
+    pub fn finish(self) -> Result<McapSummary, ExportError> {
+        self.plant.set();
+        self.controller.set();
+        let streamed = self.thread.join().map_err(|_| ExportError::Thread("it panicked".into()))?;
+        let out = self.dir.join(FILE_NAME);
+        if streamed.notes.iter().any(|n| n.contains("left out")) {
+            drop(streamed.out.finish());
+            return export(&self.dir, &self.info, &out);
+        }
+        finish_file(streamed, &self.dir, &self.info, &out, &out)
+    }
+}
+
+/// Writes the metadata (the counts are known by then), the URDF and the histograms, then the
+/// summary section, and gives the file written as `partial` its name `out` (the same path for a
+/// recording).
+fn finish_file(
+    streamed: Streamed,
+    dir: &Path,
+    info: &RunInfo,
+    partial: &Path,
+    out: &Path,
+) -> Result<McapSummary, ExportError> {
+    let Streamed { out: mut file, clock, mut notes, model } = streamed;
+    clock.note(&mut notes);
+    // `Topic` discriminants are indexes into TOPICS.
+    let messages: BTreeMap<String, u64> = TOPICS.iter().map(|t| (*t).to_owned()).zip(file.counts).collect();
+    metadata::write(&mut file, dir, info, &clock, &messages, &mut notes)?;
+    let last = clock.last.unwrap_or(0);
+    let mut attachments = Vec::new();
+    if let Some(model) = &model {
+        attachments.push(attachments::attach_urdf(&mut file, &model.urdf_path, &model.urdf, last)?);
+    }
+    attachments.extend(attachments::attach_histograms(&mut file, dir, last, &mut notes)?);
+    let bytes = file.finish()?;
+    if partial != out {
+        std::fs::rename(partial, out).map_err(|source| ExportError::Rename {
+            from: partial.to_owned(),
+            to: out.to_owned(),
+            source,
+        })?;
+    }
+    Ok(McapSummary { path: out.to_owned(), messages, attachments, notes, bytes })
+}
+
+/// Writes every channel's messages, merging the three CSV files cycle by cycle (following them
+/// as they grow with `writers`); returns the clock that stamped them (its time base and last log
+/// time are for the metadata and attachments).
+fn write_messages(
+    dir: &Path,
+    info: &RunInfo,
+    out: &mut Out,
+    model: Option<&mut RunModel>,
+    writers: Option<&Writers>,
+    notes: &mut Vec<String>,
+) -> Clock {
     let telemetry_columns: Vec<&str> = plant::telemetry::CSV_HEADER.split(',').collect();
     let controller_header = controller::diagnostics_log::csv_header(JOINTS);
     let controller_columns: Vec<&str> = controller_header.split(',').collect();
-    let mut telemetry = Rows::<f64>::open(dir, "telemetry.csv", &telemetry_columns, &[], notes);
-    let mut timing = Rows::<u64>::open(dir, "timing.csv", &TIMING_COLUMNS, &TIMING_OPTIONAL, notes);
-    let mut steps = Rows::<f64>::open(dir, "controller.csv", &controller_columns, &[], notes);
+    let (plant, controller) = (writers.map(|w| &w.plant), writers.map(|w| &w.controller));
+    let mut telemetry = Rows::<f64>::open(dir, "telemetry.csv", &telemetry_columns, &[], plant, notes);
+    let mut timing = Rows::<u64>::open(dir, "timing.csv", &TIMING_COLUMNS, &TIMING_OPTIONAL, plant, notes);
+    let mut steps = Rows::<f64>::open(dir, "controller.csv", &controller_columns, &[], controller, notes);
 
     let mut clock = Clock::new(info, timing.row().is_some(), notes);
+    let description = model.as_ref().map(|m| RobotDescription { data: m.urdf.clone() });
+    let mut model = model;
+    // The URDF again on the live channel once a second, for a viewer that connects late.
+    let description_every = (1_000_000_000 / info.period_ns.max(1)).max(1);
+    let mut described = false;
     // Each file is in cycle order, and the telemetry row index is its cycle (one row per cycle
     // from 0, written after the cycle's timing row).
     loop {
@@ -229,41 +351,38 @@ fn write_messages(dir: &Path, info: &RunInfo, out: &mut Out, notes: &mut Vec<Str
         let step_cycle = controller_step::cycle_of(&mut steps, notes);
         let Some(k) = [telemetry_cycle, timing_cycle, step_cycle].into_iter().flatten().min() else { break };
         let log_time = clock.log_time(k, timing.row().map(|r| (r[T_CYCLE], r[T_WAKE])));
+        if let Some(description) = &description {
+            if !described {
+                described = true;
+                out.put(log_time, k, description);
+            } else if k.is_multiple_of(description_every) {
+                out.live_only(log_time, description);
+            }
+        }
         if telemetry_cycle == Some(k) {
             let r = telemetry.row().expect("a current row");
-            out.put(Topic::State, log_time, &PlantState::from_row(r))?;
-            out.put(Topic::Applied, log_time, &PlantApplied::from_row(r))?;
+            out.put(log_time, k, &PlantState::from_row(r));
+            out.put(log_time, k, &PlantApplied::from_row(r));
+            if let Some(model) = model.as_deref_mut() {
+                out.put(log_time, k, model.tree.transforms(r, log_time));
+            }
             telemetry.advance(notes);
         }
         if timing_cycle == Some(k) {
-            out.put(Topic::Timing, log_time, &CycleTiming::from_row(timing.row().expect("a current row")))?;
+            out.put(log_time, k, &CycleTiming::from_row(timing.row().expect("a current row")));
             timing.advance(notes);
         }
         if step_cycle == Some(k) {
-            out.put(Topic::Step, log_time, &ControllerStep::from_row(steps.row().expect("a current row")))?;
+            out.put(log_time, k, &ControllerStep::from_row(steps.row().expect("a current row")));
             steps.advance(notes);
         }
     }
-    clock.note(notes);
-    Ok(clock)
+    clock
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn json_numbers_round_trip_and_non_finite_ones_are_null() {
-        let values = [0.1, -0.0, 1e-300, 5e-324, 123456.789, f64::MAX, 2f64.sqrt(), f64::INFINITY, f64::NAN];
-        let text = serde_json::to_string(&values.as_slice()).unwrap();
-        let back: Vec<Option<f64>> = serde_json::from_str(&text).unwrap();
-        for (v, b) in values.iter().zip(back) {
-            match b {
-                Some(b) => assert_eq!(b.to_bits(), v.to_bits(), "{text}"),
-                None => assert!(!v.is_finite(), "{text}"),
-            }
-        }
-    }
 
     fn info(dir: &Path) -> RunInfo {
         RunInfo {

@@ -1,7 +1,7 @@
 //! The messages of [`TOPIC_TIMING`](super::TOPIC_TIMING), one per `timing.csv` row: each cycle's
 //! latencies and flags.
 
-use serde::Serialize;
+use foxglove::Encode;
 
 /// `timing.csv` columns read, and their indexes in a row.
 pub(super) const TIMING_COLUMNS: [&str; 11] = [
@@ -32,7 +32,9 @@ const T_REJECTED: usize = 9;
 const T_STALLED: usize = 10;
 
 /// A message of [`TOPIC_TIMING`](super::TOPIC_TIMING).
-#[derive(Debug, Serialize)]
+/// The latencies a cycle does not have (no answer, no schedule in lockstep) are absent: proto3
+/// `optional` fields, so a reader tells "not measured" from 0.
+#[derive(Debug, Clone, Encode)]
 pub(super) struct CycleTiming {
     cycle: u64,
     round_trip_ns: Option<u64>,

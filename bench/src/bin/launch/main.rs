@@ -61,9 +61,19 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     no_progress: bool,
-    /// Do not write run.mcap (it takes time and disk for a long run; batch runs may skip it).
+    /// Do not write run.mcap (it takes disk for a long run; batch runs may skip it).
     #[arg(long)]
     no_mcap: bool,
+    /// Serve run.mcap's channels live to Foxglove (its WebSocket protocol) on HOST:PORT while the
+    /// run goes on (default 127.0.0.1:8765; port 0 picks a free one). One local pair; not with
+    /// --no-mcap (the recorder feeds it).
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = bench::mcap_export::live::DEFAULT_ADDRESS,
+        conflicts_with_all = ["no_mcap", "remote_controller", "remote_plant"])]
+    foxglove: Option<String>,
+    /// Messages per second of simulated time on each live Foxglove channel (0 < rate <= the
+    /// control rate); run.mcap keeps every cycle.
+    #[arg(long, default_value_t = bench::mcap_export::live::DEFAULT_RATE_HZ, value_name = "HZ", requires = "foxglove")]
+    foxglove_rate_hz: f64,
     /// Do not measure the machine baseline (the wake-up lateness of a 1 ms timer on the pairs'
     /// CPUs, with their placement and policy) before a real-time run.
     #[arg(long)]
@@ -77,7 +87,7 @@ struct Cli {
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = [
         "pairs", "lockstep", "out", "duration_s", "deadline_us", "wait", "spin_us", "no_rt", "no_fifo", "priority",
         "peer_timeout_ms", "stall_timeout_ms", "connect_timeout_s",
-        "no_mcap", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
+        "no_mcap", "foxglove", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
     ])]
     export_mcap: Option<PathBuf>,
     /// Live stream of both processes' records to a UDP receiver (PlotJuggler's UDP JSON source).
@@ -186,6 +196,8 @@ struct Checked {
     /// The iceoryx2 domain, as the console line names it.
     domain: String,
     binaries: pair_process::Binaries,
+    /// `--foxglove`, validated.
+    foxglove: Option<bench::mcap_export::live::LiveServer>,
 }
 
 /// Checks the scenario, the overrides and options, the output folder and the binaries: a run
@@ -231,7 +243,18 @@ fn validate(cli: &Cli) -> Result<Checked, String> {
         ));
     }
     let binaries = pair_process::Binaries::next_to_this_executable(&hosts).map_err(|e| e.to_string())?;
+    let foxglove = match &cli.foxglove {
+        Some(_) if cli.pairs > 1 => {
+            return Err(format!("--foxglove serves one pair; --pairs {} asks for more", cli.pairs));
+        }
+        Some(address) => Some(
+            bench::mcap_export::live::LiveServer::parse(address, cli.foxglove_rate_hz, run_config.period_ns())
+                .map_err(|e| e.to_string())?,
+        ),
+        None => None,
+    };
     Ok(Checked {
+        foxglove,
         scenario_path,
         stem,
         controller_scenario,
@@ -296,10 +319,30 @@ fn start(
     progress: &indicatif::MultiProgress,
 ) -> Result<(Vec<RunningPair>, bool), String> {
     let machine_baseline = baseline::measure_before_start(cli, &checked.hosts, cpus)?;
+    // Bound before any process starts: a taken port stops the run before it begins.
+    let mut live = match &checked.foxglove {
+        Some(server) => {
+            let live = server.start().map_err(|e| e.to_string())?;
+            console_line!(
+                "launch: Foxglove live on ws://{}:{} (Foxglove: Open connection, Foxglove WebSocket; one message per channel every {} cycle(s))",
+                server.host,
+                live.port(),
+                server.every_cycles
+            );
+            Some(live)
+        }
+        None => None,
+    };
     let pairs = options
         .into_iter()
-        .map(|options| RunningPair::start(&checked.binaries, options, progress))
-        .collect::<Result<Vec<_>, _>>()?;
+        .map(|options| {
+            let mut pair = RunningPair::start(&checked.binaries, options, progress)?;
+            if !cli.no_mcap && checked.hosts == Hosts::Local {
+                pair.record(&run_info(cli, checked, &pair.options.pair), live.take())?;
+            }
+            Ok(pair)
+        })
+        .collect::<Result<Vec<_>, String>>()?;
     let baseline_written = baseline::write_after_start(machine_baseline.as_ref(), &pairs);
     console_line!(
         "launch: {} pair(s) of {} ({} s simulated, {} mode, iceoryx2 domain {}), writing to {}",
@@ -324,6 +367,17 @@ fn start(
     Ok((pairs, baseline_written))
 }
 
+/// What run.mcap's recorder knows of pair `pair` beyond its folder.
+fn run_info(cli: &Cli, checked: &Checked, pair: &str) -> bench::mcap_export::RunInfo {
+    bench::mcap_export::RunInfo {
+        pair: pair.to_owned(),
+        scenario: checked.scenario_path.clone(),
+        lockstep: cli.lockstep,
+        period_ns: checked.run_config.period_ns(),
+        cycles_planned: checked.run_config.cycles(),
+    }
+}
+
 /// Waits for every process; on Ctrl-C passes the signal on and keeps waiting, so that they write
 /// what they recorded.
 fn wait_for(pairs: &mut [RunningPair]) {
@@ -333,7 +387,8 @@ fn wait_for(pairs: &mut [RunningPair]) {
             pairs.iter().for_each(RunningPair::interrupt);
             forwarded = true;
         }
-        std::thread::sleep(Duration::from_millis(50));
+        // Short: the summary and run.mcap's last rows wait on the exit being seen.
+        std::thread::sleep(Duration::from_millis(5));
     }
 }
 
@@ -358,19 +413,14 @@ fn finish(cli: &Cli, checked: &Checked, pairs: Vec<RunningPair>, baseline_writte
             continue;
         }
         let (dir, name) = (pair.options.run_dir.clone(), pair.options.pair.clone());
+        let mut pair = pair;
+        let recording = pair.take_recording();
         let (ok, lost) = summarize_local(cli, checked, pair);
         all_ok &= ok;
         control_lost |= lost;
         // Also without a summary (a process was killed): run.mcap then holds what the CSVs hold.
-        let mcap_run = bench::mcap_export::RunInfo {
-            pair: name.clone(),
-            scenario: checked.scenario_path.clone(),
-            lockstep: cli.lockstep,
-            period_ns: checked.run_config.period_ns(),
-            cycles_planned: checked.run_config.cycles(),
-        };
-        if !cli.no_mcap
-            && let Err(e) = bench::mcap_export::write_run_mcap(&dir, &mcap_run)
+        if let Some(recording) = recording
+            && let Err(e) = recording.finish()
         {
             all_ok = false;
             console_line!("launch: pair {name}: cannot write run.mcap: {e}");

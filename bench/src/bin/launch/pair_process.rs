@@ -1,6 +1,8 @@
 //! Starting, watching and stopping the processes of one pair: the plant and the controller, or,
 //! for a pair across two hosts, this host's process and its bridge.
 
+use bench::mcap_export::live::Live;
+use bench::mcap_export::{Recording, RunInfo};
 use pair_runtime::console_line;
 use pair_runtime::live::LiveArgs;
 use pair_runtime::process::options::{RealtimeArgs, ServiceArgs, TimeoutArgs, WaitArgs};
@@ -238,6 +240,8 @@ pub struct RunningPair {
     members: Vec<Member>,
     first_exit: Option<Instant>,
     interrupted_after_refusal: bool,
+    /// `run.mcap`, written while the pair runs (none across two hosts or with `--no-mcap`).
+    recording: Option<Recording>,
 }
 
 impl RunningPair {
@@ -286,7 +290,14 @@ impl RunningPair {
             Member::spawn(&mut members, "controller", &mut controller)?;
         }
         if !options.hosts.runs_plant() {
-            return Ok(Self { options, summary_file, members, first_exit: None, interrupted_after_refusal: false });
+            return Ok(Self {
+                options,
+                summary_file,
+                members,
+                first_exit: None,
+                interrupted_after_refusal: false,
+                recording: None,
+            });
         }
         let plant = Member::spawn(&mut members, "plant", &mut plant)?;
 
@@ -307,7 +318,20 @@ impl RunningPair {
             }
             bar.finish_and_clear();
         });
-        Ok(Self { options, summary_file, members, first_exit: None, interrupted_after_refusal: false })
+        Ok(Self { options, summary_file, members, first_exit: None, interrupted_after_refusal: false, recording: None })
+    }
+
+    /// Starts writing `run.mcap` while the pair runs (and serving it live with `live`).
+    pub fn record(&mut self, info: &RunInfo, live: Option<Live>) -> Result<(), String> {
+        let recording = Recording::start(&self.options.run_dir, info, live)
+            .map_err(|e| format!("pair {}: cannot record run.mcap: {e}", self.options.pair))?;
+        self.recording = Some(recording);
+        Ok(())
+    }
+
+    /// The recording of `run.mcap`, to finish once the run folder's other files are written.
+    pub fn take_recording(&mut self) -> Option<Recording> {
+        self.recording.take()
     }
 
     /// Collects exits; terminates a survivor that outlives its peer by more than the grace
@@ -316,6 +340,16 @@ impl RunningPair {
         for m in &mut self.members {
             if m.status.is_none() {
                 m.status = m.child.try_wait().ok().flatten();
+                // Its record files are final: the recorder may read to their ends.
+                if m.status.is_some()
+                    && let Some(recording) = &self.recording
+                {
+                    match m.name {
+                        "plant" => recording.plant.set(),
+                        "controller" => recording.controller.set(),
+                        _ => {}
+                    }
+                }
             }
         }
         if self.members.iter().any(|m| m.status.is_some()) && self.first_exit.is_none() {

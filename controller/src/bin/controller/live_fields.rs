@@ -1,6 +1,9 @@
 //! What the controller streams live (`--live`): per kept step, the law's per-joint signals and
 //! its torque and status, as flat JSON fields for PlotJuggler. The timestamp is the step's time
 //! since start, t − t0 (the plant's simulated time, which starts at 0).
+//!
+//! Each field is named by its path in `run.mcap`'s `/controller/step` (`controller/step/q_err[0]`),
+//! so PlotJuggler names the series of the UDP stream and of the recording alike.
 
 use controller::diagnostics_log::LogRecord;
 use ipc_types::JOINT_COUNT;
@@ -27,15 +30,14 @@ impl LiveSource for ControllerLive {
             return None;
         }
         for j in 0..JOINT_COUNT {
-            let n = j + 1;
-            field(&format!("controller.q_err{n}_rad"), d.q_err_rad[j]);
-            field(&format!("controller.x{n}_radps"), d.x[j]);
-            field(&format!("controller.omega{n}_radps"), d.velocity_estimate_rad_s[j]);
-            field(&format!("controller.alpha_q{n}_rad"), d.alpha_q[j]);
-            field(&format!("controller.alpha_x{n}_radps"), d.alpha_x[j]);
-            field(&format!("controller.tau{n}_nm"), r.output.tau_nm[j]);
+            field(&format!("controller/step/q_err[{j}]"), d.q_err_rad[j]);
+            field(&format!("controller/step/x[{j}]"), d.x[j]);
+            field(&format!("controller/step/omega[{j}]"), d.velocity_estimate_rad_s[j]);
+            field(&format!("controller/step/alpha_q[{j}]"), d.alpha_q[j]);
+            field(&format!("controller/step/alpha_x[{j}]"), d.alpha_x[j]);
+            field(&format!("controller/step/tau[{j}]"), r.output.tau_nm[j]);
         }
-        field("controller.status", f64::from(r.output.status.0));
+        field("controller/step/status", f64::from(r.output.status.0));
         Some(d.time_s)
     }
 }
