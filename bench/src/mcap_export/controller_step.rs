@@ -45,11 +45,11 @@ pub(super) fn cycle_of(steps: &mut Rows<f64>, notes: &mut Vec<String>) -> Option
     match steps.row().map(|r| r[0]) {
         Some(c) if c >= 0.0 && c.fract() == 0.0 && c < 2f64.powi(53) => Some(c as u64),
         Some(c) => {
-            notes.push(format!(
+            let note = format!(
                 "controller.csv line {}: cycle {c} is not a cycle number; the rows from there on are left out",
                 steps.line_no
-            ));
-            steps.stop();
+            );
+            steps.leave_out_rest(note, notes);
             None
         }
         None => None,

@@ -26,6 +26,8 @@ pub(super) struct Rows<T> {
     current: bool,
     /// Rows read so far, the current one included.
     pub(super) count: u64,
+    /// Whether the file was left at a row that was cut or did not parse (rather than at its end).
+    pub(super) left_rows_out: bool,
 }
 
 impl<T: FromStr + Copy + Default> Rows<T> {
@@ -51,6 +53,7 @@ impl<T: FromStr + Copy + Default> Rows<T> {
             cells: Vec::new(),
             current: false,
             count: 0,
+            left_rows_out: false,
         };
         let opened: std::io::Result<Box<dyn Read + Send>> = match writer {
             None => File::open(dir.join(file)).map(|f| Box::new(f) as Box<dyn Read + Send>),
@@ -105,6 +108,13 @@ impl<T: FromStr + Copy + Default> Rows<T> {
         self.current = false;
     }
 
+    /// Stops reading at a row that cannot be trusted, saying why in `note`.
+    pub(super) fn leave_out_rest(&mut self, note: String, notes: &mut Vec<String>) {
+        notes.push(note);
+        self.left_rows_out = true;
+        self.stop();
+    }
+
     /// Reads the next row; `false` at the end of the file or at its first row that is cut or does
     /// not parse (noted: the file holds no more rows that can be trusted).
     pub(super) fn advance(&mut self, notes: &mut Vec<String>) -> bool {
@@ -119,16 +129,15 @@ impl<T: FromStr + Copy + Default> Rows<T> {
             }
             Ok(_) => self.line_no += 1,
             Err(e) => {
-                notes.push(format!("{file}: cannot read after line {} ({e}); the rest is left out", self.line_no));
-                self.stop();
+                let note = format!("{file}: cannot read after line {} ({e}); the rest is left out", self.line_no);
+                self.leave_out_rest(note, notes);
                 return false;
             }
         }
         let n = self.line_no;
         // A record file ends at a row boundary; a line without its end was cut while written.
         if !self.line.ends_with('\n') {
-            notes.push(format!("{file} line {n}: cut (no line end); left out"));
-            self.stop();
+            self.leave_out_rest(format!("{file} line {n}: cut (no line end); left out"), notes);
             return false;
         }
         // The cells' byte ranges, in a buffer kept from row to row (no allocation per row).
@@ -141,12 +150,12 @@ impl<T: FromStr + Copy + Default> Rows<T> {
         }
         self.cells.push((start, line.len()));
         if self.cells.len() != self.width {
-            notes.push(format!(
+            let note = format!(
                 "{file} line {n}: {} cells, the header has {}; the rows from there on are left out",
                 self.cells.len(),
                 self.width
-            ));
-            self.stop();
+            );
+            self.leave_out_rest(note, notes);
             return false;
         }
         for (value, pick) in self.values.iter_mut().zip(&self.picks) {
@@ -157,12 +166,11 @@ impl<T: FromStr + Copy + Default> Rows<T> {
                     match line[a..b].parse() {
                         Ok(v) => v,
                         Err(_) => {
-                            notes.push(format!(
+                            let note = format!(
                                 "{file} line {n}: {:?} is not a number; the rows from there on are left out",
                                 &line[a..b]
-                            ));
-                            self.current = false;
-                            self.reader = None;
+                            );
+                            self.leave_out_rest(note, notes);
                             return false;
                         }
                     }
@@ -185,8 +193,9 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("a.csv"), "n,m\n1,2\n3,4\n5,").unwrap();
         std::fs::write(dir.join("b.csv"), "n,m\n1,2\n3,x\n5,6\n").unwrap();
+        std::fs::write(dir.join("c.csv"), "n,m\n1,2\n3,4\n").unwrap();
         let mut notes = Vec::new();
-        for (file, rows) in [("a.csv", 2), ("b.csv", 1)] {
+        for (file, rows, left_out) in [("a.csv", 2, true), ("b.csv", 1, true), ("c.csv", 2, false)] {
             let mut r = Rows::<f64>::open(&dir, file, &["m"], &[], None, &mut notes);
             let mut n = 0;
             while r.row().is_some() {
@@ -194,6 +203,7 @@ mod tests {
                 r.advance(&mut notes);
             }
             assert_eq!(n, rows, "{file}");
+            assert_eq!(r.left_rows_out, left_out, "{file}: rows left out");
         }
         assert!(notes[0].contains("a.csv line 4: cut"), "{notes:?}");
         assert!(notes[1].contains("b.csv line 3: \"x\" is not a number"), "{notes:?}");

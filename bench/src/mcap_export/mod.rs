@@ -197,8 +197,8 @@ pub fn export(dir: &Path, info: &RunInfo, out: &Path) -> Result<McapSummary, Exp
     let result = Out::create(&partial, None).and_then(|mut file| {
         let mut notes = Vec::new();
         let mut model = RunModel::load(&info.scenario, &mut notes);
-        let clock = write_messages(dir, info, &mut file, model.as_mut(), None, &mut notes);
-        finish_file(Streamed { out: file, clock, notes, model }, dir, info, &partial, out)
+        let (clock, rows_left_out) = write_messages(dir, info, &mut file, model.as_mut(), None, &mut notes);
+        finish_file(Streamed { out: file, clock, notes, model, rows_left_out }, dir, info, &partial, out)
     });
     if result.is_err() {
         let _ = std::fs::remove_file(&partial);
@@ -212,6 +212,7 @@ fn partial_path(out: &Path) -> PathBuf {
 }
 
 /// The processes whose files a recording follows.
+#[derive(Clone, Default)]
 struct Writers {
     /// Writes `telemetry.csv` and `timing.csv`.
     plant: WriterExited,
@@ -225,6 +226,8 @@ struct Streamed {
     clock: Clock,
     notes: Vec<String>,
     model: Option<RunModel>,
+    /// Whether a record file was left at a row that was cut or did not parse.
+    rows_left_out: bool,
 }
 
 /// `run.mcap` being written while the run goes on: a thread follows the run folder's record
@@ -233,10 +236,8 @@ struct Streamed {
 /// exited, adds the metadata and attachments and closes the file.
 pub struct Recording {
     thread: std::thread::JoinHandle<Streamed>,
-    /// Set when the plant has exited.
-    pub plant: WriterExited,
-    /// Set when the controller has exited.
-    pub controller: WriterExited,
+    /// Told when each process has exited.
+    writers: Writers,
     dir: PathBuf,
     info: RunInfo,
 }
@@ -250,20 +251,35 @@ impl Recording {
     /// section, which readers rebuild by reading it through).
     pub fn start(dir: &Path, info: &RunInfo, live: Option<Live>) -> Result<Self, ExportError> {
         let mut out = Out::create(&dir.join(FILE_NAME), live)?;
-        let writers = Writers { plant: WriterExited::default(), controller: WriterExited::default() };
-        let (plant, controller) = (writers.plant.clone(), writers.controller.clone());
-        let (thread_dir, thread_info) = (dir.to_owned(), info.clone());
+        let writers = Writers::default();
+        let (thread_dir, thread_info, thread_writers) = (dir.to_owned(), info.clone(), writers.clone());
         let thread = std::thread::Builder::new()
             .name("record-run.mcap".into())
             .spawn(move || {
                 let mut notes = Vec::new();
                 let mut model = RunModel::load(&thread_info.scenario, &mut notes);
-                let clock =
-                    write_messages(&thread_dir, &thread_info, &mut out, model.as_mut(), Some(&writers), &mut notes);
-                Streamed { out, clock, notes, model }
+                let (clock, rows_left_out) = write_messages(
+                    &thread_dir,
+                    &thread_info,
+                    &mut out,
+                    model.as_mut(),
+                    Some(&thread_writers),
+                    &mut notes,
+                );
+                Streamed { out, clock, notes, model, rows_left_out }
             })
             .map_err(|e| ExportError::Thread(format!("cannot start: {e}")))?;
-        Ok(Self { thread, plant, controller, dir: dir.to_owned(), info: info.clone() })
+        Ok(Self { thread, writers, dir: dir.to_owned(), info: info.clone() })
+    }
+
+    /// Says the plant has exited: `telemetry.csv` and `timing.csv` are final.
+    pub fn plant_exited(&self) {
+        self.writers.plant.set();
+    }
+
+    /// Says the controller has exited: `controller.csv` is final.
+    pub fn controller_exited(&self) {
+        self.writers.controller.set();
     }
 
     /// Waits for the last rows (both processes must have exited, or be taken as such), writes
@@ -274,11 +290,11 @@ impl Recording {
     /// is cut back and written again, which a follower cannot see) is written again from the
     /// finished files, so `run.mcap` always holds exactly what the CSV files hold.
     pub fn finish(self) -> Result<McapSummary, ExportError> {
-        self.plant.set();
-        self.controller.set();
+        self.plant_exited();
+        self.controller_exited();
         let streamed = self.thread.join().map_err(|_| ExportError::Thread("it panicked".into()))?;
         let out = self.dir.join(FILE_NAME);
-        if streamed.notes.iter().any(|n| n.contains("left out")) {
+        if streamed.rows_left_out {
             drop(streamed.out.finish());
             return export(&self.dir, &self.info, &out);
         }
@@ -296,7 +312,7 @@ fn finish_file(
     partial: &Path,
     out: &Path,
 ) -> Result<McapSummary, ExportError> {
-    let Streamed { out: mut file, clock, mut notes, model } = streamed;
+    let Streamed { out: mut file, clock, mut notes, model, .. } = streamed;
     clock.note(&mut notes);
     // `Topic` discriminants are indexes into TOPICS.
     let messages: BTreeMap<String, u64> = TOPICS.iter().map(|t| (*t).to_owned()).zip(file.counts).collect();
@@ -320,7 +336,8 @@ fn finish_file(
 
 /// Writes every channel's messages, merging the three CSV files cycle by cycle (following them
 /// as they grow with `writers`); returns the clock that stamped them (its time base and last log
-/// time are for the metadata and attachments).
+/// time are for the metadata and attachments) and whether a file was left at a row that was cut
+/// or did not parse.
 fn write_messages(
     dir: &Path,
     info: &RunInfo,
@@ -328,7 +345,7 @@ fn write_messages(
     model: Option<&mut RunModel>,
     writers: Option<&Writers>,
     notes: &mut Vec<String>,
-) -> Clock {
+) -> (Clock, bool) {
     let telemetry_columns: Vec<&str> = plant::telemetry::CSV_HEADER.split(',').collect();
     let controller_header = controller::diagnostics_log::csv_header(JOINTS);
     let controller_columns: Vec<&str> = controller_header.split(',').collect();
@@ -377,7 +394,7 @@ fn write_messages(
             steps.advance(notes);
         }
     }
-    clock
+    (clock, telemetry.left_rows_out || timing.left_rows_out || steps.left_rows_out)
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// The channels, as indexes into [`TOPICS`].
 #[derive(Debug, Clone, Copy)]
@@ -89,15 +89,16 @@ const COMPRESSION_LEVEL: u32 = 3;
 /// only as a log line, and a recording with a hole must not pass for a whole one.
 struct TrackedFile {
     file: BufWriter<File>,
-    failure: Arc<Mutex<Option<(std::io::ErrorKind, String)>>>,
+    /// The first error, read once the SDK hands the file back.
+    failure: Option<std::io::Error>,
 }
 
 impl TrackedFile {
-    fn keep<T>(&self, result: std::io::Result<T>) -> std::io::Result<T> {
+    fn keep<T>(&mut self, result: std::io::Result<T>) -> std::io::Result<T> {
         if let Err(e) = &result
-            && let Ok(mut failure) = self.failure.lock()
+            && self.failure.is_none()
         {
-            failure.get_or_insert_with(|| (e.kind(), e.to_string()));
+            self.failure = Some(std::io::Error::new(e.kind(), e.to_string()));
         }
         result
     }
@@ -127,7 +128,6 @@ pub(super) struct Out {
     /// Holds the channels' context alive until the file is closed.
     _context: Arc<Context>,
     handle: McapWriterHandle<TrackedFile>,
-    failure: Arc<Mutex<Option<(std::io::ErrorKind, String)>>>,
     /// The file, for the errors.
     path: PathBuf,
     channels: Channels,
@@ -141,10 +141,9 @@ impl Out {
     /// Creates `path` (replacing a file of that name) and advertises the channels.
     pub(super) fn create(path: &Path, live: Option<Live>) -> Result<Self, ExportError> {
         let file = File::create(path).map_err(|source| ExportError::Create { path: path.to_owned(), source })?;
-        let failure = Arc::new(Mutex::new(None));
         // The default buffer: each finished chunk (larger than it) reaches the file at once, so a
         // killed launcher leaves every chunk but the one being filled.
-        let tracked = TrackedFile { file: BufWriter::new(file), failure: failure.clone() };
+        let tracked = TrackedFile { file: BufWriter::new(file), failure: None };
         // Chunked (the default), zstd-compressed: every MCAP reader (Foxglove, PlotJuggler, the
         // `mcap` CLI and Python package) reads zstd chunks, and they are much smaller
         // (docs/performance.md, "MCAP size and write time").
@@ -161,15 +160,7 @@ impl Out {
             .create(tracked)
             .map_err(|source| ExportError::Write { path: path.to_owned(), source })?;
         let channels = Channels::new(&context);
-        Ok(Self {
-            _context: context,
-            handle,
-            failure,
-            path: path.to_owned(),
-            channels,
-            counts: [0; TOPICS.len()],
-            live,
-        })
+        Ok(Self { _context: context, handle, path: path.to_owned(), channels, counts: [0; TOPICS.len()], live })
     }
 
     /// Writes `message` on its channel, stamped `log_time` (also its publish time), and sends it
@@ -209,9 +200,8 @@ impl Out {
             live.stop();
         }
         let tracked = self.handle.close().map_err(|source| ExportError::Write { path: path.clone(), source })?;
-        let failure = tracked.failure.lock().ok().and_then(|mut f| f.take());
-        if let Some((kind, message)) = failure.or_else(|| self.failure.lock().ok().and_then(|mut f| f.take())) {
-            return Err(ExportError::Flush { path, source: std::io::Error::new(kind, message) });
+        if let Some(source) = tracked.failure {
+            return Err(ExportError::Flush { path, source });
         }
         let file =
             tracked.file.into_inner().map_err(|e| ExportError::Flush { path: path.clone(), source: e.into_error() })?;

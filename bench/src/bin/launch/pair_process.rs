@@ -345,8 +345,8 @@ impl RunningPair {
                     && let Some(recording) = &self.recording
                 {
                     match m.name {
-                        "plant" => recording.plant.set(),
-                        "controller" => recording.controller.set(),
+                        "plant" => recording.plant_exited(),
+                        "controller" => recording.controller_exited(),
                         _ => {}
                     }
                 }
