@@ -29,6 +29,10 @@ const SLICE: Duration = Duration::from_micros(200);
 /// How often, without local traffic, the local process's node is looked up.
 const LOCAL_CHECK: Duration = Duration::from_millis(100);
 
+/// How long the bridge waits for zenoh to close its session once the run is over. The launcher
+/// waits 10 s for a bridge after its peer before killing it.
+const CLOSE_PATIENCE: Duration = Duration::from_secs(3);
+
 /// Why a bridge failed.
 #[derive(Debug, thiserror::Error)]
 pub enum BridgeError {
@@ -185,6 +189,24 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
     shutdown::install_handler();
 
     let link = Link::open(args.side(), &args.key_prefix, &args.pair, &options)?;
+    let result = bind_and_forward(&link, args, &names, &domain, who.clone());
+    if !link.close_within(CLOSE_PATIENCE) {
+        console_line!(
+            "{who}: note: zenoh had not closed its session {} s after the run; leaving without waiting (the sockets close with the process)",
+            CLOSE_PATIENCE.as_secs()
+        );
+    }
+    result
+}
+
+/// Waits for the other side's bridge, binds to it and forwards until the run ends.
+fn bind_and_forward(
+    link: &Link,
+    args: &Args,
+    names: &ipc_types::ServiceNames,
+    domain: &pair_runtime::domain::Domain,
+    who: String,
+) -> Result<ProcessExit, BridgeError> {
     let timeout = Duration::from_secs_f64(args.connect_timeout_s);
     let started = Instant::now();
     while !link.remote_alive() {
@@ -192,7 +214,7 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
             return Ok(ProcessExit::Ok);
         }
         if started.elapsed() > timeout {
-            return Err(no_remote(&link, args));
+            return Err(no_remote(link, args));
         }
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -205,7 +227,7 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
                 return Err(BridgeError::PairTaken { pair: args.pair.clone(), side, other, peer, live });
             }
             Binding::Waiting if shutdown::requested() => return Ok(ProcessExit::Ok),
-            Binding::Waiting if started.elapsed() > timeout => return Err(no_remote(&link, args)),
+            Binding::Waiting if started.elapsed() > timeout => return Err(no_remote(link, args)),
             Binding::Waiting => std::thread::sleep(Duration::from_millis(5)),
         }
     }
@@ -219,12 +241,12 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
     // controller is reachable.
     match args.side() {
         Side::Plant => {
-            let endpoint = ControllerEndpoint::open_controller(&args.pair, &names, &domain)?;
-            Forwarder::new(who, &endpoint, &link, args).run(timeout)
+            let endpoint = ControllerEndpoint::open_controller(&args.pair, names, domain)?;
+            Forwarder::new(who, &endpoint, link, args).run(timeout)
         }
         Side::Controller => {
-            let endpoint = PlantEndpoint::open_plant(&args.pair, &names, &domain)?;
-            Forwarder::new(who, &endpoint, &link, args).run(timeout)
+            let endpoint = PlantEndpoint::open_plant(&args.pair, names, domain)?;
+            Forwarder::new(who, &endpoint, link, args).run(timeout)
         }
     }
 }
