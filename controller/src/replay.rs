@@ -1,7 +1,9 @@
 //! Offline replay: runs a control law over a recorded log of joint angles.
 //!
-//! Input CSV: header `t,q1,q2,q3,q4,q5,q6` (s, rad), one row per sample in time order. Output
-//! CSV: header `t,tau1,…,tau6,status` (s, N m, status bits as a decimal integer, see
+//! Input CSV: header `t,q1,q2,q3,q4,q5,q6` (s, rad), one row per sample in time order; or a run
+//! folder's `telemetry.csv` as the plant wrote it, whose `t_s` and `q1_rad`…`q6_rad` columns are
+//! read (by name, the others are skipped), so that every recorded run is replay input
+//! ([`run_telemetry`] finds it in a run folder). Output CSV: header `t,tau1,…,tau6,status` (s, N m, status bits as a decimal integer, see
 //! [`ipc_types::status`]). The first row starts the law (Theorem 1's initial conditions are
 //! checked there); every later row is one [`ControlLaw::step`], so a row with a non-finite value
 //! or a time not after the previous one yields the safe output and its status bit, exactly as
@@ -24,14 +26,23 @@ use thiserror::Error;
 /// The input header the replay expects.
 pub const INPUT_HEADER: [&str; 1 + JOINT_COUNT] = ["t", "q1", "q2", "q3", "q4", "q5", "q6"];
 
+/// The columns read from a plant's `telemetry.csv`: the sample's time and joint angles.
+pub const TELEMETRY_COLUMNS: [&str; 1 + JOINT_COUNT] =
+    ["t_s", "q1_rad", "q2_rad", "q3_rad", "q4_rad", "q5_rad", "q6_rad"];
+
+/// The file a run folder's plant writes, with the joint angles the controller stepped on.
+pub const TELEMETRY_FILE: &str = "telemetry.csv";
+
 /// The output header the replay writes.
 pub const OUTPUT_HEADER: [&str; 2 + JOINT_COUNT] = ["t", "tau1", "tau2", "tau3", "tau4", "tau5", "tau6", "status"];
 
 /// Why a replay stopped.
 #[derive(Debug, Error)]
 pub enum ReplayError {
-    /// The input's header is not `t,q1,…,q6`.
-    #[error("input header is {found:?}; expected exactly t,q1,q2,q3,q4,q5,q6")]
+    /// The input's header is neither `t,q1,…,q6` nor a telemetry header with `t_s,q1_rad,…,q6_rad`.
+    #[error(
+        "input header is {found:?}; expected exactly t,q1,q2,q3,q4,q5,q6 (a replay input) or a plant's telemetry.csv header with the columns t_s,q1_rad,...,q6_rad"
+    )]
     Header {
         /// The header found.
         found: Vec<String>,
@@ -73,6 +84,16 @@ pub enum ReplayError {
         /// The operating system's reason.
         message: String,
     },
+    /// `--from-run` names a folder without a run's telemetry.
+    #[error(
+        "--from-run {path}: {problem}; give a pair's run folder (with telemetry.csv) or a launch folder with one pair"
+    )]
+    NoTelemetry {
+        /// The folder as given.
+        path: String,
+        /// What was found instead.
+        problem: String,
+    },
     /// The output file could not be created, written or put in place; nothing was left behind.
     #[error("cannot write output {path}: {message}")]
     Output {
@@ -102,10 +123,10 @@ fn write_err(e: impl std::fmt::Display) -> ReplayError {
 /// hold the rows written so far; [`replay_file`] keeps such a partial output from being left behind.
 pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) -> Result<ReplaySummary, ReplayError> {
     let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(input);
-    let header = reader.headers().map_err(|e| ReplayError::Row { line: 1, message: e.to_string() })?;
-    if header.iter().ne(INPUT_HEADER) {
-        return Err(ReplayError::Header { found: header.iter().map(str::to_owned).collect() });
-    }
+    let header = reader.headers().map_err(|e| ReplayError::Row { line: 1, message: e.to_string() })?.clone();
+    let columns = input_columns(&header)
+        .ok_or_else(|| ReplayError::Header { found: header.iter().map(str::to_owned).collect() })?;
+    let width = header.len();
     let mut writer = csv::Writer::from_writer(output);
     writer.write_record(OUTPUT_HEADER).map_err(write_err)?;
 
@@ -120,16 +141,17 @@ pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) ->
             Ok(true) => {}
             Err(e) => return Err(ReplayError::Row { line, message: e.to_string() }),
         }
-        if record.len() != INPUT_HEADER.len() {
+        if record.len() != width {
             return Err(ReplayError::Row {
                 line,
-                message: format!("has {} cells; expected {} (t and q1..q6)", record.len(), INPUT_HEADER.len()),
+                message: format!("has {} cells; expected {width}, as many as the header", record.len()),
             });
         }
-        for (i, cell) in record.iter().enumerate() {
+        for (i, &column) in columns.iter().enumerate() {
+            let cell = &record[column];
             row[i] = cell.parse().map_err(|_| ReplayError::Row {
                 line,
-                message: format!("{} = {cell:?} is not a number", INPUT_HEADER[i]),
+                message: format!("{} = {cell:?} is not a number", &header[column]),
             })?;
         }
         let t = row[0];
@@ -156,6 +178,43 @@ pub fn replay(law: &mut dyn ControlLaw, input: impl Read, output: impl Write) ->
         return Err(ReplayError::Empty);
     }
     Ok(summary)
+}
+
+/// Where `t` and `q1`…`q6` are in a row with `header`: a replay input's seven columns in order, or
+/// a telemetry file's `t_s` and `q*_rad` wherever they are. `None` for any other header.
+fn input_columns(header: &csv::StringRecord) -> Option<[usize; 1 + JOINT_COUNT]> {
+    if header.iter().eq(INPUT_HEADER) {
+        return Some(std::array::from_fn(|i| i));
+    }
+    let position = |name: &str| header.iter().position(|h| h == name);
+    let found: Vec<usize> = TELEMETRY_COLUMNS.iter().filter_map(|name| position(name)).collect();
+    found.try_into().ok()
+}
+
+/// The telemetry file of the run folder `dir`: `dir/telemetry.csv` for a pair's folder, or the one
+/// pair's file in a launch folder (`dir/pair0/telemetry.csv`). A launch folder of several pairs
+/// is refused, naming them, since the replay needs one pair's samples.
+pub fn run_telemetry(dir: &Path) -> Result<PathBuf, ReplayError> {
+    let refuse = |problem: String| ReplayError::NoTelemetry { path: dir.display().to_string(), problem };
+    if !dir.is_dir() {
+        return Err(refuse("not a folder".to_owned()));
+    }
+    let direct = dir.join(TELEMETRY_FILE);
+    if direct.is_file() {
+        return Ok(direct);
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| refuse(format!("cannot list it ({e})")))?;
+    let mut pairs: Vec<String> = entries
+        .filter_map(Result::ok)
+        .filter(|e| e.path().join(TELEMETRY_FILE).is_file())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    pairs.sort();
+    match pairs.as_slice() {
+        [one] => Ok(dir.join(one).join(TELEMETRY_FILE)),
+        [] => Err(refuse(format!("no {TELEMETRY_FILE} in it or in a folder of it"))),
+        many => Err(refuse(format!("it holds {} pairs ({}); give one of their folders", many.len(), many.join(", ")))),
+    }
 }
 
 /// Refuses an `output` that is the same file as one of `inputs` (`(role, path)` pairs, e.g.
@@ -337,5 +396,25 @@ fn name_output(e: ReplayError, output: &Path) -> ReplayError {
     match e {
         ReplayError::Write(message) => ReplayError::Output { path: output.display().to_string(), message },
         other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header(names: &str) -> csv::StringRecord {
+        csv::StringRecord::from(names.split(',').collect::<Vec<_>>())
+    }
+
+    #[test]
+    fn a_replay_input_and_a_telemetry_header_are_read_and_any_other_is_not() {
+        assert_eq!(input_columns(&header("t,q1,q2,q3,q4,q5,q6")), Some([0, 1, 2, 3, 4, 5, 6]));
+        // The plant's columns, by name, wherever they are and whatever is around them.
+        let telemetry = header("base_px_m,t_s,q1_rad,tau1_nm,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,qd1_radps");
+        assert_eq!(input_columns(&telemetry), Some([1, 2, 4, 5, 6, 7, 8]));
+        for refused in ["t,q1,q2,q3,q4,q5", "q1,t,q2,q3,q4,q5,q6", "t_s,q1_rad,q2_rad,q4_rad,q5_rad,q6_rad", ""] {
+            assert_eq!(input_columns(&header(refused)), None, "{refused}");
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! The controller's C ABI from C and C++: the examples in `controller/c-api/examples/` are
-//! compiled against the committed header and the static library, with warnings as errors, and
-//! run. The C replay of S1's recorded joint angles must give the torques and status bits of
+//! compiled against the committed headers and the static library, with warnings as errors, and
+//! run. The C replay of a lockstep S1 run's folder must give the torques and status bits of
 //! `controller replay`, bit for bit; the C++ example's `update()` must not allocate; bad input
 //! must get the Rust answers.
 
@@ -30,7 +30,6 @@ fn compile(compiler: &str, standard: &str, sources: &[PathBuf], out: &Path) {
         .args([standard, "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1"])
         .arg(format!("-I{}", root.join("ipc-types/include").display()))
         .arg(format!("-I{}", root.join("controller/c-api/include").display()))
-        .arg(format!("-I{}", root.join("controller/c-api/examples/cpp").display()))
         .args(sources)
         .arg(library())
         .args(["-lm", "-lpthread", "-ldl", "-o"])
@@ -49,44 +48,32 @@ fn example(path: &str) -> PathBuf {
     workspace_root().join("controller/c-api/examples").join(path)
 }
 
-/// S1's recorded joint angles: a lockstep run of the real pair, its `t_s` and `q*_rad` cells
-/// copied as text into a replay input (no number is printed again).
-fn s1_replay_input(dir: &Path) -> PathBuf {
+/// A lockstep run of S1's first 10 s by the real pair (the whole 40 s are replayed through the
+/// installed package in `copy_paste_routes.rs`): its run folder is the replay input.
+fn s1_run(dir: &Path) -> PathBuf {
     binary("plant", "plant");
     binary("controller", "controller");
     let run = dir.join("run");
     let output = Command::new(binary("bench", "launch"))
         .env_remove("CARGO")
         .current_dir(workspace_root())
-        .args(["scenarios/s1.toml", "--lockstep", "--no-progress", "--out"])
+        .args(["scenarios/s1.toml", "--lockstep", "--no-progress", "--duration-s", "10", "--out"])
         .arg(&run)
         .output()
         .unwrap();
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-    let telemetry = std::fs::read_to_string(run.join("pair0/telemetry.csv")).unwrap();
-    let mut lines = telemetry.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let columns: Vec<usize> =
-        std::iter::once(column("t_s")).chain((1..=6).map(|i| column(&format!("q{i}_rad")))).collect();
-    let mut input = String::from("t,q1,q2,q3,q4,q5,q6\n");
-    for line in lines {
-        let cells: Vec<&str> = line.split(',').collect();
-        input.push_str(&columns.iter().map(|&c| cells[c]).collect::<Vec<_>>().join(","));
-        input.push('\n');
-    }
-    let path = dir.join("s1_q.csv");
-    std::fs::write(&path, input).unwrap();
-    path
+    run
 }
 
-/// `controller replay` of `input` with `config` into `output`; its stderr.
+/// `controller replay` of `input` (a CSV, or a run folder with `--from-run`) with `config` into
+/// `output`.
 fn cli_replay(config: &Path, input: &Path, output: &Path) -> std::process::Output {
+    let option = if input.is_dir() { "--from-run" } else { "--input" };
     Command::new(binary("controller", "controller"))
         .arg("replay")
         .arg("--scenario")
         .arg(config)
-        .arg("--input")
+        .arg(option)
         .arg(input)
         .arg("--output")
         .arg(output)
@@ -105,18 +92,18 @@ fn bits(path: &Path) -> Vec<Vec<u64>> {
 #[test]
 fn the_c_replay_of_s1_is_bit_identical_to_controller_replay() {
     let dir = scratch_dir("embedding_c_replay");
-    let input = s1_replay_input(&dir);
+    let input = s1_run(&dir);
     let s1 = workspace_root().join("scenarios/s1.toml");
     let cli = cli_replay(&s1, &input, &dir.join("tau_cli.csv"));
     assert!(cli.status.success(), "{}", String::from_utf8_lossy(&cli.stderr));
 
-    let program = dir.join("replay_s1");
-    compile("cc", "-std=c99", &[example("c/replay_s1.c")], &program);
+    let program = dir.join("replay");
+    compile("cc", "-std=c99", &[example("c/replay.c")], &program);
     let out = Command::new(&program).arg(&s1).arg(&input).arg(dir.join("tau_c.csv")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 
     let (from_cli, from_c) = (bits(&dir.join("tau_cli.csv")), bits(&dir.join("tau_c.csv")));
-    assert_eq!(from_cli.len(), 40_000, "S1 is 40 s at 1 kHz");
+    assert_eq!(from_cli.len(), 10_000, "10 s at 1 kHz");
     assert_eq!(from_c.len(), from_cli.len());
     for (k, (a, b)) in from_cli.iter().zip(&from_c).enumerate() {
         assert_eq!(a, b, "row {k}: controller replay and the C ABI differ");

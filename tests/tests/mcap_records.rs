@@ -113,8 +113,10 @@ fn rows(path: &Path) -> usize {
 fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata_and_histograms() {
     let _guard = serial();
     let out = scratch_dir("mcap_lockstep_s1");
+    // S1's first 10 s (the funnels' whole transient and steady state), to keep the Python
+    // decoding of every message short.
     let output = launcher()
-        .args(["scenarios/s1.toml", "--lockstep", "--no-progress", "--out"])
+        .args(["scenarios/s1.toml", "--lockstep", "--duration-s", "10", "--no-progress", "--out"])
         .arg(&out)
         .output()
         .expect("run the launcher");
@@ -124,11 +126,11 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
     assert!(dir.join("run.mcap").is_file(), "no run.mcap:\n{stderr}");
     assert!(!dir.join("run.mcap.partial").exists(), "the temporary file was left behind");
     assert!(dir.join("round_trip.hgrm").is_file());
-    assert_eq!(rows(&dir.join("telemetry.csv")), 40_000);
+    assert_eq!(rows(&dir.join("telemetry.csv")), 10_000);
 
     let line = check_mcap(&dir, Expect::Whole);
-    assert!(line.contains("/plant/state 40000") && line.contains("/controller/step 40000"), "{line}");
-    assert!(line.contains("/tf 40000") && line.contains("/robot_description 1"), "{line}");
+    assert!(line.contains("/plant/state 10000") && line.contains("/controller/step 10000"), "{line}");
+    assert!(line.contains("/tf 10000") && line.contains("/robot_description 1"), "{line}");
     assert!(line.contains("time base simulated") && line.contains("6 attachment(s)"), "{line}");
 
     // The same folder exported again gives the same file, but for the scenario's path (given
@@ -141,19 +143,19 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
         scenario: scenario.clone(),
         lockstep: true,
         period_ns: 1_000_000,
-        cycles_planned: 40_000,
+        cycles_planned: 10_000,
     };
     let again = out.join("again.mcap");
     let started = Instant::now();
     let written = bench::mcap_export::export(&dir, &info, &again).expect("export");
     let took = started.elapsed();
     assert!(written.notes.is_empty(), "{:?}", written.notes);
-    assert_eq!(written.messages.values().sum::<u64>(), 200_001, "{:?}", written.messages);
+    assert_eq!(written.messages.values().sum::<u64>(), 50_001, "{:?}", written.messages);
     let first = std::fs::metadata(dir.join("run.mcap")).unwrap().len();
     let extra = (scenario.to_str().unwrap().len() - "scenarios/s1.toml".len()) as u64;
     assert_eq!(written.bytes, first + extra, "exporting the same folder twice gave files of different sizes");
     eprintln!(
-        "run.mcap of a 40 s lockstep S1 run: {first} bytes; exported again in {:.2} s (this test's profile)",
+        "run.mcap of a 10 s lockstep S1 run: {first} bytes; exported again in {:.2} s (this test's profile)",
         took.as_secs_f64()
     );
 }

@@ -295,3 +295,86 @@ fn replay_replaces_an_existing_output_only_on_success() {
     assert_eq!(rows.len(), samples.len());
     assert_eq!(listing(&dir), ["q.csv", "tau.csv"], "no temporary file is left behind");
 }
+
+/// A lockstep run of the real pair (S1, `seconds` simulated) into `out`.
+fn lockstep_run(out: &Path, seconds: &str) {
+    binary("plant", "plant");
+    binary("controller", "controller");
+    let run = Command::new(binary("bench", "launch"))
+        .env_remove("CARGO")
+        .current_dir(workspace_root())
+        .args(["scenarios/s1.toml", "--lockstep", "--no-progress", "--duration-s", seconds, "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+}
+
+#[test]
+fn replay_from_a_run_folder_reproduces_the_runs_torques_bit_for_bit() {
+    let dir = scratch_dir("replay_from_run");
+    let run = dir.join("run");
+    lockstep_run(&run, "5");
+    // A launch folder of one pair and the pair's own folder name the same telemetry.
+    for folder in [run.clone(), run.join("pair0")] {
+        let output = dir.join("tau.csv");
+        let replay = Command::new(binary("controller", "controller"))
+            .args(["replay", "--scenario"])
+            .arg(s1_path())
+            .arg("--from-run")
+            .arg(&folder)
+            .arg("--output")
+            .arg(&output)
+            .output()
+            .unwrap();
+        assert!(replay.status.success(), "{}", String::from_utf8_lossy(&replay.stderr));
+        // The torques the run's controller logged, and the replay's, as f64 bit patterns.
+        let mut logged = csv::Reader::from_path(run.join("pair0/controller.csv")).unwrap();
+        let header = logged.headers().unwrap().clone();
+        let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+        let (t, tau): (usize, Vec<usize>) = (column("t_s"), (1..=6).map(|i| column(&format!("tau_{i}"))).collect());
+        let logged: Vec<Vec<u64>> = logged
+            .records()
+            .map(|r| {
+                let r = r.unwrap();
+                std::iter::once(t).chain(tau.iter().copied()).map(|c| r[c].parse::<f64>().unwrap().to_bits()).collect()
+            })
+            .collect();
+        let (_, replayed) = parse_output(&output);
+        assert_eq!(logged.len(), 5000, "5 s at 1 kHz");
+        assert_eq!(replayed.len(), logged.len(), "one replayed row per logged step");
+        for (k, (a, b)) in logged.iter().zip(&replayed).enumerate() {
+            let b: Vec<u64> = b[..7].iter().map(|v| v.to_bits()).collect();
+            assert_eq!(a, &b, "row {k} of {}: the run's t and torques differ from the replay's", folder.display());
+        }
+    }
+}
+
+#[test]
+fn replay_from_a_folder_without_one_runs_telemetry_says_what_it_found() {
+    let dir = scratch_dir("replay_from_run_refused");
+    std::fs::create_dir_all(dir.join("two/pair0")).unwrap();
+    std::fs::create_dir_all(dir.join("two/pair1")).unwrap();
+    std::fs::write(dir.join("two/pair0/telemetry.csv"), "t_s\n").unwrap();
+    std::fs::write(dir.join("two/pair1/telemetry.csv"), "t_s\n").unwrap();
+    std::fs::create_dir_all(dir.join("empty")).unwrap();
+    for (folder, expected) in [
+        ("empty", "no telemetry.csv in it or in a folder of it"),
+        ("two", "it holds 2 pairs (pair0, pair1); give one of their folders"),
+        ("missing", "not a folder"),
+    ] {
+        let out = Command::new(binary("controller", "controller"))
+            .args(["replay", "--scenario"])
+            .arg(s1_path())
+            .arg("--from-run")
+            .arg(dir.join(folder))
+            .arg("--output")
+            .arg(dir.join("tau.csv"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(expected), "{folder}: {stderr}");
+        assert!(!dir.join("tau.csv").exists(), "no output on a refusal");
+    }
+}

@@ -26,14 +26,21 @@ enum Command {
     /// Run as the controller process of a pair: receive sensor samples over iceoryx2, answer each
     /// with a torque command.
     Run(RunArgs),
-    /// Run the controller over a recorded CSV of joint angles (t,q1..q6) and write t,tau1..tau6,status.
+    /// Run the controller over recorded joint angles (a CSV t,q1..q6, or a run folder's
+    /// telemetry) and write t,tau1..tau6,status.
+    #[command(group(clap::ArgGroup::new("samples").required(true).args(["input", "from_run"])))]
     Replay {
         /// Scenario file with [controller] and [reference] tables (`--config` is the older name).
         #[arg(long = "scenario", alias = "config", value_name = "FILE")]
         config: PathBuf,
-        /// Input CSV: header t,q1,q2,q3,q4,q5,q6 (s, rad), one row per control period.
+        /// Input CSV: header t,q1,q2,q3,q4,q5,q6 (s, rad), one row per control period; or a
+        /// plant's telemetry.csv (its t_s and q1_rad..q6_rad columns are read).
         #[arg(long)]
-        input: PathBuf,
+        input: Option<PathBuf>,
+        /// A run folder (a pair's, or a launch folder of one pair): replays the joint angles its
+        /// plant recorded in telemetry.csv.
+        #[arg(long, value_name = "RUN_DIR")]
+        from_run: Option<PathBuf>,
         /// Output CSV: header t,tau1,...,tau6,status (s, N m, status bits).
         #[arg(long)]
         output: PathBuf,
@@ -54,6 +61,15 @@ pub struct RunArgs {
 
 /// CPU the controller's loop is pinned to unless `--cpu` says otherwise.
 pub const DEFAULT_CPU: usize = 1;
+
+/// The file to replay: `--input`, or the telemetry of the `--from-run` folder (clap requires one).
+fn replay_input(input: &Option<PathBuf>, from_run: &Option<PathBuf>) -> Result<PathBuf, String> {
+    match (input, from_run) {
+        (Some(input), _) => Ok(input.clone()),
+        (None, Some(dir)) => replay::run_telemetry(dir).map_err(|e| e.to_string()),
+        (None, None) => Err("give --input FILE or --from-run RUN_DIR".to_owned()),
+    }
+}
 
 fn run_replay(config: &Path, input: &Path, output: &Path) -> Result<(), String> {
     let scenario = ControllerScenario::from_file(config).map_err(|e| e.to_string())?;
@@ -77,13 +93,15 @@ fn run_replay(config: &Path, input: &Path, output: &Path) -> Result<(), String> 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match &cli.command {
-        Command::Replay { config, input, output } => match run_replay(config, input, output) {
-            Ok(()) => ProcessExit::Ok.into(),
-            Err(message) => {
-                console_line!("error: {message}");
-                ProcessExit::InvalidInput.into()
+        Command::Replay { config, input, from_run, output } => {
+            match replay_input(input, from_run).and_then(|input| run_replay(config, &input, output)) {
+                Ok(()) => ProcessExit::Ok.into(),
+                Err(message) => {
+                    console_line!("error: {message}");
+                    ProcessExit::InvalidInput.into()
+                }
             }
-        },
+        }
         Command::Run(args) => run_loop::run(args).into(),
     }
 }
