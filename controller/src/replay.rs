@@ -3,11 +3,11 @@
 //! Input CSV: header `t,q1,q2,q3,q4,q5,q6` (s, rad), one row per sample in time order; or a run
 //! folder's `telemetry.csv` as the plant wrote it, whose `t_s` and `q1_rad`…`q6_rad` columns are
 //! read (by name, the others are skipped), so that every recorded run is replay input
-//! ([`run_telemetry`] finds it in a run folder). Output CSV: header `t,tau1,…,tau6,status` (s, N m, status bits as a decimal integer, see
-//! [`ipc_types::status`]). The first row starts the law (Theorem 1's initial conditions are
-//! checked there); every later row is one [`ControlLaw::step`], so a row with a non-finite value
-//! or a time not after the previous one yields the safe output and its status bit, exactly as
-//! the live controller would answer it.
+//! ([`run_telemetry`] finds it in a run folder). Output CSV: header `t,tau1,…,tau6,status` (s,
+//! N m, status bits as a decimal integer, see [`ipc_types::status`]). The first row starts the
+//! law (Theorem 1's initial conditions are checked there); every later row is one
+//! [`ControlLaw::step`], so a row with a non-finite value or a time not after the previous one
+//! yields the safe output and its status bit, exactly as the live controller would answer it.
 //!
 //! [`replay`] works on any reader and writer. [`replay_file`] is what `controller replay` runs: it
 //! never destroys an input. An output that is the input (or any other file named by
