@@ -29,9 +29,10 @@ const SLICE: Duration = Duration::from_micros(200);
 /// How often, without local traffic, the local process's node is looked up.
 const LOCAL_CHECK: Duration = Duration::from_millis(100);
 
-/// How long the bridge waits for zenoh to close its session once the run is over. The launcher
-/// waits 10 s for a bridge after its peer before killing it.
-const CLOSE_PATIENCE: Duration = Duration::from_secs(3);
+/// How long the bridge waits for zenoh to close its session once the run is over: zenoh's own
+/// close may take 10 s, and the launcher waits 10 s for a bridge after its peer before killing it.
+/// Long enough for a close on a loaded machine to finish.
+const CLOSE_PATIENCE: Duration = Duration::from_secs(7);
 
 /// Why a bridge failed.
 #[derive(Debug, thiserror::Error)]
@@ -189,14 +190,16 @@ pub fn run(args: &Args) -> Result<ProcessExit, BridgeError> {
     shutdown::install_handler();
 
     let link = Link::open(args.side(), &args.key_prefix, &args.pair, &options)?;
-    let result = bind_and_forward(&link, args, &names, &domain, who.clone());
+    // A refusal or a failure before the run leaves through zenoh's own close, which delivers
+    // what is still queued (the other side counts a refused bridge by its liveliness token).
+    let exit = bind_and_forward(&link, args, &names, &domain, who.clone())?;
     if !link.close_within(CLOSE_PATIENCE) {
         console_line!(
             "{who}: note: zenoh had not closed its session {} s after the run; leaving without waiting (the sockets close with the process)",
             CLOSE_PATIENCE.as_secs()
         );
     }
-    result
+    Ok(exit)
 }
 
 /// Waits for the other side's bridge, binds to it and forwards until the run ends.

@@ -344,9 +344,9 @@ impl Link {
     /// Closes the session, waiting at most `patience`; `false` if zenoh had not finished by then.
     ///
     /// zenoh's own close waits up to 10 s for its transports, and over QUIC it has been seen to
-    /// use all of them when the other side's bridge had already left. The run is over by then and
-    /// the sockets close with the process, so the bridge leaves rather than make the launcher wait
-    /// (and kill it).
+    /// use all of them when the other side's bridge had already left. Called when the run is
+    /// over: the sockets close with the process, so the bridge leaves rather than make the
+    /// launcher wait (and kill it).
     pub fn close_within(self, patience: Duration) -> bool {
         let (done, closed) = std::sync::mpsc::channel();
         let closing = std::thread::Builder::new().name("zenoh-close".into()).spawn(move || {
