@@ -96,6 +96,30 @@ pub fn scratch_dir(test_name: &str) -> PathBuf {
     dir
 }
 
+/// A lockstep run of S1's first `seconds` by the real pair, launched into the folder `out` (its
+/// pair's files in `out/pair0/`): the replay input of the embedding and replay tests.
+pub fn lockstep_s1_run(out: &Path, seconds: &str) {
+    binary("plant", "plant");
+    binary("controller", "controller");
+    let run = Command::new(binary("bench", "launch"))
+        .env_remove("CARGO")
+        .current_dir(workspace_root())
+        .args(["scenarios/s1.toml", "--lockstep", "--no-progress", "--duration-s", seconds, "--out"])
+        .arg(out)
+        .output()
+        .expect("run the launcher");
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+}
+
+/// Every cell of a replay output (`t,tau1..tau6,status`, as `controller replay` and the C example
+/// write it) as f64 bit patterns, one row per sample.
+pub fn replay_output_bits(path: &Path) -> Vec<Vec<u64>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,tau1,tau2,tau3,tau4,tau5,tau6,status"), "{}", path.display());
+    lines.map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap().to_bits()).collect()).collect()
+}
+
 /// The C compiler's view of `space_arm_ipc.h`, compiled from `tests/c/layout_probe.c`.
 pub mod c_header {
     use std::ffi::{CStr, c_char, c_uint};

@@ -4,9 +4,8 @@
 //! the C++ example built the same way, and the Rust examples. The Python routes are run by
 //! `embedding_python.rs`; every shell block of the embedding pages must be run by one of them.
 
-use std::path::Path;
 use tests::doc_routes::{Sandbox, block, names, run_block, unmarked_shell_blocks};
-use tests::workspace_root;
+use tests::{replay_output_bits, workspace_root};
 
 /// The page with the routes.
 const PAGE: &str = "docs/embedding.md";
@@ -46,14 +45,6 @@ fn every_shell_block_of_the_embedding_pages_is_run_by_a_test() {
     }
 }
 
-/// Every cell of a replay output (`t,tau1..tau6,status`) as f64 bit patterns.
-fn bits(path: &Path) -> Vec<Vec<u64>> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("t,tau1,tau2,tau3,tau4,tau5,tau6,status"), "{}", path.display());
-    lines.map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap().to_bits()).collect()).collect()
-}
-
 #[test]
 fn the_c_and_cpp_routes_build_outside_the_repository_and_replay_a_run_like_controller_replay() {
     let sandbox = Sandbox::new("c");
@@ -91,10 +82,10 @@ fn the_c_and_cpp_routes_build_outside_the_repository_and_replay_a_run_like_contr
         assert!(line.contains(&prefix.join("lib").display().to_string()), "{program}: {line}");
     }
     // Both C builds replay the run as `controller replay` does, bit for bit.
-    let rust = bits(&sandbox.path("runs/tau_rust.csv"));
+    let rust = replay_output_bits(&sandbox.path("runs/tau_rust.csv"));
     assert_eq!(rust.len(), 40_000, "S1 is 40 s at 1 kHz");
     for c in ["runs/tau_c.csv", "runs/tau_pkg_config.csv"] {
-        let from_c = bits(&sandbox.path(c));
+        let from_c = replay_output_bits(&sandbox.path(c));
         assert_eq!(from_c.len(), rust.len(), "{c}");
         for (k, (a, b)) in rust.iter().zip(&from_c).enumerate() {
             assert_eq!(a, b, "{c} row {k}: controller replay and the installed C ABI differ");

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
-use tests::{binary, scratch_dir, workspace_root};
+use tests::{binary, lockstep_s1_run, replay_output_bits, scratch_dir, workspace_root};
 
 /// The static library, built with the same cargo and profile as this test.
 fn static_library() -> PathBuf {
@@ -48,23 +48,6 @@ fn example(path: &str) -> PathBuf {
     workspace_root().join("controller/c-api/examples").join(path)
 }
 
-/// A lockstep run of S1's first 10 s by the real pair (the whole 40 s are replayed through the
-/// installed package in `copy_paste_routes.rs`): its run folder is the replay input.
-fn s1_run(dir: &Path) -> PathBuf {
-    binary("plant", "plant");
-    binary("controller", "controller");
-    let run = dir.join("run");
-    let output = Command::new(binary("bench", "launch"))
-        .env_remove("CARGO")
-        .current_dir(workspace_root())
-        .args(["scenarios/s1.toml", "--lockstep", "--no-progress", "--duration-s", "10", "--out"])
-        .arg(&run)
-        .output()
-        .unwrap();
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-    run
-}
-
 /// `controller replay` of `input` (a CSV, or a run folder with `--from-run`) with `config` into
 /// `output`.
 fn cli_replay(config: &Path, input: &Path, output: &Path) -> std::process::Output {
@@ -81,18 +64,13 @@ fn cli_replay(config: &Path, input: &Path, output: &Path) -> std::process::Outpu
         .unwrap()
 }
 
-/// Every cell of a replay output as f64 bit patterns.
-fn bits(path: &Path) -> Vec<Vec<u64>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("t,tau1,tau2,tau3,tau4,tau5,tau6,status"));
-    lines.map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap().to_bits()).collect()).collect()
-}
-
 #[test]
 fn the_c_replay_of_s1_is_bit_identical_to_controller_replay() {
     let dir = scratch_dir("embedding_c_replay");
-    let input = s1_run(&dir);
+    // S1's first 10 s (the whole 40 s are replayed through the installed package in
+    // `copy_paste_routes.rs`).
+    let input = dir.join("run");
+    lockstep_s1_run(&input, "10");
     let s1 = workspace_root().join("scenarios/s1.toml");
     let cli = cli_replay(&s1, &input, &dir.join("tau_cli.csv"));
     assert!(cli.status.success(), "{}", String::from_utf8_lossy(&cli.stderr));
@@ -102,7 +80,7 @@ fn the_c_replay_of_s1_is_bit_identical_to_controller_replay() {
     let out = Command::new(&program).arg(&s1).arg(&input).arg(dir.join("tau_c.csv")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 
-    let (from_cli, from_c) = (bits(&dir.join("tau_cli.csv")), bits(&dir.join("tau_c.csv")));
+    let (from_cli, from_c) = (replay_output_bits(&dir.join("tau_cli.csv")), replay_output_bits(&dir.join("tau_c.csv")));
     assert_eq!(from_cli.len(), 10_000, "10 s at 1 kHz");
     assert_eq!(from_c.len(), from_cli.len());
     for (k, (a, b)) in from_cli.iter().zip(&from_c).enumerate() {

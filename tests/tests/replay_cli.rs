@@ -4,7 +4,7 @@ use controller::{ControlLaw, ControllerScenario};
 use ipc_types::status;
 use std::path::Path;
 use std::process::Command;
-use tests::{binary, scratch_dir, workspace_root};
+use tests::{binary, lockstep_s1_run, scratch_dir, workspace_root};
 
 fn s1_path() -> std::path::PathBuf {
     workspace_root().join("scenarios/s1.toml")
@@ -296,25 +296,11 @@ fn replay_replaces_an_existing_output_only_on_success() {
     assert_eq!(listing(&dir), ["q.csv", "tau.csv"], "no temporary file is left behind");
 }
 
-/// A lockstep run of the real pair (S1, `seconds` simulated) into `out`.
-fn lockstep_run(out: &Path, seconds: &str) {
-    binary("plant", "plant");
-    binary("controller", "controller");
-    let run = Command::new(binary("bench", "launch"))
-        .env_remove("CARGO")
-        .current_dir(workspace_root())
-        .args(["scenarios/s1.toml", "--lockstep", "--no-progress", "--duration-s", seconds, "--out"])
-        .arg(out)
-        .output()
-        .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-}
-
 #[test]
 fn replay_from_a_run_folder_reproduces_the_runs_torques_bit_for_bit() {
     let dir = scratch_dir("replay_from_run");
     let run = dir.join("run");
-    lockstep_run(&run, "5");
+    lockstep_s1_run(&run, "5");
     // A launch folder of one pair and the pair's own folder name the same telemetry.
     for folder in [run.clone(), run.join("pair0")] {
         let output = dir.join("tau.csv");
