@@ -9,7 +9,9 @@ pub struct Columns {
     /// The file read, for the errors.
     path: PathBuf,
     index: HashMap<String, usize>,
-    rows: Vec<Vec<f64>>,
+    /// The cells column by column, in file order: a summary reads whole columns, and one vector
+    /// per column is a few allocations where one per row was 40 000.
+    columns: Vec<Vec<f64>>,
 }
 
 /// Why a CSV file could not be read as [`Columns`].
@@ -70,32 +72,39 @@ impl Columns {
             .map_err(|source| ReadColumnsError::Line { path: path.to_owned(), line: 1, source })?
             .clone();
         let index = headers.iter().enumerate().map(|(i, h)| (h.to_owned(), i)).collect();
-        let mut rows = Vec::new();
-        for (n, record) in (2..).zip(reader.records()) {
-            let record = record.map_err(|source| ReadColumnsError::Line { path: path.to_owned(), line: n, source })?;
-            let row = record
-                .iter()
-                .map(|c| {
-                    c.parse::<f64>().map_err(|_| ReadColumnsError::NotANumber {
-                        path: path.to_owned(),
-                        line: n,
-                        cell: c.to_owned(),
-                    })
-                })
-                .collect::<Result<Vec<f64>, _>>()?;
-            rows.push(row);
+        let mut columns: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
+        // One record reused for every line, its bytes parsed in place: reading a run's 28 MB
+        // `controller.csv` was most of the time `launch` takes after the run.
+        let mut record = csv::ByteRecord::new();
+        for n in 2.. {
+            let more = reader.read_byte_record(&mut record).map_err(|source| ReadColumnsError::Line {
+                path: path.to_owned(),
+                line: n,
+                source,
+            })?;
+            if !more {
+                break;
+            }
+            for (column, cell) in columns.iter_mut().zip(record.iter()) {
+                let value = std::str::from_utf8(cell).ok().and_then(|c| c.parse::<f64>().ok());
+                column.push(value.ok_or_else(|| ReadColumnsError::NotANumber {
+                    path: path.to_owned(),
+                    line: n,
+                    cell: String::from_utf8_lossy(cell).into_owned(),
+                })?);
+            }
         }
-        Ok(Self { path: path.to_owned(), index, rows })
+        Ok(Self { path: path.to_owned(), index, columns })
     }
 
     /// Number of data rows.
     pub fn len(&self) -> usize {
-        self.rows.len()
+        self.columns.first().map_or(0, Vec::len)
     }
 
     /// Whether there are no data rows.
     pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
+        self.len() == 0
     }
 
     /// Column `name`, or an error naming it, the file and the columns there are.
@@ -105,7 +114,7 @@ impl Columns {
             path: self.path.clone(),
             columns: self.names(),
         })?;
-        Ok(self.rows.iter().map(|r| r[i]).collect())
+        Ok(self.columns[i].clone())
     }
 
     /// The header names in file order.

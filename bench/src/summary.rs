@@ -356,8 +356,14 @@ fn joint_summary(
 pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Result<Summary, SummarizeError> {
     let plant: PlantStats = read_json(&dir.join("plant_stats.json"))?;
     let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
-    let timing = Columns::read(&dir.join("timing.csv"))?;
-    let log = Columns::read(&dir.join("controller.csv"))?;
+    // The two files are read side by side: after a lockstep run the reading is most of what the
+    // launcher does (docs/performance.md, "Lockstep end to end").
+    let (timing, log) = std::thread::scope(|scope| {
+        let log = scope.spawn(|| Columns::read(&dir.join("controller.csv")));
+        let timing = Columns::read(&dir.join("timing.csv"));
+        (timing, log.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+    });
+    let (timing, log) = (timing?, log?);
     let hist = latency_histograms(&timing)?;
     let steps = LawSteps::of(&log)?;
     let t_settle = scenario.controller.settling_time_s;

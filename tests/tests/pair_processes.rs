@@ -109,14 +109,10 @@ fn two_pairs_in_parallel_give_the_same_results_as_one_pair() {
     let two = scratch_dir("two_pairs");
     launch(&[s1().to_str().unwrap(), "--lockstep", "--duration-s", "8"], &one);
     let output = launch(&[s1().to_str().unwrap(), "--lockstep", "--duration-s", "8", "--pairs", "2"], &two);
-    // Four loops on fewer than four CPUs share them: the launcher says so before the run.
-    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // Lockstep has no deadline that loops sharing CPUs could make it miss: no warning (a real-time
+    // launch's is the launcher's unit test `oversubscription_is_warned_of_in_real_time_only`).
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(
-        stderr.contains("warning: 2 pair(s) run 4 loops") && stderr.contains("loops share CPUs"),
-        cpus < 4,
-        "{stderr}"
-    );
+    assert!(!stderr.contains("warning"), "{stderr}");
     let reference = std::fs::read(one.join("pair0/telemetry.csv")).unwrap();
     let reference_ctrl = std::fs::read(one.join("pair0/controller.csv")).unwrap();
     assert_eq!(reference.iter().filter(|b| **b == b'\n').count(), 8001);

@@ -71,6 +71,9 @@ fn deterministic(path: &Path) -> serde_json::Value {
         "controller_realtime",
         // Its compute maximum is a time measured in the run.
         "miss_causes",
+        // Where the processes ran: the sweep's points unpinned yield while they wait, the single
+        // run pinned spins; what is computed is the same.
+        "wait",
     ] {
         assert!(o.remove(key).is_some(), "{} has no {key}", path.display());
     }

@@ -112,10 +112,26 @@ fn an_unpinned_launch_runs_both_processes_on_event_waits_and_records_why() {
 }
 
 #[test]
-fn a_lockstep_launch_keeps_the_default_spin_unpinned() {
+fn a_lockstep_launch_keeps_the_spin_window_unpinned_but_yields_the_cpu_in_it() {
     let _guard = serial();
     let (plant, controller) = launched_waits("placement_lockstep", &["--no-rt", "--lockstep"]);
+    for wait in [&plant, &controller] {
+        assert!(wait.starts_with("spin-then-sleep → yield-then-sleep (not pinned: "), "{wait}");
+    }
+}
+
+#[test]
+fn a_pinned_lockstep_pair_keeps_its_spin_and_two_pairs_on_two_cpus_share_one_cpu_each() {
+    let _guard = serial();
+    let (plant, controller) = launched_waits("placement_lockstep_pinned", &["--lockstep"]);
+    if std::thread::available_parallelism().map_or(1, |n| n.get()) != 2 {
+        return; // The layouts below are this project's 2-CPU machines'.
+    }
     assert_eq!((plant.as_str(), controller.as_str()), ("spin-then-sleep", "spin-then-sleep"));
+    // Two pairs: pair i's processes both on CPU i, handing the CPU over by yielding.
+    let (plant, controller) = launched_waits("placement_lockstep_pairs", &["--lockstep", "--pairs", "2"]);
+    let shared = "spin-then-sleep → yield-then-sleep (shares cpu 0 with its peer)";
+    assert_eq!((plant.as_str(), controller.as_str()), (shared, shared));
 }
 
 #[test]

@@ -24,6 +24,9 @@ pub enum WaitKind {
     Event,
     /// Sleep until shortly before the sample is expected, spin around it, then sleep again.
     SpinThenSleep,
+    /// As spin-then-sleep, but each poll of the window first gives the CPU to any other thread
+    /// waiting for it (`sched_yield`): for lockstep loops that share CPUs.
+    YieldThenSleep,
 }
 
 /// How a process waits for its next sample.
@@ -40,6 +43,15 @@ pub enum WaitStrategy {
         /// Half-width of the spin window around the expected arrival, ns.
         spin_ns: u64,
     },
+    /// Spin-then-sleep whose polls yield the CPU (`sched_yield`) to any thread that is waiting
+    /// for it: a lockstep loop whose CPU is shared (unpinned, or with other loops, or with its
+    /// own peer) thereby hands the CPU to whoever has work, the peer included, instead of
+    /// holding it until the scheduler's next tick; alone on its CPU a yield returns at once.
+    /// Not for real time: a yield may wait out another thread's whole time slice.
+    YieldThenSleep {
+        /// Half-width of the window around the expected arrival, ns.
+        spin_ns: u64,
+    },
 }
 
 impl WaitStrategy {
@@ -49,7 +61,24 @@ impl WaitStrategy {
             WaitKind::BusyPoll => Self::BusyPoll,
             WaitKind::Event => Self::Event,
             WaitKind::SpinThenSleep => Self::SpinThenSleep { spin_ns: spin_us.saturating_mul(1000) },
+            WaitKind::YieldThenSleep => Self::YieldThenSleep { spin_ns: spin_us.saturating_mul(1000) },
         }
+    }
+
+    /// This strategy's window with yielding polls (a spinning strategy becomes
+    /// [`Self::YieldThenSleep`] with its window; busy-poll with the wake lead's); `Event`, which
+    /// never polls, stays as it is.
+    pub fn yielding(self) -> Self {
+        match self {
+            Self::Event | Self::YieldThenSleep { .. } => self,
+            Self::BusyPoll => Self::YieldThenSleep { spin_ns: self.wake_lead_ns() },
+            Self::SpinThenSleep { spin_ns } => Self::YieldThenSleep { spin_ns },
+        }
+    }
+
+    /// Whether the polls of this strategy yield the CPU between checks.
+    pub fn yields(&self) -> bool {
+        matches!(self, Self::YieldThenSleep { .. })
     }
 
     /// How long before a scheduled wake-up the clock owner should stop sleeping and spin the rest
@@ -59,7 +88,7 @@ impl WaitStrategy {
         match self {
             Self::Event => 0,
             Self::BusyPoll => 100_000,
-            Self::SpinThenSleep { spin_ns } => *spin_ns,
+            Self::SpinThenSleep { spin_ns } | Self::YieldThenSleep { spin_ns } => *spin_ns,
         }
     }
 
@@ -69,6 +98,7 @@ impl WaitStrategy {
             Self::BusyPoll => WaitKind::BusyPoll,
             Self::Event => WaitKind::Event,
             Self::SpinThenSleep { .. } => WaitKind::SpinThenSleep,
+            Self::YieldThenSleep { .. } => WaitKind::YieldThenSleep,
         }
     }
 
@@ -78,6 +108,7 @@ impl WaitStrategy {
             Self::BusyPoll => "busy-poll",
             Self::Event => "event",
             Self::SpinThenSleep { .. } => "spin-then-sleep",
+            Self::YieldThenSleep { .. } => "yield-then-sleep",
         }
     }
 }
@@ -86,6 +117,7 @@ impl fmt::Display for WaitStrategy {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::SpinThenSleep { spin_ns } => write!(f, "spin-then-sleep ({} µs window)", spin_ns / 1000),
+            Self::YieldThenSleep { spin_ns } => write!(f, "yield-then-sleep ({} µs window)", spin_ns / 1000),
             other => f.write_str(other.name()),
         }
     }
@@ -96,6 +128,8 @@ impl fmt::Display for WaitStrategy {
 pub enum WaitAction {
     /// Check the subscriber again at once.
     Spin,
+    /// Give the CPU to any thread waiting for it (`sched_yield`), then check again.
+    Yield,
     /// Sleep until this time (`CLOCK_MONOTONIC` ns) or until the peer's event, whichever is first.
     SleepUntil {
         /// Wake-up time, ns.
@@ -124,13 +158,14 @@ pub fn next_action(
     match strategy {
         WaitStrategy::BusyPoll => WaitAction::Spin,
         WaitStrategy::Event => WaitAction::SleepUntil { until_ns: slice_end, before_spin_window: false },
-        WaitStrategy::SpinThenSleep { spin_ns } => {
+        WaitStrategy::SpinThenSleep { spin_ns } | WaitStrategy::YieldThenSleep { spin_ns } => {
+            let poll = if strategy.yields() { WaitAction::Yield } else { WaitAction::Spin };
             let spin_from = expected_ns.saturating_sub(spin_ns + wake_latency_ns);
             let spin_until = expected_ns.saturating_add(spin_ns);
             if now_ns < spin_from {
                 WaitAction::SleepUntil { until_ns: spin_from.min(slice_end), before_spin_window: true }
             } else if now_ns < spin_until {
-                WaitAction::Spin
+                poll
             } else {
                 WaitAction::SleepUntil { until_ns: slice_end, before_spin_window: false }
             }
@@ -186,6 +221,22 @@ mod tests {
     }
 
     #[test]
+    fn yield_then_sleep_has_spin_then_sleeps_window_but_yields_inside_it() {
+        let yts = WaitStrategy::YieldThenSleep { spin_ns: 100 * US };
+        let (expected, deadline) = (1000 * US, 1500 * US);
+        for now in [0, 850 * US, 1000 * US, 1099 * US, 1100 * US, 1500 * US] {
+            let spun = next_action(STS, now, expected, deadline, 50 * US);
+            let want = if spun == WaitAction::Spin { WaitAction::Yield } else { spun };
+            assert_eq!(next_action(yts, now, expected, deadline, 50 * US), want, "at {now}");
+        }
+        assert_eq!(STS.yielding(), yts);
+        assert_eq!(WaitStrategy::BusyPoll.yielding(), yts);
+        assert_eq!(WaitStrategy::Event.yielding(), WaitStrategy::Event);
+        assert_eq!(yts.wake_lead_ns(), 100 * US);
+        assert!(yts.yields() && !STS.yields());
+    }
+
+    #[test]
     fn a_window_start_past_the_deadline_is_cut_to_the_deadline() {
         assert_eq!(
             next_action(STS, 0, 10_000 * US, 400 * US, 0),
@@ -200,7 +251,7 @@ mod tests {
 
     #[test]
     fn kinds_and_names_round_trip() {
-        for kind in [WaitKind::BusyPoll, WaitKind::Event, WaitKind::SpinThenSleep] {
+        for kind in [WaitKind::BusyPoll, WaitKind::Event, WaitKind::SpinThenSleep, WaitKind::YieldThenSleep] {
             let s = WaitStrategy::new(kind, 100);
             assert_eq!(s.kind(), kind);
             assert_eq!(clap::ValueEnum::to_possible_value(&kind).unwrap().get_name(), s.name());

@@ -43,7 +43,7 @@ struct Cli {
     /// over 1–100 kHz) into <out>/sweeps; several minutes (a sweep resumes if interrupted).
     #[arg(long)]
     sweeps: bool,
-    /// Points run at once in the sweeps (default: one per two cores).
+    /// Points run at once in the sweeps (default: one per core).
     #[arg(long)]
     jobs: Option<usize>,
 }

@@ -57,7 +57,7 @@ struct Cli {
     /// Sweep folder (default runs/sweep-<scenario>); run the same command again to resume.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Points run at once (default: one per two cores).
+    /// Points run at once (default: one per core).
     #[arg(long)]
     jobs: Option<usize>,
     /// Only write the points and commands.txt into this folder, for a batch scheduler.

@@ -400,9 +400,8 @@ impl Plan {
     /// The launcher's arguments for point `i`, relative to the sweep's folder. Lockstep, so
     /// that the result does not depend on the machine's load; without real-time settings,
     /// since several points may share the machine's cores; without run.mcap, which a sweep
-    /// does not read. The default wait (spin-then-sleep) is kept: with one point per two cores
-    /// at a time it is the fastest way through a sweep (docs/performance.md, "Sweep
-    /// throughput").
+    /// does not read. The default wait is kept: unpinned, its polls yield the CPU to the other
+    /// points' processes (docs/performance.md, "Lockstep pairs that share CPUs").
     pub fn launch_args(&self, i: usize) -> Vec<String> {
         let name = self.grid().point_name(i);
         vec![

@@ -132,9 +132,13 @@ pub enum CollectError {
     Table(#[from] TableError),
 }
 
-/// The default number of points run at once: one pair (two processes) per two cores.
+/// The default number of points run at once: one per core. A lockstep pair has one process at
+/// work at any instant and the points' processes, unpinned, yield their CPU while they wait
+/// (`pair_runtime::wait::place`), so a pair needs about one core: on 2 cores, 2 points at once
+/// ran 1.6 times as many points a minute as 1, and 3 or 4 no more than 2
+/// (docs/performance.md, "Lockstep pairs that share CPUs").
 pub fn default_jobs() -> usize {
-    (std::thread::available_parallelism().map_or(1, |n| n.get()) / 2).max(1)
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// The last non-empty line of a log file, for an error message.

@@ -7,6 +7,7 @@
 mod baseline;
 mod export;
 mod pair_process;
+mod phases;
 
 use bench::summary::{format_host_side, format_table, summarize, summarize_host_side, write_histograms};
 use clap::Parser;
@@ -165,6 +166,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     if let Some(dir) = &cli.export_mcap {
         return export::export_mcap(dir, cli.scenario.path(), cli.pair.as_deref());
     }
+    let mut phases = phases::Phases::start();
     let checked = validate(&cli)?;
     shutdown::install_handler();
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -177,9 +179,15 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let (mut pairs, baseline_written) = start(&cli, &checked, options, cpus, &progress)?;
+    phases.spawned();
     wait_for(&mut pairs);
+    phases.exited();
     progress.clear().ok();
-    Ok(finish(&cli, &checked, pairs, baseline_written))
+    let code = finish(&cli, &checked, pairs, baseline_written, &mut phases);
+    if checked.hosts == Hosts::Local {
+        print_line(&format!("  wall: {phases}"));
+    }
+    Ok(code)
 }
 
 /// What [`validate`] checked and read before anything starts.
@@ -294,8 +302,8 @@ fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, S
             bridge_wait: cli.wait,
             realtime: cli.realtime,
             timeouts: cli.timeouts,
-            plant_cpu: (2 * i) % cpus,
-            controller_cpu: (2 * i + 1) % cpus,
+            plant_cpu: pair_process::loop_cpus(i, cli.pairs, cpus, cli.lockstep).0,
+            controller_cpu: pair_process::loop_cpus(i, cli.pairs, cpus, cli.lockstep).1,
             pairs: cli.pairs,
             duration_s: cli.duration_s,
             deadline_us: cli.deadline_us,
@@ -393,7 +401,13 @@ fn wait_for(pairs: &mut [RunningPair]) {
 }
 
 /// Summarises each pair and writes its files; returns the launcher's exit code.
-fn finish(cli: &Cli, checked: &Checked, pairs: Vec<RunningPair>, baseline_written: bool) -> ExitCode {
+fn finish(
+    cli: &Cli,
+    checked: &Checked,
+    pairs: Vec<RunningPair>,
+    baseline_written: bool,
+    phases: &mut phases::Phases,
+) -> ExitCode {
     let mut all_ok = baseline_written;
     let mut control_lost = false;
     let mut refused = false;
@@ -415,7 +429,8 @@ fn finish(cli: &Cli, checked: &Checked, pairs: Vec<RunningPair>, baseline_writte
         let (dir, name) = (pair.options.run_dir.clone(), pair.options.pair.clone());
         let mut pair = pair;
         let recording = pair.take_recording();
-        let (ok, lost) = summarize_local(cli, checked, pair);
+        let (ok, lost, loop_s) = summarize_local(cli, checked, pair);
+        phases.summarized(loop_s);
         all_ok &= ok;
         control_lost |= lost;
         // Also without a summary (a process was killed): run.mcap then holds what the CSVs hold.
@@ -425,6 +440,7 @@ fn finish(cli: &Cli, checked: &Checked, pairs: Vec<RunningPair>, baseline_writte
             all_ok = false;
             console_line!("launch: pair {name}: cannot write run.mcap: {e}");
         }
+        phases.recorded();
         print_line(&format!("  run folder: {}", dir.display()));
     }
     if refused {
@@ -441,14 +457,20 @@ fn finish(cli: &Cli, checked: &Checked, pairs: Vec<RunningPair>, baseline_writte
 
 /// Prints the table of a local pair, then writes its files (on a full disk the histograms may
 /// fail; summary.json has its room reserved since the pair started). Returns whether all went
-/// well, and whether the arm went without control for a stretch.
-fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bool) {
+/// well, whether the arm went without control for a stretch, and the loop's wall time, s.
+fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bool, Option<f64>) {
     let (dir, name) = (pair.options.run_dir.clone(), pair.options.pair.clone());
-    let summary = match summarize(&dir, &checked.controller_scenario, &name) {
+    // The histograms are written while the summary is made: both read the run's files.
+    let (summary, histograms) = std::thread::scope(|scope| {
+        let histograms = scope.spawn(|| write_histograms(&dir, checked.run_config.duration_s));
+        let summary = summarize(&dir, &checked.controller_scenario, &name);
+        (summary, histograms.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+    });
+    let summary = match summary {
         Ok(summary) => summary,
         Err(e) => {
             console_line!("launch: pair {name}: no summary: {e}");
-            return (false, false);
+            return (false, false, None);
         }
     };
     print_line(&format_table(&summary));
@@ -457,7 +479,7 @@ fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bo
         ok = false;
         console_line!("launch: pair {name}: cannot write {}/summary.json: {e}", dir.display());
     }
-    if let Err(e) = write_histograms(&dir, checked.run_config.duration_s) {
+    if let Err(e) = histograms {
         ok = false;
         console_line!("launch: pair {name}: histograms: {e}");
     }
@@ -475,7 +497,7 @@ fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bo
             }
         }
     }
-    (ok, summary.control_lost.any())
+    (ok, summary.control_lost.any(), Some(summary.loop_wall_s))
 }
 
 /// The warning for a placement that puts two loops on one CPU (each pair pins its plant to CPU
@@ -483,16 +505,13 @@ fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bo
 /// a CPU of its own or nothing is pinned.
 fn oversubscription_warning(pairs: usize, cpus: usize, hosts: &Hosts, cli: &Cli) -> Option<String> {
     let loops = if *hosts == Hosts::Local { 2 * pairs } else { 1 };
-    if cli.realtime.no_rt || loops <= cpus {
+    // Lockstep has no deadline to miss: loops that share CPUs yield them to each other
+    // (`wait::placement`), and the run only takes longer.
+    if cli.realtime.no_rt || cli.lockstep || loops <= cpus {
         return None;
     }
-    let policy = if cli.lockstep {
-        "in lockstep each spins its CPU, starving the other's peer"
-    } else if cli.realtime.no_fifo {
-        "they take turns on each CPU"
-    } else {
-        "at SCHED_FIFO they preempt each other"
-    };
+    let policy =
+        if cli.realtime.no_fifo { "they take turns on each CPU" } else { "at SCHED_FIFO they preempt each other" };
     Some(format!(
         "{pairs} pair(s) run {loops} loops, but this machine offers {cpus} CPU(s): loops share CPUs ({policy}), so deadline misses will come from the placement, not the pair; for clean timing run at most {} pair(s) here",
         (cpus / 2).max(1)
@@ -572,4 +591,23 @@ fn print_line(text: &str) {
 /// Keeps letters, digits, '-', '_' and '.', for use in a service name.
 fn sanitize(s: &str) -> String {
     s.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') { c } else { '_' }).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn oversubscription_is_warned_of_in_real_time_only() {
+        let cli = |args: &[&str]| Cli::parse_from(["launch"].iter().chain(args));
+        let warning = oversubscription_warning(2, 2, &Hosts::Local, &cli(&["--pairs", "2"])).expect("a warning");
+        assert!(warning.starts_with("2 pair(s) run 4 loops, but this machine offers 2 CPU(s)"), "{warning}");
+        assert!(warning.contains("at SCHED_FIFO they preempt each other"), "{warning}");
+        let no_fifo = oversubscription_warning(2, 2, &Hosts::Local, &cli(&["--pairs", "2", "--no-fifo"]));
+        assert!(no_fifo.is_some_and(|w| w.contains("they take turns on each CPU")));
+        for args in [&["--pairs", "2", "--lockstep"][..], &["--pairs", "2", "--no-rt"]] {
+            assert_eq!(oversubscription_warning(2, 2, &Hosts::Local, &cli(args)), None, "{args:?}");
+        }
+        assert_eq!(oversubscription_warning(1, 2, &Hosts::Local, &cli(&[])), None);
+    }
 }

@@ -57,6 +57,10 @@ pub struct RunArgs {
     /// the run). Later steps are answered and counted but not logged, with a warning at the end.
     #[arg(long, default_value_t = 60_000)]
     pub log_capacity: usize,
+    /// The plant runs in lockstep (`launch --lockstep` says so): the default wait then polls as a
+    /// lockstep pair should where it runs (`wait::placement`); nothing else changes.
+    #[arg(long)]
+    pub lockstep: bool,
 }
 
 /// CPU the controller's loop is pinned to unless `--cpu` says otherwise.

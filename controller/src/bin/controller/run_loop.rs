@@ -230,8 +230,9 @@ fn apply_realtime(args: &RunArgs, options: &ValidatedProcessArgs, law_name: &str
     if let Some(warning) = rt.warning() {
         console_line!("controller {pair}: {warning}");
     }
-    // The default wait spins only where this process has a CPU to itself (`wait::placement`).
-    let wait = options.place_wait(false);
+    // The default wait spins only where this process has a CPU to itself; elsewhere it sleeps on
+    // the event in real time and yields its polls in lockstep (`wait::placement`).
+    let wait = options.place_wait(args.lockstep);
     console_line!(
         "controller {pair}: {law_name} law, wait {wait}, {rt}, services {} and {}",
         options.names.sensor,

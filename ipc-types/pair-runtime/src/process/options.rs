@@ -35,11 +35,12 @@ impl ServiceArgs {
 #[derive(Args, Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct WaitArgs {
     /// How to wait for the peer's samples [default: spin-then-sleep where this process has a CPU
-    /// to itself (pinned, the peer known to be on another CPU, no other loop on this one), event
-    /// waits elsewhere].
+    /// to itself (pinned, the peer known to be on another CPU, no other loop on this one); elsewhere
+    /// event waits in real time, yield-then-sleep in lockstep].
     #[arg(long, value_enum)]
     pub wait: Option<WaitKind>,
-    /// Spin window of spin-then-sleep around the expected arrival, µs (0-100000) [default: 100].
+    /// Spin window of spin-then-sleep (or yield-then-sleep) around the expected arrival, µs
+    /// (0-100000) [default: 100].
     #[arg(long, value_parser = clap::value_parser!(u64).range(0..=100_000))]
     pub spin_us: Option<u64>,
 }

@@ -400,6 +400,14 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
                     }
                     std::hint::spin_loop();
                 }
+                WaitAction::Yield => {
+                    if !spinning {
+                        spinning = true;
+                        on_spin();
+                    }
+                    // SAFETY: sched_yield has no preconditions; it cannot fail on Linux.
+                    unsafe { libc::sched_yield() };
+                }
                 WaitAction::SleepUntil { until_ns, before_spin_window } => {
                     self.sleep_on_event(until_ns)?;
                     let woke_ns = clock::monotonic_ns();

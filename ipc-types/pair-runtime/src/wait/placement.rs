@@ -25,9 +25,8 @@ pub struct Placement {
     pub peer_cpu: Option<usize>,
     /// Loops of other pairs the launcher pinned to this process's CPU (`--other-loops-on-cpu`).
     pub other_loops_on_cpu: usize,
-    /// A lockstep run: the pair alternates, so a spinning side never holds a CPU while its peer
-    /// has a deadline, and spinning is the fastest way through (`docs/performance.md`, "Sweep
-    /// throughput").
+    /// A lockstep run: the pair alternates and has no deadline, so a spin on a shared CPU yields
+    /// it at each poll rather than giving way to event waits ([`place`]).
     pub lockstep: bool,
 }
 
@@ -60,7 +59,8 @@ impl Placement {
     }
 }
 
-/// Why the default's spin was dropped for event waits.
+/// Why the default's spin was dropped: for event waits in real time, for yielding polls in
+/// lockstep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpinDropped {
     /// The thread may run on several CPUs, so no CPU is its own.
@@ -136,18 +136,24 @@ impl fmt::Display for PlacedWait {
     }
 }
 
-/// The wait for `placement`: `strategy` as it is when it was `given` on the command line, does
-/// not spin ([`WaitStrategy::Event`]), or the run is lockstep; otherwise the default's spin is
-/// kept only where this process has a CPU to itself (pinned, on a machine of more than one CPU,
-/// the peer known to be pinned to another CPU, no other loop on this one), and replaced by event
-/// waits elsewhere. A pinned controller beside an unpinned Python plant whose CPU nobody gave
-/// still missed more with its spin than with event waits, with SCHED_FIFO or without
-/// (`docs/performance.md`, "Against a Python plant"), so an unknown peer CPU counts as a shared
-/// one. Event rather than a shorter window: a short window still missed several times as often
-/// as event waits (issue 21), since every window takes the CPU at the moment the peer is busiest,
-/// publishing.
+/// The wait for `placement`: `strategy` as it is when it was `given` on the command line or does
+/// not spin ([`WaitStrategy::Event`]). Otherwise the default's spin is kept only where this
+/// process has a CPU to itself (pinned, on a machine of more than one CPU, the peer known to be
+/// pinned to another CPU, no other loop on this one). Elsewhere:
+///
+/// * in real time it becomes event waits. A pinned controller beside an unpinned Python plant
+///   whose CPU nobody gave still missed more with its spin than with event waits, with SCHED_FIFO
+///   or without (`docs/performance.md`, "Against a Python plant"), so an unknown peer CPU counts
+///   as a shared one. Event rather than a shorter window: a short window still missed several
+///   times as often as event waits (issue 21), since every window takes the CPU at the moment the
+///   peer is busiest, publishing;
+/// * in lockstep it keeps its window but yields the CPU at each poll
+///   ([`WaitStrategy::YieldThenSleep`]). Exactly one side of a lockstep pair has work at any
+///   instant; a spin on a shared CPU holds it from the thread that has (another pair's loop, the
+///   peer), while a yield hands it over, and sleeping on the event would cost a wake-up per step
+///   (`docs/performance.md`, "Lockstep pairs that share CPUs").
 pub fn place(strategy: WaitStrategy, given: bool, placement: &Placement) -> PlacedWait {
-    if given || strategy == WaitStrategy::Event || placement.lockstep {
+    if given || strategy == WaitStrategy::Event {
         return PlacedWait::kept(strategy);
     }
     let dropped = match placement.pinned_cpu {
@@ -162,7 +168,10 @@ pub fn place(strategy: WaitStrategy, given: bool, placement: &Placement) -> Plac
     };
     match dropped {
         None => PlacedWait::kept(strategy),
-        Some(why) => PlacedWait { asked: strategy, effective: WaitStrategy::Event, dropped: Some(why) },
+        Some(why) => {
+            let effective = if placement.lockstep { strategy.yielding() } else { WaitStrategy::Event };
+            PlacedWait { asked: strategy, effective, dropped: Some(why) }
+        }
     }
 }
 
@@ -237,9 +246,27 @@ mod tests {
     }
 
     #[test]
-    fn a_lockstep_plant_keeps_its_spin_unpinned() {
-        let sweep_point = Placement { pinned_cpu: None, allowed_cpus: 2, lockstep: true, ..OWN_CPU };
-        assert_eq!(dropped(sweep_point), None);
+    fn a_lockstep_loop_keeps_its_spin_on_its_own_cpu_and_yields_it_where_it_is_shared() {
+        let own = Placement { lockstep: true, ..OWN_CPU };
+        assert_eq!(place(DEFAULT, false, &own), PlacedWait::kept(DEFAULT));
+        let yielding = DEFAULT.yielding();
+        for (p, why) in [
+            (Placement { pinned_cpu: None, allowed_cpus: 2, ..own }, SpinDropped::NotPinned { allowed_cpus: 2 }),
+            (Placement { peer_cpu: Some(1), ..own }, SpinDropped::SharesCpuWithPeer { cpu: 1 }),
+            (Placement { other_loops_on_cpu: 2, ..own }, SpinDropped::SharesCpuWithOtherLoops { cpu: 1, loops: 2 }),
+        ] {
+            assert_eq!(
+                place(DEFAULT, false, &p),
+                PlacedWait { asked: DEFAULT, effective: yielding, dropped: Some(why) }
+            );
+        }
+        // Given on the command line, a lockstep strategy is kept too.
+        let unpinned = Placement { pinned_cpu: None, allowed_cpus: 2, ..own };
+        assert_eq!(place(DEFAULT, true, &unpinned), PlacedWait::kept(DEFAULT));
+        assert_eq!(
+            place(DEFAULT, false, &unpinned).summary(),
+            "spin-then-sleep → yield-then-sleep (not pinned: 2 CPUs allowed)"
+        );
     }
 
     #[test]

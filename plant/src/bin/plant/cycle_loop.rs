@@ -262,7 +262,8 @@ fn apply_realtime(args: &Args, s: &mut Setup) {
         console_line!("plant {}: {warning}", args.process.pair);
     }
     s.rt_description = rt.to_string();
-    // The default wait spins only where this process has a CPU to itself (`wait::placement`).
+    // The default wait spins only where this process has a CPU to itself; elsewhere it sleeps on
+    // the event in real time and yields its polls in lockstep (`wait::placement`).
     s.wait = s.options.place_wait(args.lockstep);
     s.options.strategy = s.wait.effective;
 }
@@ -490,7 +491,10 @@ impl<'a> CycleLoop<'a> {
         // costs the sender a wake-up, many times what one to a spinning listener costs
         // (`docs/performance.md`, "Where the microseconds go"), too long to sit between the
         // publish and a fast answer. A sleeping controller is woken at most NOTIFY_AFTER_NS late.
-        let early = self.s.endpoint.wait_receive(WaitStrategy::BusyPoll, publish_ns, publish_ns + NOTIFY_AFTER_NS)?;
+        // A loop whose polls yield (lockstep on a shared CPU) yields in this poll too.
+        let poll =
+            if self.s.options.strategy.yields() { WaitStrategy::BusyPoll.yielding() } else { WaitStrategy::BusyPoll };
+        let early = self.s.endpoint.wait_receive(poll, publish_ns, publish_ns + NOTIFY_AFTER_NS)?;
         let early_ns = clock::monotonic_ns();
         self.answer_stall_ns = self.s.endpoint.last_wait_stall_ns();
         self.s.endpoint.notify()?;
