@@ -35,8 +35,12 @@ fn cost_of(mut batch_ns: Vec<f64>) -> Cost {
     Cost { p50: batch_ns[batch_ns.len() / 2], p99: Some(batch_ns[batch_ns.len() * 99 / 100]), mean }
 }
 
-/// Times `step(state, k)` for k = 1‥STEPS_PER_RUN in batches after `restart(state)`, RUNS times.
+/// Times `step(state, k)` for k = 1‥STEPS_PER_RUN in batches after `restart(state)`, RUNS times,
+/// after one run untimed: the first route measured otherwise paid the warm-up (a p50 of 586 ns
+/// against 431 ns in the runs after it, on 2026-12-22).
 fn time_batches<S>(state: &mut S, restart: impl Fn(&mut S), step: impl Fn(&mut S, usize)) -> Cost {
+    restart(state);
+    (1..STEPS_PER_RUN).for_each(|k| step(state, k));
     let mut batches = Vec::new();
     for _ in 0..RUNS {
         restart(state);
