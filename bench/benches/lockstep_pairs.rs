@@ -15,9 +15,8 @@
 //!
 //! Run: `cargo bench -p bench --bench lockstep_pairs` on an otherwise idle machine.
 
+use bench::timed_command::timed;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::Instant;
 
 /// S1's simulated duration, s.
 const SIMULATED_S: f64 = 40.0;
@@ -25,27 +24,6 @@ const SIMULATED_S: f64 = 40.0;
 /// The S5 grid of the README's sweep example, 5 × 5.
 const SWEEP_SETS: [&str; 2] =
     ["controller.traditional_ppc.decay_rate_per_s=0.02:2:5:log", "controller.funnel_x.steady=0.01:0.5:5:log"];
-
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("the workspace").to_owned()
-}
-
-/// Runs `program` with `args` from the workspace root; fails the benchmark if it fails. Returns
-/// the wall time, s.
-fn timed(program: &Path, args: &[&str]) -> f64 {
-    let started = Instant::now();
-    let status = Command::new(program)
-        .args(args)
-        .current_dir(workspace_root())
-        .env_remove("CARGO")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .unwrap_or_else(|e| panic!("cannot run {}: {e}", program.display()));
-    let seconds = started.elapsed().as_secs_f64();
-    assert!(status.success(), "{} {args:?} failed: {status}", program.display());
-    seconds
-}
 
 /// One run of `pairs` lockstep pairs: end to end and the slowest loop, s, and pair 0's wait.
 struct PairsRun {

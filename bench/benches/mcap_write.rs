@@ -26,9 +26,9 @@
 //! bench --bin launch -p plant --bin plant -p controller --bin controller`) and run with
 //! `MCAP_BASELINE_LAUNCH=/tmp/old/target/release/launch`.
 
+use bench::timed_command::workspace_root;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::Instant;
 
 /// One measured command: its wall time, s, and the size of the `run.mcap` it left, bytes.
 struct Sample {
@@ -36,23 +36,9 @@ struct Sample {
     bytes: Option<u64>,
 }
 
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("the workspace").to_owned()
-}
-
 /// Runs `launch` with `args`; fails the benchmark if it fails.
 fn timed(launch: &Path, args: &[&str], out: &Path) -> Sample {
-    let started = Instant::now();
-    let status = Command::new(launch)
-        .args(args)
-        .current_dir(workspace_root())
-        .env_remove("CARGO")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .unwrap_or_else(|e| panic!("cannot run {}: {e}", launch.display()));
-    let seconds = started.elapsed().as_secs_f64();
-    assert!(status.success(), "{} {args:?} failed: {status}", launch.display());
+    let seconds = bench::timed_command::timed(launch, args);
     let bytes = std::fs::metadata(out.join("pair0/run.mcap")).ok().map(|m| m.len());
     Sample { seconds, bytes }
 }

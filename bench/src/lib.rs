@@ -14,3 +14,4 @@ pub mod run_folder;
 pub mod sibling_binaries;
 pub mod step_timing;
 pub mod summary;
+pub mod timed_command;
