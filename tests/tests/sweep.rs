@@ -97,6 +97,13 @@ fn a_3x3_sweep_matches_single_lockstep_runs_of_its_points() {
     assert_eq!((rows[1][1].as_str(), rows[1][2].as_str()), ("0.1", "0.05"));
     assert_eq!((rows[9][1].as_str(), rows[9][2].as_str()), ("1", "0.2"));
     assert!(dir.join("heatmap_holds.png").exists(), "two swept keys give heat maps");
+    // A finished point keeps its summary and stats, not its per-cycle records.
+    let mut kept: Vec<String> = std::fs::read_dir(dir.join("runs/p0001/pair0"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    kept.sort();
+    assert_eq!(kept, ["controller_stats.json", "plant_stats.json", "summary.json"]);
     // 2 s runs end before T: nothing is known after T, and the table says so.
     let after_t = rows[0].iter().position(|h| h == "worst_q_err_after_t").unwrap();
     assert!(rows[1..].iter().all(|r| r[after_t] == "NaN" && r[4] == "no"), "{rows:?}");
@@ -183,11 +190,50 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
         .current_dir(&planned)
         .args(["-c", "while IFS= read -r line; do sh -c \"$line\" || exit 1; done < commands.txt"]);
     run_ok(&mut shell, "the commands");
+    // Each line finished its point as the direct sweep does: its row kept, its records dropped.
+    for point in ["p0001", "p0009"] {
+        let run = planned.join("runs").join(point);
+        assert!(run.join("row.csv").is_file(), "{point} left no row.csv");
+        assert!(run.join("pair0/summary.json").is_file(), "{point} lost its summary");
+        for record in ["telemetry.csv", "controller.csv", "timing.csv", "controller_timing.csv"] {
+            assert!(!run.join("pair0").join(record).exists(), "{point} kept {record}");
+        }
+    }
     let mut collect = Command::new(binary("paper", "sweep"));
     collect.env_remove("CARGO");
     let text = run_ok(collect.arg("--collect").arg(&planned), "sweep --collect");
     assert!(text.contains("9 of 9 points collected"), "{text}");
     assert_eq!(without_run_time(&planned.join("sweep.csv")), without_run_time(&direct.join("sweep.csv")));
+
+    // A point of another name is refused, naming the plan's points.
+    let mut wrong = Command::new(binary("paper", "sweep"));
+    let out = wrong.env_remove("CARGO").arg("--finish-point").arg(&planned).arg("p0010").output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("has no point \"p0010\": its points are p0001 to p0009"), "{stderr}");
+
+    // With --keep-runs the lines only launch, and --collect computes the rows from the records.
+    let kept = scratch_dir("sweep_plan_kept");
+    std::fs::remove_dir_all(&kept).unwrap();
+    let mut plan = Command::new(binary("paper", "sweep"));
+    plan.env_remove("CARGO");
+    plan.current_dir(workspace_root()).arg("scenarios/s5.toml");
+    SETS.iter().for_each(|s| {
+        plan.args(["--set", s]);
+    });
+    run_ok(plan.arg("--keep-runs").arg("--plan").arg(&kept), "sweep --plan --keep-runs");
+    let commands = std::fs::read_to_string(kept.join("commands.txt")).unwrap();
+    assert!(!commands.contains("--finish-point"), "{commands}");
+    let first = commands.lines().next().unwrap().to_owned();
+    let mut one = Command::new("sh");
+    run_ok(one.env_remove("CARGO").current_dir(&kept).args(["-c", &first]), "one kept line");
+    assert!(kept.join("runs/p0001/pair0/controller.csv").is_file());
+    let mut collect = Command::new(binary("paper", "sweep"));
+    let out = collect.env_remove("CARGO").arg("--collect").arg(&kept).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("1 of 9 points collected"), "{text}");
+    let rows = without_run_time(&kept.join("sweep.csv"));
+    assert_eq!(rows[1], without_run_time(&direct.join("sweep.csv"))[1]);
 }
 
 #[test]

@@ -91,7 +91,8 @@ fn column<'c>(columns: &'c Columns, name: &'static str) -> Result<&'c [f64], Swe
 /// columns.
 pub fn sweep(scenario: &Path, sets: &[&str], dir: &Path, jobs: usize) -> Result<(Plan, Columns), SweepError> {
     let sets: Vec<String> = sets.iter().map(|s| (*s).to_owned()).collect();
-    let plan = Plan::create(dir, &BaseScenario::read(scenario)?, &sets, crate::lockstep::launcher()?)?;
+    // Run here, not planned: commands.txt is a by-product, its points need no finishing.
+    let plan = Plan::create(dir, &BaseScenario::read(scenario)?, &sets, crate::lockstep::launcher()?, true)?;
     let report = runner::run(&plan, runner::RunOptions { jobs, keep_runs: false, progress: true })?;
     if !report.failed.is_empty() || report.not_run > 0 {
         let why = if report.failed.is_empty() { "interrupted".to_owned() } else { report.failed.join("; ") };

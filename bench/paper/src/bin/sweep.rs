@@ -7,6 +7,7 @@
 //!     --set controller.funnel_x.steady=0.01:0.5:15:log --out runs/s5-grid
 //! sweep scenarios/s5.toml --set … --plan runs/s5-grid     # points and commands.txt only
 //! sweep --collect runs/s5-grid                            # after the commands ran elsewhere
+//! sweep --finish-point runs/s5-grid p0007                 # what each planned command ends with
 //! ```
 //! Run again with the same options, an interrupted sweep runs only the points it lacks: it
 //! resumes only when the `--set` options, the scenario's content and the model's content match
@@ -66,11 +67,22 @@ struct Cli {
     /// Gather the results of a planned sweep whose commands have run into its sweep.csv.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "scenario_positional", "sets", "out", "jobs"])]
     collect: Option<PathBuf>,
-    /// The launch binary the commands call (default: the one beside this program).
+    /// The launch binary the commands call (default: the one beside this program); a planned
+    /// point is finished by the `sweep` beside it.
     #[arg(long)]
     launcher: Option<PathBuf>,
+    /// Finish planned point POINT of the sweep in DIR after its launch (each line of a plan's
+    /// commands.txt ends with it): its row of sweep.csv into its run folder's row.csv, its
+    /// per-cycle records removed.
+    #[arg(
+        long,
+        num_args = 2,
+        value_names = ["DIR", "POINT"],
+        conflicts_with_all = ["scenario", "scenario_positional", "sets", "out", "jobs", "plan", "collect", "keep_runs"]
+    )]
+    finish_point: Option<Vec<PathBuf>>,
     /// Keep every point's per-cycle records (by default a finished point keeps its summary and
-    /// stats; the records it was computed from are removed).
+    /// stats, and a planned one its row too; the records it was computed from are removed).
     #[arg(long)]
     keep_runs: bool,
     /// Columns of sweep.csv to draw (heat map for two swept keys, line plot for one).
@@ -105,7 +117,7 @@ fn plan(cli: &Cli, dir: &std::path::Path) -> Result<Plan, Box<dyn Error>> {
         Some(l) => l.clone(),
         None => paper::lockstep::launcher()?,
     };
-    Ok(Plan::create(dir, &base, &cli.sets, launcher)?)
+    Ok(Plan::create(dir, &base, &cli.sets, launcher, cli.keep_runs)?)
 }
 
 /// Draws the plots of a finished table and prints where they are.
@@ -122,6 +134,11 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
         && !(1..=64).contains(&jobs)
     {
         return Err(format!("--jobs {jobs} is out of range: allowed 1 to 64").into());
+    }
+    if let Some([dir, point]) = cli.finish_point.as_deref() {
+        let plan = Plan::open(dir)?;
+        runner::finish_point(&plan, &point.to_string_lossy())?;
+        return Ok(ExitCode::SUCCESS);
     }
     if let Some(dir) = &cli.collect {
         let plan = Plan::open(dir)?;

@@ -92,6 +92,10 @@ pub struct Plan {
     /// The folder's `sweep.lock`, when this plan holds it ([`Plan::create`] takes it before it
     /// writes; [`Plan::open`] does not, and the runner takes it then).
     pub lock: Option<Arc<FolderLock>>,
+    /// The `sweep` binary each line of `commands.txt` finishes its point with
+    /// (`sweep --finish-point`: the row computed, the per-cycle records dropped); none when the
+    /// plan keeps every point's records (`--keep-runs`) or was opened rather than created.
+    pub finisher: Option<PathBuf>,
 }
 
 /// Why a launcher path was refused.
@@ -138,6 +142,15 @@ pub enum PlanError {
     /// The `--set` options do not make a grid.
     #[error(transparent)]
     Grid(#[from] AxisError),
+    /// No `sweep` binary beside the launcher to finish each planned point with.
+    #[error(
+        "{} is not an executable file: each line of commands.txt finishes its point with the sweep binary beside the launcher (its row computed, its per-cycle records dropped); give --keep-runs to keep every point's records instead",
+        path.display()
+    )]
+    NoFinisher {
+        /// Where it was looked for.
+        path: PathBuf,
+    },
     /// The launcher was refused.
     #[error(transparent)]
     Launcher(#[from] LauncherError),
@@ -301,10 +314,23 @@ impl Plan {
     /// refused, naming its pid) and is held by the plan returned. A folder that already holds
     /// this very sweep (the same `--set` options, scenario content and model content) is
     /// reused, its finished points kept; one that holds anything else is refused, naming what
-    /// differs. The launcher is resolved to an absolute path ([`resolve_launcher`]).
-    pub fn create(dir: &Path, base: &BaseScenario, sets: &[String], launcher: PathBuf) -> Result<Self, PlanError> {
+    /// differs. The launcher is resolved to an absolute path ([`resolve_launcher`]). Unless
+    /// `keep_runs`, each line of `commands.txt` also finishes its point with the `sweep` beside
+    /// the launcher ([`Plan::finisher`]).
+    pub fn create(
+        dir: &Path,
+        base: &BaseScenario,
+        sets: &[String],
+        launcher: PathBuf,
+        keep_runs: bool,
+    ) -> Result<Self, PlanError> {
         let grid = grid_of(sets)?;
         let launcher = resolve_launcher(&launcher)?;
+        let finisher = match launcher.with_file_name("sweep") {
+            _ if keep_runs => None,
+            path if is_executable(&path) => Some(path),
+            path => return Err(PlanError::NoFinisher { path }),
+        };
         let model = base.model_path()?;
         let model_abs = model.canonicalize().map_err(|source| PlanError::ModelNotFound { path: model, source })?;
         let model_text = read_input_file("model file", &model_abs, MAX_URDF_FILE_BYTES)?;
@@ -339,7 +365,7 @@ impl Plan {
             }
             Err(_) => {}
         }
-        let plan = Self { dir: dir.to_path_buf(), definition, lock: Some(Arc::new(lock)) };
+        let plan = Self { dir: dir.to_path_buf(), definition, lock: Some(Arc::new(lock)), finisher };
         plan.write(&model_name, &model_text, &texts)?;
         Ok(plan)
     }
@@ -374,7 +400,12 @@ impl Plan {
         let definition: SweepDefinition =
             serde_json::from_str(&text).map_err(|source| OpenError::Json { path: path.clone(), source })?;
         let grid = grid_of(&definition.sets).map_err(|source| OpenError::Grid { path, source })?;
-        Ok(Self { dir: dir.to_path_buf(), definition: SweepDefinition { grid, ..definition }, lock: None })
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            definition: SweepDefinition { grid, ..definition },
+            lock: None,
+            finisher: None,
+        })
     }
 
     /// The grid.
@@ -420,11 +451,26 @@ impl Plan {
         format!("runs/{}.log", self.grid().point_name(i))
     }
 
-    /// Point `i`'s line of `commands.txt`.
+    /// Point `i`'s line of `commands.txt`: its launch, then, with a [`Plan::finisher`], its
+    /// row computed and its per-cycle records dropped once the launch has succeeded.
     pub fn command_line(&self, i: usize) -> String {
         let mut words = vec![shell_quote(&self.definition.launcher.to_string_lossy())];
         words.extend(self.launch_args(i).iter().map(|a| shell_quote(a)));
-        format!("{} > {} 2>&1", words.join(" "), shell_quote(&self.log_name(i)))
+        let log = shell_quote(&self.log_name(i));
+        let launch = format!("{} > {log} 2>&1", words.join(" "));
+        match &self.finisher {
+            None => launch,
+            Some(sweep) => format!(
+                "{launch} && {} --finish-point . {} >> {log} 2>&1",
+                shell_quote(&sweep.to_string_lossy()),
+                self.grid().point_name(i)
+            ),
+        }
+    }
+
+    /// The file a finished planned point leaves its row of `sweep.csv` in.
+    pub fn row_file(&self, i: usize) -> PathBuf {
+        self.run_folder(i).join("row.csv")
     }
 }
 

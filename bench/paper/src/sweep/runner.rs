@@ -4,7 +4,7 @@
 use super::lock::{FolderLock, LOCK_WAIT, LockError};
 use super::plan::Plan;
 use super::point_result::{PointResult, PointResultError};
-use super::table::{SweepTable, TableError};
+use super::table::{SweepTable, TableError, index_of, row_line};
 use bench::summary::LATENCY_NAMES;
 use controller::ConfigError;
 use pair_runtime::shutdown;
@@ -13,12 +13,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Files of a point's run folder that a finished direct sweep removes unless asked to keep
-/// them: the per-cycle records, which its row has been computed from (hundreds of MB a point
-/// at high rates), and the histograms made from them. The summary and both processes' stats
-/// stay.
+/// Files of a point's run folder that a finished point loses unless the records are kept: the
+/// per-cycle records, which its row has been computed from (hundreds of MB a point at high
+/// rates; the controller's answer timing was left behind, 1.8 MB a 40 s point, until
+/// 2026-12-22), and the histograms made from them. The summary and both processes' stats stay.
 fn bulky_files() -> impl Iterator<Item = String> {
-    let records = ["telemetry.csv", "controller.csv", "timing.csv", "histograms.hlog"].map(str::to_owned);
+    let records = ["telemetry.csv", "controller.csv", "timing.csv", "controller_timing.csv", "histograms.hlog"]
+        .map(str::to_owned);
     records.into_iter().chain(LATENCY_NAMES.iter().map(|n| format!("{n}.hgrm")))
 }
 
@@ -273,8 +274,69 @@ pub struct CollectReport {
     pub table: PathBuf,
 }
 
+/// Why a planned point could not be finished (`sweep --finish-point`).
+#[derive(Debug, thiserror::Error)]
+pub enum FinishPointError {
+    /// The plan has no point of that name.
+    #[error("{} has no point {name:?}: its points are p0001 to {last}", dir.display())]
+    NoSuchPoint {
+        /// The plan's folder.
+        dir: PathBuf,
+        /// The name given.
+        name: String,
+        /// Its last point's name.
+        last: String,
+    },
+    /// Its run gave no row.
+    #[error("{name}: {source}")]
+    Row {
+        /// The point.
+        name: String,
+        /// Why.
+        source: PointRowError,
+    },
+    /// Its row could not be made into a line.
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// The row file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+}
+
+/// Finishes planned point `name` after its launch: computes its row of `sweep.csv` from its run
+/// folder into the folder's `row.csv` (through a temporary file, so that `--collect` never reads
+/// half of it), then removes the per-cycle records the row came from, as the direct sweep does
+/// ([`bulky_files`]). Points finish side by side: nothing but the point's own folder is written,
+/// and the sweep's lock is not taken. Returns the row file.
+pub fn finish_point(plan: &Plan, name: &str) -> Result<PathBuf, FinishPointError> {
+    let grid = plan.grid();
+    let i = index_of(grid, name).ok_or_else(|| FinishPointError::NoSuchPoint {
+        dir: plan.dir.clone(),
+        name: name.to_owned(),
+        last: grid.point_name(grid.len().saturating_sub(1)),
+    })?;
+    let result = result_of(plan, i).map_err(|source| FinishPointError::Row { name: name.to_owned(), source })?;
+    let line = row_line(grid, i, &result)?;
+    let path = plan.row_file(i);
+    let tmp = path.with_extension("csv.tmp");
+    std::fs::write(&tmp, line)
+        .and_then(|()| std::fs::rename(&tmp, &path))
+        .map_err(|source| FinishPointError::Write { path: path.clone(), source })?;
+    let dir = plan.run_folder(i).join("pair0");
+    bulky_files().for_each(|f| {
+        let _ = std::fs::remove_file(dir.join(f));
+    });
+    Ok(path)
+}
+
 /// Gathers the results of every point whose run folder holds a finished run into `sweep.csv`,
-/// holding the folder's lock while it writes.
+/// holding the folder's lock while it writes: the row a finished point left (`row.csv`), or,
+/// for a point run with its records kept, the row computed from them.
 pub fn collect(plan: &Plan) -> Result<CollectReport, CollectError> {
     let mut taken = None;
     held_lock(plan, &mut taken)?;
@@ -283,6 +345,14 @@ pub fn collect(plan: &Plan) -> Result<CollectReport, CollectError> {
     let mut missing = Vec::new();
     for i in 0..grid.len() {
         let name = grid.point_name(i);
+        if let Ok(line) = std::fs::read_to_string(plan.row_file(i)) {
+            if line.starts_with(&format!("{name},")) && line.ends_with('\n') && line.lines().count() == 1 {
+                table.insert_line(i, line)?;
+            } else {
+                missing.push(format!("{name} ({} is not one row of it)", plan.row_file(i).display()));
+            }
+            continue;
+        }
         if !plan.run_folder(i).join("pair0/summary.json").exists() {
             missing.push(name);
             continue;

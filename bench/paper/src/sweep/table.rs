@@ -92,7 +92,7 @@ pub fn row_line(grid: &Grid, i: usize, result: &PointResult) -> Result<String, T
 }
 
 /// The point index a name such as `p0007` stands for in `grid`.
-fn index_of(grid: &Grid, name: &str) -> Option<usize> {
+pub fn index_of(grid: &Grid, name: &str) -> Option<usize> {
     let i = name.strip_prefix('p')?.parse::<usize>().ok()?.checked_sub(1)?;
     (i < grid.len() && grid.point_name(i) == name).then_some(i)
 }
@@ -165,6 +165,11 @@ impl SweepTable {
     /// Adds point `i`'s row, appended to the file at once when the table is being run.
     pub fn insert(&mut self, i: usize, result: &PointResult) -> Result<(), TableError> {
         let l = row_line(&self.grid, i, result)?;
+        self.insert_line(i, l)
+    }
+
+    /// Adds point `i`'s row as [`row_line`] made it (a finished planned point's `row.csv`).
+    pub fn insert_line(&mut self, i: usize, l: String) -> Result<(), TableError> {
         if let Some(file) = &mut self.file {
             file.write_all(l.as_bytes()).and_then(|()| file.flush()).map_err(|source| TableError::Append {
                 path: self.path.clone(),
