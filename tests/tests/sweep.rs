@@ -168,19 +168,24 @@ fn a_killed_sweep_resumes_without_redoing_finished_points() {
     assert_eq!(without_run_time(&table), without_run_time(&reference.join("sweep.csv")));
 }
 
+/// `sweep` of the test grid from the workspace root with `extra` options, for `--plan`.
+fn plan_command(extra: &[&str]) -> Command {
+    let mut plan = Command::new(binary("paper", "sweep"));
+    plan.env_remove("CARGO");
+    plan.current_dir(workspace_root()).arg("scenarios/s5.toml").args(extra);
+    SETS.iter().for_each(|s| {
+        plan.args(["--set", s]);
+    });
+    plan
+}
+
 #[test]
 fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     let direct = scratch_dir("sweep_plan_direct");
     run_ok(&mut sweep_command(&direct), "the direct sweep");
     let planned = scratch_dir("sweep_plan");
     std::fs::remove_dir_all(&planned).unwrap();
-    let mut plan = Command::new(binary("paper", "sweep"));
-    plan.env_remove("CARGO");
-    plan.current_dir(workspace_root()).arg("scenarios/s5.toml");
-    SETS.iter().for_each(|s| {
-        plan.args(["--set", s]);
-    });
-    run_ok(plan.arg("--plan").arg(&planned), "sweep --plan");
+    run_ok(plan_command(&[]).arg("--plan").arg(&planned), "sweep --plan");
     let commands = std::fs::read_to_string(planned.join("commands.txt")).unwrap();
     assert_eq!(commands.lines().count(), 9, "{commands}");
     // A plain shell loop, from the sweep's folder, as a batch scheduler would run the lines.
@@ -215,13 +220,7 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     // With --keep-runs the lines only launch, and --collect computes the rows from the records.
     let kept = scratch_dir("sweep_plan_kept");
     std::fs::remove_dir_all(&kept).unwrap();
-    let mut plan = Command::new(binary("paper", "sweep"));
-    plan.env_remove("CARGO");
-    plan.current_dir(workspace_root()).arg("scenarios/s5.toml");
-    SETS.iter().for_each(|s| {
-        plan.args(["--set", s]);
-    });
-    run_ok(plan.arg("--keep-runs").arg("--plan").arg(&kept), "sweep --plan --keep-runs");
+    run_ok(plan_command(&["--keep-runs"]).arg("--plan").arg(&kept), "sweep --plan --keep-runs");
     let commands = std::fs::read_to_string(kept.join("commands.txt")).unwrap();
     assert!(!commands.contains("--finish-point"), "{commands}");
     let first = commands.lines().next().unwrap().to_owned();
