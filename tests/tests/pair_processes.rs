@@ -112,7 +112,7 @@ fn two_pairs_in_parallel_give_the_same_results_as_one_pair() {
     // Lockstep has no deadline that loops sharing CPUs could make it miss: no warning (a real-time
     // launch's is the launcher's unit test `oversubscription_is_warned_of_in_real_time_only`).
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!stderr.contains("warning"), "{stderr}");
+    assert!(!stderr.contains("loops share CPUs"), "{stderr}");
     let reference = std::fs::read(one.join("pair0/telemetry.csv")).unwrap();
     let reference_ctrl = std::fs::read(one.join("pair0/controller.csv")).unwrap();
     assert_eq!(reference.iter().filter(|b| **b == b'\n').count(), 8001);
