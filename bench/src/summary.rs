@@ -73,6 +73,15 @@ pub struct JointSummary {
     pub x_inside_steady_region_after_t: Option<bool>,
 }
 
+/// What [`summarize`] made of a run: its summary and the latency histograms behind it.
+#[derive(Debug)]
+pub struct Summarized {
+    /// The summary.
+    pub summary: Summary,
+    /// The latency histograms, by name, from `timing.csv`.
+    pub histograms: BTreeMap<&'static str, LatencyHistogram>,
+}
+
 /// The summary of one pair's run.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
@@ -352,8 +361,9 @@ fn joint_summary(
     Ok(js)
 }
 
-/// Builds the summary of the run in `dir` for `scenario`.
-pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Result<Summary, SummarizeError> {
+/// Builds the summary of the run in `dir` for `scenario`, with the latency histograms it was made
+/// from (for [`write_histograms_of`], so that `timing.csv` is read once).
+pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Result<Summarized, SummarizeError> {
     let plant: PlantStats = read_json(&dir.join("plant_stats.json"))?;
     let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
     // The two files are read side by side: after a lockstep run the reading is most of what the
@@ -371,7 +381,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
     let control_lost = control_loss(&timing, plant.period_s)?;
     let (_, causes) = miss_causes(dir, &timing, plant.deadline_us * 1000)?;
     let joints = (0..JOINT_COUNT).map(|i| joint_summary(i, &steps, scenario, &ctrl)).collect::<Result<Vec<_>, _>>()?;
-    Ok(Summary {
+    let summary = Summary {
         pair: pair.to_owned(),
         mode: plant.mode,
         law: ctrl.law,
@@ -413,7 +423,8 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
             .collect(),
         strangers: plant.strangers,
         machine_baseline: crate::machine_baseline::read(dir)?,
-    })
+    };
+    Ok(Summarized { summary, histograms: hist })
 }
 
 /// Why `misses.csv` could not be written by [`write_misses`].
@@ -468,17 +479,26 @@ pub enum WriteHistogramsError {
     },
 }
 
-/// Writes the run's histograms (`<name>.hgrm` each, and `histograms.hlog`) into `dir`.
+/// Writes the run's histograms (`<name>.hgrm` each, and `histograms.hlog`) into `dir`, from its
+/// `timing.csv`.
 pub fn write_histograms(dir: &Path, duration_s: f64) -> Result<(), WriteHistogramsError> {
+    let timing = Columns::read(&dir.join("timing.csv"))?;
+    write_histograms_of(dir, &latency_histograms(&timing)?, duration_s)
+}
+
+/// Writes `hist` (as [`latency_histograms`] made them) into `dir` as [`write_histograms`] does.
+pub fn write_histograms_of(
+    dir: &Path,
+    hist: &BTreeMap<&'static str, LatencyHistogram>,
+    duration_s: f64,
+) -> Result<(), WriteHistogramsError> {
     let write = |path: PathBuf, fill: &dyn Fn(&mut Vec<u8>) -> std::io::Result<()>| {
         let mut out = Vec::new();
         fill(&mut out)
             .and_then(|()| std::fs::write(&path, out))
             .map_err(|source| WriteHistogramsError::Write { path, source })
     };
-    let timing = Columns::read(&dir.join("timing.csv"))?;
-    let hist = latency_histograms(&timing)?;
-    for (name, h) in &hist {
+    for (name, h) in hist {
         write(dir.join(format!("{name}.hgrm")), &|out| h.write_hgrm(out))?;
     }
     let mut named: Vec<(&str, &LatencyHistogram)> = hist.iter().map(|(k, v)| (*k, v)).collect();

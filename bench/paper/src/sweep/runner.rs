@@ -23,6 +23,14 @@ fn bulky_files() -> impl Iterator<Item = String> {
     records.into_iter().chain(LATENCY_NAMES.iter().map(|n| format!("{n}.hgrm")))
 }
 
+/// Removes point `i`'s [`bulky_files`] (those already gone are no error).
+fn drop_records(plan: &Plan, i: usize) {
+    let dir = plan.run_folder(i).join("pair0");
+    bulky_files().for_each(|f| {
+        let _ = std::fs::remove_file(dir.join(f));
+    });
+}
+
 /// How a sweep runs.
 #[derive(Debug, Clone, Copy)]
 pub struct RunOptions {
@@ -233,10 +241,7 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
                     table.insert(i, &result)?;
                     ran += 1;
                     if !options.keep_runs {
-                        let dir = plan.run_folder(i).join("pair0");
-                        bulky_files().for_each(|f| {
-                            let _ = std::fs::remove_file(dir.join(f));
-                        });
+                        drop_records(plan, i);
                     }
                 }
                 Err(e) => failed.push(format!("{name}: {e}")),
@@ -327,10 +332,7 @@ pub fn finish_point(plan: &Plan, name: &str) -> Result<PathBuf, FinishPointError
     std::fs::write(&tmp, line)
         .and_then(|()| std::fs::rename(&tmp, &path))
         .map_err(|source| FinishPointError::Write { path: path.clone(), source })?;
-    let dir = plan.run_folder(i).join("pair0");
-    bulky_files().for_each(|f| {
-        let _ = std::fs::remove_file(dir.join(f));
-    });
+    drop_records(plan, i);
     Ok(path)
 }
 

@@ -9,7 +9,9 @@ mod export;
 mod pair_process;
 mod phases;
 
-use bench::summary::{format_host_side, format_table, summarize, summarize_host_side, write_histograms};
+use bench::summary::{
+    Summarized, format_host_side, format_table, summarize, summarize_host_side, write_histograms, write_histograms_of,
+};
 use clap::Parser;
 use controller::ControllerScenario;
 use ipc_types::JOINT_COUNT;
@@ -292,7 +294,8 @@ fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, S
             .map_err(|e| format!("pair {}: {e} (the pair is named after the scenario file)", pair_name(i)))?;
     }
     Ok((0..cli.pairs)
-        .map(|i| PairOptions {
+        .map(|i| (i, pair_process::loop_cpus(i, cli.pairs, cpus, cli.lockstep)))
+        .map(|(i, (plant_cpu, controller_cpu))| PairOptions {
             scenario: checked.scenario_path.clone(),
             pair: pair_name(i),
             service: cli.service.clone(),
@@ -302,8 +305,8 @@ fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, S
             bridge_wait: cli.wait,
             realtime: cli.realtime,
             timeouts: cli.timeouts,
-            plant_cpu: pair_process::loop_cpus(i, cli.pairs, cpus, cli.lockstep).0,
-            controller_cpu: pair_process::loop_cpus(i, cli.pairs, cpus, cli.lockstep).1,
+            plant_cpu,
+            controller_cpu,
             pairs: cli.pairs,
             duration_s: cli.duration_s,
             deadline_us: cli.deadline_us,
@@ -460,14 +463,8 @@ fn finish(
 /// well, whether the arm went without control for a stretch, and the loop's wall time, s.
 fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bool, Option<f64>) {
     let (dir, name) = (pair.options.run_dir.clone(), pair.options.pair.clone());
-    // The histograms are written while the summary is made: both read the run's files.
-    let (summary, histograms) = std::thread::scope(|scope| {
-        let histograms = scope.spawn(|| write_histograms(&dir, checked.run_config.duration_s));
-        let summary = summarize(&dir, &checked.controller_scenario, &name);
-        (summary, histograms.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
-    });
-    let summary = match summary {
-        Ok(summary) => summary,
+    let Summarized { summary, histograms } = match summarize(&dir, &checked.controller_scenario, &name) {
+        Ok(summarized) => summarized,
         Err(e) => {
             console_line!("launch: pair {name}: no summary: {e}");
             return (false, false, None);
@@ -479,7 +476,7 @@ fn summarize_local(cli: &Cli, checked: &Checked, pair: RunningPair) -> (bool, bo
         ok = false;
         console_line!("launch: pair {name}: cannot write {}/summary.json: {e}", dir.display());
     }
-    if let Err(e) = histograms {
+    if let Err(e) = write_histograms_of(&dir, &histograms, checked.run_config.duration_s) {
         ok = false;
         console_line!("launch: pair {name}: histograms: {e}");
     }

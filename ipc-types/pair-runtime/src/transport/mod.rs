@@ -393,20 +393,17 @@ impl<In: WirePayload, Out: WirePayload> Endpoint<In, Out> {
                     self.last_wait_stall_ns.set(stall.longest_ns);
                     return Ok(None);
                 }
-                WaitAction::Spin => {
+                poll @ (WaitAction::Spin | WaitAction::Yield) => {
                     if !spinning {
                         spinning = true;
                         on_spin();
                     }
-                    std::hint::spin_loop();
-                }
-                WaitAction::Yield => {
-                    if !spinning {
-                        spinning = true;
-                        on_spin();
+                    if poll == WaitAction::Yield {
+                        // SAFETY: sched_yield has no preconditions; it cannot fail on Linux.
+                        unsafe { libc::sched_yield() };
+                    } else {
+                        std::hint::spin_loop();
                     }
-                    // SAFETY: sched_yield has no preconditions; it cannot fail on Linux.
-                    unsafe { libc::sched_yield() };
                 }
                 WaitAction::SleepUntil { until_ns, before_spin_window } => {
                     self.sleep_on_event(until_ns)?;
