@@ -237,6 +237,29 @@ fn nohup_protects_a_run_from_sighup() {
 }
 
 #[test]
+fn cpus_the_launcher_may_not_use_or_named_twice_are_refused_before_start() {
+    let out = scratch_dir("cpus_refused").join("run");
+    let output = launcher(&["--lockstep", "--duration-s", "0.05", "--cpus", "0,4095"], &out).output().unwrap();
+    assert_refused_before_start(&output, &out, "--cpus names cpu 4095, which this process may not run on: allowed");
+    let output = launcher(&["--lockstep", "--duration-s", "0.05", "--cpus", "0,0"], &out).output().unwrap();
+    assert_refused_before_start(&output, &out, "cpu 0 is named twice: name each CPU once");
+}
+
+#[test]
+fn a_lockstep_pair_given_one_cpu_runs_both_loops_there() {
+    let _serial = serial();
+    let out = scratch_dir("cpus_one").join("run");
+    let output = launcher(&["--lockstep", "--duration-s", "0.2", "--no-mcap", "--cpus", "0"], &out).output().unwrap();
+    let all = text(&output);
+    assert!(output.status.success(), "{all}");
+    for process in ["plant", "controller"] {
+        let line =
+            all.lines().find(|l| l.starts_with(process) && l.contains("pinning")).unwrap_or_else(|| panic!("{all}"));
+        assert!(line.contains("pinning cpu 0,"), "{line}");
+    }
+}
+
+#[test]
 fn a_live_address_with_port_zero_is_refused() {
     for live in ["udp://127.0.0.1:0", "udp://localhost:0"] {
         let out = scratch_dir("live_port_zero").join("run");

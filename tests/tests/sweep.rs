@@ -71,8 +71,8 @@ fn deterministic(path: &Path) -> serde_json::Value {
         "controller_realtime",
         // Its compute maximum is a time measured in the run.
         "miss_causes",
-        // Where the processes ran: the sweep's points unpinned yield while they wait, the single
-        // run pinned spins; what is computed is the same.
+        // Where the processes ran: a sweep's points that share CPUs run unpinned and yield while
+        // they wait, a single run pinned spins; what is computed is the same.
         "wait",
     ] {
         assert!(o.remove(key).is_some(), "{} has no {key}", path.display());
@@ -104,6 +104,17 @@ fn a_3x3_sweep_matches_single_lockstep_runs_of_its_points() {
         .collect();
     kept.sort();
     assert_eq!(kept, ["controller_stats.json", "plant_stats.json", "summary.json"]);
+    // With --jobs 1 and two CPUs or more, the point has two CPUs of its own and is pinned there.
+    if std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2 {
+        let log = std::fs::read_to_string(dir.join("runs/p0001.log")).unwrap();
+        for process in ["plant", "controller"] {
+            let line = log
+                .lines()
+                .find(|l| l.starts_with(process) && l.contains("pinning"))
+                .unwrap_or_else(|| panic!("{log}"));
+            assert!(line.contains("pinning cpu "), "{line}");
+        }
+    }
     // 2 s runs end before T: nothing is known after T, and the table says so.
     let after_t = rows[0].iter().position(|h| h == "worst_q_err_after_t").unwrap();
     assert!(rows[1..].iter().all(|r| r[after_t] == "NaN" && r[4] == "no"), "{rows:?}");

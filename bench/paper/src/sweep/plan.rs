@@ -429,21 +429,21 @@ impl Plan {
     }
 
     /// The launcher's arguments for point `i`, relative to the sweep's folder. Lockstep, so
-    /// that the result does not depend on the machine's load; without real-time settings,
-    /// since several points may share the machine's cores; without run.mcap, which a sweep
-    /// does not read. The default wait is kept: unpinned, its polls yield the CPU to the other
-    /// points' processes (docs/performance.md, "Lockstep pairs that share CPUs").
-    pub fn launch_args(&self, i: usize) -> Vec<String> {
+    /// that the result does not depend on the machine's load; without run.mcap, which a sweep
+    /// does not read. With `cpus`, two CPUs of the point's own, its loops are pinned there as a
+    /// lone lockstep run's are (`--cpus`, `--no-fifo`: pinning and memory locking, no
+    /// SCHED_FIFO); without, as when several points share the machine's cores, nothing is
+    /// pinned and the default wait's polls yield the CPU to the other points' processes
+    /// (docs/performance.md, "Lockstep pairs that share CPUs").
+    pub fn launch_args(&self, i: usize, cpus: Option<[usize; 2]>) -> Vec<String> {
         let name = self.grid().point_name(i);
-        vec![
-            format!("points/{name}.toml"),
-            "--lockstep".into(),
-            "--no-rt".into(),
-            "--no-progress".into(),
-            "--no-mcap".into(),
-            "--out".into(),
-            format!("runs/{name}"),
-        ]
+        let mut args = vec![format!("points/{name}.toml"), "--lockstep".into()];
+        match cpus {
+            Some([a, b]) => args.extend(["--no-fifo".into(), "--cpus".into(), format!("{a},{b}")]),
+            None => args.push("--no-rt".into()),
+        }
+        args.extend(["--no-progress".into(), "--no-mcap".into(), "--out".into(), format!("runs/{name}")]);
+        args
     }
 
     /// The log file of point `i`'s launcher, relative to the sweep's folder.
@@ -452,10 +452,11 @@ impl Plan {
     }
 
     /// Point `i`'s line of `commands.txt`: its launch, then, with a [`Plan::finisher`], its
-    /// row computed and its per-cycle records dropped once the launch has succeeded.
+    /// row computed and its per-cycle records dropped once the launch has succeeded. Unpinned:
+    /// how many lines run at once, and on which machine, is the batch scheduler's choice.
     pub fn command_line(&self, i: usize) -> String {
         let mut words = vec![shell_quote(&self.definition.launcher.to_string_lossy())];
-        words.extend(self.launch_args(i).iter().map(|a| shell_quote(a)));
+        words.extend(self.launch_args(i, None).iter().map(|a| shell_quote(a)));
         let log = shell_quote(&self.log_name(i));
         let launch = format!("{} > {log} 2>&1", words.join(" "));
         match &self.finisher {

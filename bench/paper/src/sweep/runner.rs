@@ -150,6 +150,21 @@ pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// The CPUs of each of `jobs` points run at once, two of its own each, when the CPUs this
+/// process may run on (`allowed`, as its affinity mask lists them) leave two for every point;
+/// `None` otherwise: points that share CPUs run unpinned, since a pair pinned to one CPU each
+/// showed no consistent gain (docs/decisions/0025-sweep-points-pinned-only-with-two-cpus-each.md).
+pub fn point_cpus(jobs: usize, allowed: &[usize]) -> Option<Vec<[usize; 2]>> {
+    (jobs >= 1 && 2 * jobs <= allowed.len()).then(|| (0..jobs).map(|k| [allowed[2 * k], allowed[2 * k + 1]]).collect())
+}
+
+/// The CPUs this process may run on, in ascending order.
+fn allowed_cpus() -> Vec<usize> {
+    let mut ids: Vec<usize> = core_affinity::get_core_ids().unwrap_or_default().into_iter().map(|c| c.id).collect();
+    ids.sort_unstable();
+    ids
+}
+
 /// The last non-empty line of a log file, for an error message.
 fn last_line(path: &Path) -> String {
     std::fs::read_to_string(path)
@@ -158,8 +173,9 @@ fn last_line(path: &Path) -> String {
         .unwrap_or_else(|| "(no output)".into())
 }
 
-/// Starts point `i`'s launcher, told by the kernel to stop (SIGTERM) if the sweep dies.
-fn spawn(plan: &Plan, i: usize) -> Result<Child, SpawnError> {
+/// Starts point `i`'s launcher, its loops pinned to `cpus` if given, told by the kernel to stop
+/// (SIGTERM) if the sweep dies.
+fn spawn(plan: &Plan, i: usize, cpus: Option<[usize; 2]>) -> Result<Child, SpawnError> {
     let folder = plan.run_folder(i);
     // A folder left by an interrupted run of this point: the launcher never reuses one.
     if folder.exists() {
@@ -169,7 +185,7 @@ fn spawn(plan: &Plan, i: usize) -> Result<Child, SpawnError> {
     let log_error = |source| SpawnError::Log { log: log_path.clone(), source };
     let log = std::fs::File::create(&log_path).map_err(log_error)?;
     let mut cmd = Command::new(&plan.definition.launcher);
-    cmd.current_dir(&plan.dir).args(plan.launch_args(i)).stdin(Stdio::null());
+    cmd.current_dir(&plan.dir).args(plan.launch_args(i, cpus)).stdin(Stdio::null());
     cmd.stdout(log.try_clone().map_err(log_error)?).stderr(log);
     bench::child_process::end_with_parent(&mut cmd);
     cmd.spawn().map_err(|source| SpawnError::Start { launcher: plan.definition.launcher.clone(), source })
@@ -212,23 +228,29 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
     }
     shutdown::install_handler();
     let jobs = options.jobs.max(1);
-    let mut running: Vec<(usize, Child)> = Vec::new();
+    // Each running point holds a job slot, and with `point_cpus` that slot's two CPUs.
+    let slot_cpus = point_cpus(jobs, &allowed_cpus());
+    let mut free_slots: Vec<usize> = (0..jobs).rev().collect();
+    let mut running: Vec<(usize, Child, usize)> = Vec::new();
     let (mut ran, mut failed) = (0, Vec::new());
     while !pending.is_empty() || !running.is_empty() {
-        while running.len() < jobs && !shutdown::requested() {
+        while !free_slots.is_empty() && !shutdown::requested() {
             let Some(i) = pending.pop_front() else { break };
-            let child = spawn(plan, i).map_err(|source| RunError::Spawn { point: grid.point_name(i), source })?;
-            running.push((i, child));
+            let slot = free_slots.pop().expect("checked non-empty");
+            let cpus = slot_cpus.as_ref().map(|c| c[slot]);
+            let child = spawn(plan, i, cpus).map_err(|source| RunError::Spawn { point: grid.point_name(i), source })?;
+            running.push((i, child, slot));
         }
         let mut k = 0;
         while k < running.len() {
-            let (i, child) = &mut running[k];
+            let (i, child, _) = &mut running[k];
             let status = child.try_wait().map_err(|source| RunError::Wait { point: grid.point_name(*i), source })?;
             let Some(status) = status else {
                 k += 1;
                 continue;
             };
-            let (i, _) = running.swap_remove(k);
+            let (i, _, slot) = running.swap_remove(k);
+            free_slots.push(slot);
             let name = grid.point_name(i);
             bar.inc(1);
             if !status.success() {
@@ -250,11 +272,11 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
         if shutdown::requested() {
             // The launchers got the same signal from the terminal, or get it now; their
             // points are left out and run again next time.
-            for (_, child) in &running {
+            for (_, child, _) in &running {
                 // SAFETY: kill(2) on a child's pid, which is ours until we reap it.
                 unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
             }
-            for (_, child) in &mut running {
+            for (_, child, _) in &mut running {
                 let _ = child.wait();
             }
             running.clear();
@@ -367,4 +389,19 @@ pub fn collect(plan: &Plan) -> Result<CollectReport, CollectError> {
     let found = table.len();
     let path = table.finish()?;
     Ok(CollectReport { found, missing, table: path })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_are_pinned_only_where_each_has_two_cpus_of_its_own() {
+        assert_eq!(point_cpus(1, &[0, 1]), Some(vec![[0, 1]]));
+        assert_eq!(point_cpus(2, &[0, 1, 2, 3]), Some(vec![[0, 1], [2, 3]]));
+        assert_eq!(point_cpus(1, &[4, 6, 7]), Some(vec![[4, 6]]), "the CPUs of the sweep's own mask");
+        assert_eq!(point_cpus(2, &[0, 1]), None, "two points on two CPUs share them, unpinned");
+        assert_eq!(point_cpus(3, &[0, 1, 2, 3]), None);
+        assert_eq!(point_cpus(1, &[0]), None);
+    }
 }

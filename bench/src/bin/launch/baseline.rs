@@ -5,6 +5,7 @@
 
 use super::Cli;
 use super::pair_process::{Hosts, RunningPair};
+use super::placement::Placement;
 use bench::machine_baseline::{MeasuredBaseline, format_cpus};
 use pair_runtime::console_line;
 use pair_runtime::realtime::baseline::{MAX_DURATION, MIN_DURATION, probe, probe_request};
@@ -20,30 +21,23 @@ pub fn parse_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
-/// The CPUs the loops of `pairs` local pairs are pinned to, in order, each once: pair i's plant
-/// on CPU 2i and its controller on CPU 2i + 1, modulo the `cpus` there are (as `run` places them).
-fn loop_cpus(pairs: usize, cpus: usize) -> Vec<usize> {
-    let mut out: Vec<usize> = Vec::new();
-    for cpu in (0..2 * pairs).map(|slot| slot % cpus.max(1)) {
-        if !out.contains(&cpu) {
-            out.push(cpu);
-        }
-    }
-    out
-}
-
 /// Measures the machine baseline, printing one line, unless the run has none: `--no-baseline`,
 /// lockstep (a batch computation, not timed), or a pair across two hosts. With `--no-rt` the
 /// loops run unpinned at normal priority, and so does one probe thread. Call before the first
 /// pair starts; an interrupt during the probe stops the run before anything started.
-pub fn measure_before_start(cli: &Cli, hosts: &Hosts, cpus: usize) -> Result<Option<MeasuredBaseline>, String> {
+pub fn measure_before_start(
+    cli: &Cli,
+    hosts: &Hosts,
+    placement: &Placement,
+) -> Result<Option<MeasuredBaseline>, String> {
     if cli.no_baseline || cli.lockstep || *hosts != Hosts::Local {
         return Ok(None);
     }
     let requests: Vec<_> = if cli.realtime.no_rt {
         vec![probe_request(false, false, 0, cli.realtime.priority)]
     } else {
-        loop_cpus(cli.pairs, cpus)
+        placement
+            .used_cpus()
             .into_iter()
             .map(|cpu| probe_request(true, !cli.realtime.no_fifo, cpu, cli.realtime.priority))
             .collect()
@@ -85,15 +79,6 @@ pub fn write_after_start(measured: Option<&MeasuredBaseline>, pairs: &[RunningPa
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_probed_cpus_are_those_the_loops_are_pinned_to_each_once() {
-        assert_eq!(loop_cpus(1, 2), [0, 1]);
-        assert_eq!(loop_cpus(2, 2), [0, 1], "two pairs on two CPUs share them");
-        assert_eq!(loop_cpus(2, 8), [0, 1, 2, 3]);
-        assert_eq!(loop_cpus(1, 1), [0]);
-        assert_eq!(loop_cpus(3, 4), [0, 1, 2, 3]);
-    }
 
     #[test]
     fn a_baseline_length_out_of_range_or_not_a_number_is_refused_with_the_range() {

@@ -8,6 +8,7 @@ mod baseline;
 mod export;
 mod pair_process;
 mod phases;
+mod placement;
 
 use bench::summary::{
     Summarized, format_host_side, format_table, summarize, summarize_host_side, write_histograms, write_histograms_of,
@@ -64,6 +65,11 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     no_progress: bool,
+    /// The CPUs the loops are pinned to, e.g. 2,3 (default: every CPU this process may run on).
+    /// Pair i's plant goes on the (2i)th CPU listed and its controller on the next; in lockstep,
+    /// with fewer than two CPUs a pair, pair i's both loops go on the ith.
+    #[arg(long, value_name = "LIST", value_parser = placement::parse_cpu_list)]
+    cpus: Option<placement::CpuList>,
     /// Do not write run.mcap (it takes disk for a long run; batch runs may skip it).
     #[arg(long)]
     no_mcap: bool,
@@ -88,7 +94,7 @@ struct Cli {
     /// launcher that was killed), with the scenario argument as the scenario the run used
     /// (default scenarios/s1.toml), and --pair naming the pair if summary.json does not.
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = [
-        "pairs", "lockstep", "out", "duration_s", "deadline_us", "wait", "spin_us", "no_rt", "no_fifo", "priority",
+        "pairs", "lockstep", "out", "duration_s", "deadline_us", "wait", "spin_us", "no_rt", "no_fifo", "priority", "cpus",
         "peer_timeout_ms", "stall_timeout_ms", "connect_timeout_s",
         "no_mcap", "foxglove", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
     ])]
@@ -171,8 +177,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     let mut phases = phases::Phases::start();
     let checked = validate(&cli)?;
     shutdown::install_handler();
-    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let options = plan(&cli, &checked, cpus)?;
+    let options = plan(&cli, &checked)?;
     for pair in &options {
         pair.check_bridge(&checked.binaries)?;
     }
@@ -180,7 +185,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     if cli.no_progress {
         progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let (mut pairs, baseline_written) = start(&cli, &checked, options, cpus, &progress)?;
+    let (mut pairs, baseline_written) = start(&cli, &checked, options, &progress)?;
     phases.spawned();
     wait_for(&mut pairs);
     phases.exited();
@@ -208,6 +213,8 @@ struct Checked {
     binaries: pair_process::Binaries,
     /// `--foxglove`, validated.
     foxglove: Option<bench::mcap_export::live::LiveServer>,
+    /// Where the loops go, with `--cpus` checked.
+    placement: placement::Placement,
 }
 
 /// Checks the scenario, the overrides and options, the output folder and the binaries: a run
@@ -263,7 +270,15 @@ fn validate(cli: &Cli) -> Result<Checked, String> {
         ),
         None => None,
     };
+    let placement = placement::Placement::new(
+        cli.cpus.as_ref().map(|c| c.0.as_slice()),
+        &placement::allowed_cpus(),
+        cli.pairs,
+        cli.lockstep,
+    )
+    .map_err(|e| e.to_string())?;
     Ok(Checked {
+        placement,
         foxglove,
         scenario_path,
         stem,
@@ -276,12 +291,12 @@ fn validate(cli: &Cli) -> Result<Checked, String> {
     })
 }
 
-/// The options of every pair, placed on `cpus` CPUs; every pair's names are checked before the
+/// The options of every pair, placed as `checked.placement` says; every pair's names are checked before the
 /// first pair starts (a scenario named at the length limit gives pair 10 a longer name than pair
 /// 0). Warns of a placement that shares CPUs between loops.
-fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, String> {
+fn plan(cli: &Cli, checked: &Checked) -> Result<Vec<PairOptions>, String> {
     let hosts = &checked.hosts;
-    if let Some(warning) = oversubscription_warning(cli.pairs, cpus, hosts, cli) {
+    if let Some(warning) = oversubscription_warning(cli.pairs, checked.placement.cpu_count(), hosts, cli) {
         console_line!("launch: warning: {warning}");
     }
     let pair_name = |i: usize| match &cli.pair {
@@ -294,7 +309,7 @@ fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, S
             .map_err(|e| format!("pair {}: {e} (the pair is named after the scenario file)", pair_name(i)))?;
     }
     Ok((0..cli.pairs)
-        .map(|i| (i, pair_process::loop_cpus(i, cli.pairs, cpus, cli.lockstep)))
+        .map(|i| (i, checked.placement.loop_cpus(i)))
         .map(|(i, (plant_cpu, controller_cpu))| PairOptions {
             scenario: checked.scenario_path.clone(),
             pair: pair_name(i),
@@ -307,7 +322,7 @@ fn plan(cli: &Cli, checked: &Checked, cpus: usize) -> Result<Vec<PairOptions>, S
             timeouts: cli.timeouts,
             plant_cpu,
             controller_cpu,
-            pairs: cli.pairs,
+            placement: checked.placement.clone(),
             duration_s: cli.duration_s,
             deadline_us: cli.deadline_us,
             cycles: checked.run_config.cycles(),
@@ -326,10 +341,9 @@ fn start(
     cli: &Cli,
     checked: &Checked,
     options: Vec<PairOptions>,
-    cpus: usize,
     progress: &indicatif::MultiProgress,
 ) -> Result<(Vec<RunningPair>, bool), String> {
-    let machine_baseline = baseline::measure_before_start(cli, &checked.hosts, cpus)?;
+    let machine_baseline = baseline::measure_before_start(cli, &checked.hosts, &checked.placement)?;
     // Bound before any process starts: a taken port stops the run before it begins.
     let mut live = match &checked.foxglove {
         Some(server) => {

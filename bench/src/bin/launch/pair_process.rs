@@ -1,6 +1,7 @@
 //! Starting, watching and stopping the processes of one pair: the plant and the controller, or,
 //! for a pair across two hosts, this host's process and its bridge.
 
+use super::placement::Placement;
 use bench::mcap_export::live::Live;
 use bench::mcap_export::{Recording, RunInfo};
 use pair_runtime::console_line;
@@ -99,8 +100,8 @@ pub struct PairOptions {
     pub plant_cpu: usize,
     /// CPU of the controller's loop.
     pub controller_cpu: usize,
-    /// Pairs the launcher runs side by side (their loops share CPUs beyond one pair per two).
-    pub pairs: usize,
+    /// Where every pair's loops go (they share CPUs beyond one pair per two).
+    pub placement: Placement,
     /// Duration override.
     pub duration_s: Option<f64>,
     /// Deadline override.
@@ -133,8 +134,7 @@ impl PairOptions {
         add_wait_args(cmd, &self.wait);
         // Where the rest of the pair's loops are, for the default wait's placement.
         if self.hosts == Hosts::Local {
-            let others = loops_on(cpu, self.pairs, available_cpus(), self.lockstep)
-                .saturating_sub(1 + usize::from(peer_cpu == cpu));
+            let others = self.placement.loops_on(cpu).saturating_sub(1 + usize::from(peer_cpu == cpu));
             cmd.args(["--peer-cpu", &peer_cpu.to_string(), "--other-loops-on-cpu", &others.to_string()]);
         }
         if let Some(url) = &self.live.live {
@@ -192,32 +192,6 @@ fn add_wait_args(cmd: &mut Command, wait: &WaitArgs) {
     if let Some(spin_us) = wait.spin_us {
         cmd.args(["--spin-us", &spin_us.to_string()]);
     }
-}
-
-/// CPUs the launcher places loops on (as `main` counts them).
-fn available_cpus() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
-/// The CPUs of pair `i`'s plant and controller loops when `pairs` pairs run on `cpus` CPUs.
-/// Pair i's plant on CPU 2i and its controller on CPU 2i + 1 while every loop has a CPU of its
-/// own. Beyond that, in real time the same slots go round the CPUs (`main` warns); in lockstep
-/// both of pair i's processes go on CPU i modulo the CPUs and hand it to each other by yielding
-/// (`wait::place`). Only one of a lockstep pair's processes has work at a time, so a pair is one
-/// CPU's worth of work; spread over two CPUs as in real time, two pairs on two CPUs put both
-/// plants, the long half of a step, on CPU 0 and ran no faster than one pair
-/// (docs/performance.md, "Lockstep pairs that share CPUs").
-pub fn loop_cpus(i: usize, pairs: usize, cpus: usize, lockstep: bool) -> (usize, usize) {
-    let cpus = cpus.max(1);
-    if 2 * pairs <= cpus || !lockstep { ((2 * i) % cpus, (2 * i + 1) % cpus) } else { (i % cpus, i % cpus) }
-}
-
-/// Loops pinned to `cpu` under [`loop_cpus`].
-fn loops_on(cpu: usize, pairs: usize, cpus: usize, lockstep: bool) -> usize {
-    (0..pairs)
-        .map(|i| loop_cpus(i, pairs, cpus, lockstep))
-        .map(|(plant, controller)| usize::from(plant == cpu) + usize::from(controller == cpu))
-        .sum()
 }
 
 /// One process of a running pair.
@@ -406,32 +380,5 @@ impl RunningPair {
     /// Whether every process of the pair on this host exited with status 0.
     pub fn exit_ok(&self) -> bool {
         self.members.iter().all(|m| m.status.is_some_and(|s| s.success()))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn two_pairs_on_two_cpus_put_two_loops_on_each_cpu() {
-        for lockstep in [false, true] {
-            assert_eq!((loops_on(0, 1, 2, lockstep), loops_on(1, 1, 2, lockstep)), (1, 1));
-            assert_eq!((loops_on(0, 2, 2, lockstep), loops_on(1, 2, 2, lockstep)), (2, 2));
-            assert_eq!((loops_on(0, 1, 1, lockstep), loops_on(3, 2, 4, lockstep)), (2, 1));
-        }
-    }
-
-    #[test]
-    fn lockstep_pairs_beyond_a_cpu_each_put_each_pair_on_one_cpu() {
-        // One loop per CPU: the same slots in both modes.
-        assert_eq!((loop_cpus(1, 2, 4, true), loop_cpus(1, 2, 4, false)), ((2, 3), (2, 3)));
-        // Two pairs on two CPUs: real time keeps both plants on CPU 0, lockstep a pair on each.
-        assert_eq!((loop_cpus(0, 2, 2, false), loop_cpus(1, 2, 2, false)), ((0, 1), (0, 1)));
-        assert_eq!((loop_cpus(0, 2, 2, true), loop_cpus(1, 2, 2, true)), ((0, 0), (1, 1)));
-        for cpu in 0..2 {
-            let plants = (0..4).filter(|&i| loop_cpus(i, 4, 2, true).0 == cpu).count();
-            assert_eq!((plants, loops_on(cpu, 4, 2, true)), (2, 4), "cpu {cpu}");
-        }
     }
 }
