@@ -14,16 +14,26 @@ pub fn workspace_root() -> PathBuf {
 /// from its environment, so that the launcher finds its sibling binaries as a user's would);
 /// returns its wall time, s. Panics, failing the benchmark, if it cannot start or fails.
 pub fn timed(program: &Path, args: &[&str]) -> f64 {
+    run(program, args, false).0
+}
+
+/// [`timed`], keeping what the program printed on its standard output.
+pub fn timed_with_output(program: &Path, args: &[&str]) -> (f64, String) {
+    run(program, args, true)
+}
+
+fn run(program: &Path, args: &[&str], keep_stdout: bool) -> (f64, String) {
     let started = Instant::now();
-    let status = Command::new(program)
+    let child = Command::new(program)
         .args(args)
         .current_dir(workspace_root())
         .env_remove("CARGO")
-        .stdout(Stdio::null())
+        .stdout(if keep_stdout { Stdio::piped() } else { Stdio::null() })
         .stderr(Stdio::null())
-        .status()
+        .spawn()
         .unwrap_or_else(|e| panic!("cannot run {}: {e}", program.display()));
+    let output = child.wait_with_output().unwrap_or_else(|e| panic!("cannot wait for {}: {e}", program.display()));
     let seconds = started.elapsed().as_secs_f64();
-    assert!(status.success(), "{} {args:?} failed: {status}", program.display());
-    seconds
+    assert!(output.status.success(), "{} {args:?} failed: {}", program.display(), output.status);
+    (seconds, String::from_utf8_lossy(&output.stdout).into_owned())
 }
