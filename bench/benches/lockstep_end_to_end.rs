@@ -10,6 +10,7 @@
 //!
 //! Run: `cargo bench -p bench --bench lockstep_end_to_end` (`LOCKSTEP_E2E_ROUNDS`, default 3).
 
+use bench::repeats::{median, range};
 use bench::timed_command::timed_with_output;
 use std::path::{Path, PathBuf};
 
@@ -37,15 +38,6 @@ fn run(launch: &Path, out: &Path, extra: &[&str]) -> Run {
     let loop_s = value["loop_wall_s"].as_f64().expect("loop_wall_s is a number");
     let wall_line = stdout.lines().find(|l| l.trim_start().starts_with("wall:")).unwrap_or("(no wall: line)");
     Run { end_to_end_s, loop_s, wall_line: wall_line.trim().to_owned() }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn range(v: &[f64]) -> (f64, f64) {
-    v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)))
 }
 
 fn report(what: &str, runs: &[Run]) {

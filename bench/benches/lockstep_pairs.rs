@@ -15,6 +15,7 @@
 //!
 //! Run: `cargo bench -p bench --bench lockstep_pairs` on an otherwise idle machine.
 
+use bench::repeats::{median, range};
 use bench::timed_command::timed;
 use std::path::{Path, PathBuf};
 
@@ -54,15 +55,6 @@ fn run_pairs(launch: &Path, out: &Path, pairs: usize, pinned: bool) -> PairsRun 
         .fold(0.0, f64::max);
     let wait = summary_field(out, 0, "wait").as_str().unwrap_or("?").to_owned();
     PairsRun { end_to_end_s, loop_s, wait }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn range(v: &[f64]) -> (f64, f64) {
-    v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)))
 }
 
 fn main() {

@@ -26,6 +26,7 @@
 //! bench --bin launch -p plant --bin plant -p controller --bin controller`) and run with
 //! `MCAP_BASELINE_LAUNCH=/tmp/old/target/release/launch`.
 
+use bench::repeats::median;
 use bench::timed_command::workspace_root;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -50,11 +51,6 @@ fn lockstep(launch: &Path, out: &Path, extra: &[&str]) -> Sample {
     let mut args = vec!["scenarios/s1.toml", "--lockstep", "--no-progress", "--out", out_arg];
     args.extend_from_slice(extra);
     timed(launch, &args, out)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 fn min(v: &[f64]) -> f64 {

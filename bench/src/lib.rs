@@ -12,6 +12,7 @@ pub mod latency_plot;
 pub mod machine_baseline;
 pub mod mcap_export;
 pub mod miss_causes;
+pub mod repeats;
 pub mod run_folder;
 pub mod sibling_binaries;
 pub mod step_budget;

@@ -3,6 +3,7 @@
 //! right before it), so that a count converts to a time at a measured rate on that very path.
 
 use super::cases::Case;
+use crate::repeats::median;
 use std::time::Instant;
 
 /// Bytes written between a cold call and the one before it: more than any last-level cache of
@@ -20,11 +21,6 @@ pub struct CallTimes {
     pub cold_max_ns: f64,
     /// Median of two `Instant::now()` reads back to back, already subtracted from the above.
     pub clock_ns: f64,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// Times call `call` of `case`: `warm` repetitions with the case run up to it just before, and

@@ -158,13 +158,6 @@ pub fn point_cpus(jobs: usize, allowed: &[usize]) -> Option<Vec<[usize; 2]>> {
     (jobs >= 1 && 2 * jobs <= allowed.len()).then(|| (0..jobs).map(|k| [allowed[2 * k], allowed[2 * k + 1]]).collect())
 }
 
-/// The CPUs this process may run on, in ascending order.
-fn allowed_cpus() -> Vec<usize> {
-    let mut ids: Vec<usize> = core_affinity::get_core_ids().unwrap_or_default().into_iter().map(|c| c.id).collect();
-    ids.sort_unstable();
-    ids
-}
-
 /// The last non-empty line of a log file, for an error message.
 fn last_line(path: &Path) -> String {
     std::fs::read_to_string(path)
@@ -229,7 +222,7 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
     shutdown::install_handler();
     let jobs = options.jobs.max(1);
     // Each running point holds a job slot, and with `point_cpus` that slot's two CPUs.
-    let slot_cpus = point_cpus(jobs, &allowed_cpus());
+    let slot_cpus = point_cpus(jobs, &pair_runtime::realtime::allowed_cpus());
     let mut free_slots: Vec<usize> = (0..jobs).rev().collect();
     let mut running: Vec<(usize, Child, usize)> = Vec::new();
     let (mut ran, mut failed) = (0, Vec::new());

@@ -272,7 +272,7 @@ fn validate(cli: &Cli) -> Result<Checked, String> {
     };
     let placement = placement::Placement::new(
         cli.cpus.as_ref().map(|c| c.0.as_slice()),
-        &placement::allowed_cpus(),
+        &pair_runtime::realtime::allowed_cpus(),
         cli.pairs,
         cli.lockstep,
     )

@@ -22,17 +22,6 @@ pub fn parse_cpu_list(text: &str) -> Result<CpuList, String> {
     Ok(CpuList(cpus))
 }
 
-/// The CPUs this process may run on (its affinity mask, which its children inherit), in
-/// ascending order; `0 .. available_parallelism` if the mask cannot be read.
-pub fn allowed_cpus() -> Vec<usize> {
-    let mut ids: Vec<usize> = core_affinity::get_core_ids().unwrap_or_default().into_iter().map(|c| c.id).collect();
-    if ids.is_empty() {
-        ids = (0..std::thread::available_parallelism().map_or(1, |n| n.get())).collect();
-    }
-    ids.sort_unstable();
-    ids
-}
-
 /// Why `--cpus` was refused.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CpusRefused {

@@ -132,6 +132,17 @@ fn prefault_stack(bytes: usize) {
     touch(bytes);
 }
 
+/// The CPUs the calling thread may run on (its affinity mask, which the processes it starts
+/// inherit), in ascending order; `0 .. available_parallelism` if the mask cannot be read.
+pub fn allowed_cpus() -> Vec<usize> {
+    let mut ids: Vec<usize> = core_affinity::get_core_ids().unwrap_or_default().into_iter().map(|c| c.id).collect();
+    if ids.is_empty() {
+        ids = (0..std::thread::available_parallelism().map_or(1, |n| n.get())).collect();
+    }
+    ids.sort_unstable();
+    ids
+}
+
 /// Applies `request` to the calling thread (memory locking is process-wide).
 pub fn apply(request: &RtRequest) -> RtOutcome {
     let mut outcome = RtOutcome::default();
