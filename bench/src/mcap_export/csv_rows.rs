@@ -143,10 +143,14 @@ impl<T: FromStr + Copy + Default> Rows<T> {
         // The cells' byte ranges, in a buffer kept from row to row (no allocation per row).
         let line = self.line.trim_end_matches(['\n', '\r']);
         self.cells.clear();
+        // A plain byte loop: cells are short, so a searcher's set-up per comma costs more than it
+        // saves.
         let mut start = 0;
-        for (at, _) in line.match_indices(',') {
-            self.cells.push((start, at));
-            start = at + 1;
+        for (at, &byte) in line.as_bytes().iter().enumerate() {
+            if byte == b',' {
+                self.cells.push((start, at));
+                start = at + 1;
+            }
         }
         self.cells.push((start, line.len()));
         if self.cells.len() != self.width {

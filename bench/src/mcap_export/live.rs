@@ -7,7 +7,7 @@
 //! drops the oldest for a client that does not keep up.
 
 use super::writer::{Channels, Message};
-use foxglove::{Context, PartialMetadata, WebSocketServer, WebSocketServerHandle};
+use foxglove::{Context, WebSocketServer, WebSocketServerHandle};
 use std::sync::Arc;
 
 /// The address served when `--foxglove` is given without one.
@@ -103,7 +103,7 @@ impl Live {
     /// Sends `message` of cycle `cycle` if that cycle is one the rate keeps.
     pub(super) fn put<M: Message>(&mut self, log_time: u64, cycle: u64, message: &M) {
         if cycle.is_multiple_of(self.every_cycles) {
-            M::channel(&self.channels).log_with_meta(message, PartialMetadata::with_log_time(log_time));
+            self.channels.log(log_time, message);
         }
     }
 

@@ -9,7 +9,7 @@ use super::plant_state::PlantState;
 use super::timing::CycleTiming;
 use super::{ExportError, TOPICS};
 use foxglove::messages::FrameTransforms;
-use foxglove::{Channel, Context, Encode, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata};
+use foxglove::{Context, Encode, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Seek, SeekFrom, Write};
@@ -27,31 +27,49 @@ pub(super) enum Topic {
     Description = 5,
 }
 
-/// One channel of each message type, on one SDK context.
+/// One channel of each message type, on one SDK context, as the SDK's raw channels: the recorder
+/// encodes each message into one buffer it keeps ([`Channels::log`]). The SDK's typed
+/// `Channel::log` encodes into a fresh 256 KiB stack buffer grown byte by byte, which took about a
+/// tenth of the recorder's time (docs/performance.md, "MCAP size and write time").
 pub(super) struct Channels {
-    state: Channel<PlantState>,
-    applied: Channel<PlantApplied>,
-    timing: Channel<CycleTiming>,
-    step: Channel<ControllerStep>,
-    tf: Channel<FrameTransforms>,
-    description: Channel<RobotDescription>,
+    /// In [`TOPICS`] order.
+    raw: [Arc<RawChannel>; TOPICS.len()],
+    /// The encoded message, reused from message to message.
+    scratch: Vec<u8>,
 }
 
 impl Channels {
     /// Advertises every channel of [`TOPICS`] on `context`, each with the file its data comes from.
     pub(super) fn new(context: &Arc<Context>) -> Self {
-        fn channel<T: Encode>(context: &Arc<Context>, topic: Topic, source: &str) -> Channel<T> {
+        fn channel<T: Encode>(context: &Arc<Context>, topic: Topic, source: &str) -> Arc<RawChannel> {
             let metadata = BTreeMap::from([("source".to_owned(), source.to_owned())]);
-            context.channel_builder(TOPICS[topic as usize]).metadata(metadata).build()
+            context
+                .channel_builder(TOPICS[topic as usize])
+                .message_encoding(T::get_message_encoding())
+                .schema(T::get_schema())
+                .metadata(metadata)
+                .build_raw()
+                // The SDK refuses only a channel without a message encoding, given here.
+                .expect("the message encoding is given")
         }
-        Self {
-            state: channel(context, Topic::State, "telemetry.csv"),
-            applied: channel(context, Topic::Applied, "telemetry.csv"),
-            timing: channel(context, Topic::Timing, "timing.csv"),
-            step: channel(context, Topic::Step, "controller.csv"),
-            tf: channel(context, Topic::Tf, "telemetry.csv and the scenario's URDF (plant::kinematics)"),
-            description: channel(context, Topic::Description, "the scenario's URDF"),
-        }
+        // In `Topic` order, which is `TOPICS`' (the unit test below checks it).
+        let raw = [
+            channel::<PlantState>(context, Topic::State, "telemetry.csv"),
+            channel::<PlantApplied>(context, Topic::Applied, "telemetry.csv"),
+            channel::<CycleTiming>(context, Topic::Timing, "timing.csv"),
+            channel::<ControllerStep>(context, Topic::Step, "controller.csv"),
+            channel::<FrameTransforms>(context, Topic::Tf, "telemetry.csv and the scenario's URDF (plant::kinematics)"),
+            channel::<RobotDescription>(context, Topic::Description, "the scenario's URDF"),
+        ];
+        Self { raw, scratch: Vec::with_capacity(4096) }
+    }
+
+    /// Encodes `message` and logs it on its channel, stamped `log_time` (also its publish time).
+    pub(super) fn log<M: Message>(&mut self, log_time: u64, message: &M) {
+        self.scratch.clear();
+        // A `Vec` grows as needed, so encoding cannot run out of room (the SDK unwraps it too).
+        message.encode(&mut self.scratch).expect("encoding into a Vec cannot run out of room");
+        self.raw[M::TOPIC as usize].log_with_meta(&self.scratch, PartialMetadata::with_log_time(log_time));
     }
 }
 
@@ -59,31 +77,26 @@ impl Channels {
 pub(super) trait Message: Encode + Sized {
     /// Its channel.
     const TOPIC: Topic;
-    /// Its channel among `channels`.
-    fn channel(channels: &Channels) -> &Channel<Self>;
 }
 
 macro_rules! message {
-    ($type:ty, $topic:ident, $field:ident) => {
+    ($type:ty, $topic:ident) => {
         impl Message for $type {
             const TOPIC: Topic = Topic::$topic;
-            fn channel(channels: &Channels) -> &Channel<Self> {
-                &channels.$field
-            }
         }
     };
 }
-message!(PlantState, State, state);
-message!(PlantApplied, Applied, applied);
-message!(CycleTiming, Timing, timing);
-message!(ControllerStep, Step, step);
-message!(FrameTransforms, Tf, tf);
-message!(RobotDescription, Description, description);
+message!(PlantState, State);
+message!(PlantApplied, Applied);
+message!(CycleTiming, Timing);
+message!(ControllerStep, Step);
+message!(FrameTransforms, Tf);
+message!(RobotDescription, Description);
 
-/// zstd's level: 3 (zstd's default) keeps the file below the JSON exporter's size with `/tf`
-/// added; 1 saves a fifth of the recorder's time for a file 5 % larger (docs/performance.md,
-/// "MCAP size and write time").
-const COMPRESSION_LEVEL: u32 = 3;
+/// zstd's level: 2 takes 15 % less of the recorder's time than zstd's default 3 for a file 3 %
+/// larger, still below the JSON exporter's 28.6 MB with `/tf` added; 1 saves a little more time
+/// but its file is larger than the JSON one (docs/performance.md, "MCAP size and write time").
+const COMPRESSION_LEVEL: u32 = 2;
 
 /// The file under the SDK's writer, keeping the first I/O error: the SDK reports a failed write
 /// only as a log line, and a recording with a hole must not pass for a whole one.
@@ -166,7 +179,7 @@ impl Out {
     /// Writes `message` on its channel, stamped `log_time` (also its publish time), and sends it
     /// to the live server if cycle `cycle` is one it streams.
     pub(super) fn put<M: Message>(&mut self, log_time: u64, cycle: u64, message: &M) {
-        M::channel(&self.channels).log_with_meta(message, PartialMetadata::with_log_time(log_time));
+        self.channels.log(log_time, message);
         self.counts[M::TOPIC as usize] += 1;
         if let Some(live) = &mut self.live {
             live.put(log_time, cycle, message);
@@ -206,5 +219,22 @@ impl Out {
         let file =
             tracked.file.into_inner().map_err(|e| ExportError::Flush { path: path.clone(), source: e.into_error() })?;
         Ok(file.metadata().map(|m| m.len()).unwrap_or(0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_topic_indexes_its_own_channel() {
+        let channels = Channels::new(&Context::new());
+        for (i, channel) in channels.raw.iter().enumerate() {
+            assert_eq!(channel.topic(), TOPICS[i]);
+        }
+        let topics = [Topic::State, Topic::Applied, Topic::Timing, Topic::Step, Topic::Tf, Topic::Description];
+        for topic in topics {
+            assert_eq!(channels.raw[topic as usize].topic(), TOPICS[topic as usize]);
+        }
     }
 }
