@@ -3,7 +3,7 @@
 //!
 //! The launcher records it **while the run goes on** ([`Recording`]): a normal-priority thread
 //! reads the rows the processes' record writer threads append to the run folder's CSV files
-//! (every 100 ms, [`follow`]), and logs each as it comes, so the file is finished moments after
+//! (every 100 ms, `follow.rs`), and logs each as it comes, so the file is finished moments after
 //! the loop is. One file holds both processes' records, so it is written by the one process that
 //! sees both (the launcher), from what their writer threads stream. `launch --export-mcap` writes
 //! the same file afterwards from a finished run folder ([`write_run_mcap`]). Either way it holds

@@ -331,7 +331,7 @@ pub enum FinishPointError {
 /// Finishes planned point `name` after its launch: computes its row of `sweep.csv` from its run
 /// folder into the folder's `row.csv` (through a temporary file, so that `--collect` never reads
 /// half of it), then removes the per-cycle records the row came from, as the direct sweep does
-/// ([`bulky_files`]). Points finish side by side: nothing but the point's own folder is written,
+/// (`bulky_files`). Points finish side by side: nothing but the point's own folder is written,
 /// and the sweep's lock is not taken. Returns the row file.
 pub fn finish_point(plan: &Plan, name: &str) -> Result<PathBuf, FinishPointError> {
     let grid = plan.grid();
