@@ -32,16 +32,29 @@ fn start(scenario: &Path, seconds: &str, out: &Path) -> Child {
         .expect("start the launcher")
 }
 
-/// Stops `pid` for `each`, `times` times, `every` apart.
-fn stop_repeatedly(pid: libc::pid_t, times: u32, each: Duration, every: Duration) {
+/// `CLOCK_MONOTONIC` now, ns: the clock of `timing.csv`'s `wake_ns`.
+fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes into the timespec it is given.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Stops `pid` for `each`, `times` times, `every` apart; returns each stop's start and end
+/// (`CLOCK_MONOTONIC`, ns).
+fn stop_repeatedly(pid: libc::pid_t, times: u32, each: Duration, every: Duration) -> Vec<(u64, u64)> {
+    let mut stops = Vec::new();
     for _ in 0..times {
         std::thread::sleep(every);
+        let start = monotonic_ns();
         // SAFETY: kill on the pid of a process this test started (through the launcher).
         unsafe { libc::kill(pid, libc::SIGSTOP) };
         std::thread::sleep(each);
         // SAFETY: as above.
         unsafe { libc::kill(pid, libc::SIGCONT) };
+        stops.push((start, monotonic_ns()));
     }
+    stops
 }
 
 fn context(output: &Output) -> String {
@@ -96,13 +109,32 @@ fn count(counts: &BTreeMap<String, u64>, cause: &str) -> u64 {
     counts.get(cause).copied().unwrap_or(0)
 }
 
-/// The stops are not blamed on the law: at most one miss in ten is a compute miss. Not zero: on
-/// a loaded machine (CI shares its two cores) a preempted step can outlast its budget now and
-/// then, and is then rightly a compute miss; a classifier that put the stops under compute would
-/// make them the majority.
-fn assert_compute_is_rare(counts: &BTreeMap<String, u64>) {
-    let all: u64 = counts.values().sum();
-    assert!(10 * count(counts, "compute") <= all, "the stops are blamed on compute: {counts:?}");
+/// The stops are not blamed on the law: no compute miss falls in a cycle that woke during a stop
+/// or within 3 ms after it. Elsewhere a compute miss is allowed: on a loaded machine (CI shares
+/// its two cores) a preempted step can outlast its budget now and then, and is then rightly one
+/// (a count such as "at most one in ten" failed on such a step in a run with six misses).
+fn assert_no_stop_is_blamed_on_compute(dir: &Path, stops: &[(u64, u64)]) {
+    let timing = bench::run_folder::Columns::read(&dir.join("timing.csv")).unwrap();
+    let (cycles, wakes) = (timing.column("cycle").unwrap(), timing.column("wake_ns").unwrap());
+    let misses = std::fs::read_to_string(dir.join("misses.csv")).unwrap();
+    let mut compute = 0;
+    for row in misses.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        if cells[1] != "compute" {
+            continue;
+        }
+        compute += 1;
+        let cycle: f64 = cells[0].parse().unwrap();
+        let at = cycles.iter().position(|c| *c == cycle).expect("a missed cycle is a row of timing.csv");
+        let wake = wakes[at] as u64;
+        let in_stop =
+            stops.iter().any(|&(start, end)| wake >= start.saturating_sub(1_000_000) && wake <= end + 3_000_000);
+        assert!(!in_stop, "cycle {cycle}, woken during a stop {stops:?}, is blamed on compute: {row}");
+    }
+    // The stops themselves were seen, so the check above had cycles to look at.
+    let first = wakes.first().copied().unwrap_or(0.0) as u64;
+    assert!(stops.iter().all(|&(start, _)| start > first), "every stop came after the run began");
+    eprintln!("{compute} compute miss(es), none in a stop");
 }
 
 #[test]
@@ -111,12 +143,12 @@ fn a_controller_stopped_for_5_ms_is_found_not_running_or_skipping_never_computin
     let out = scratch_dir("miss_causes_controller_stopped");
     let launcher = start(&workspace_root().join("scenarios/s1.toml"), "3", &out);
     let controller = child_named(launcher.id(), "controller");
-    stop_repeatedly(controller, 5, Duration::from_millis(5), Duration::from_millis(400));
+    let stops = stop_repeatedly(controller, 5, Duration::from_millis(5), Duration::from_millis(400));
     let output = launcher.wait_with_output().unwrap();
     let counts = checked_causes(&out.join("pair0"), &output);
     let away = count(&counts, "controller_not_running") + count(&counts, "skipped") + count(&counts, "lost");
     assert!(away >= 3, "five 5 ms stops of the controller explain its misses: {counts:?}\n{}", context(&output));
-    assert_compute_is_rare(&counts);
+    assert_no_stop_is_blamed_on_compute(&out.join("pair0"), &stops);
 }
 
 #[test]
@@ -156,14 +188,14 @@ fn a_plant_stopped_for_5_ms_is_blamed_for_its_late_cycles_never_the_controllers_
     let out = scratch_dir("miss_causes_plant_stopped");
     let launcher = start(&workspace_root().join("scenarios/s1.toml"), "3", &out);
     let plant = child_named(launcher.id(), "plant");
-    stop_repeatedly(plant, 5, Duration::from_millis(5), Duration::from_millis(400));
+    let stops = stop_repeatedly(plant, 5, Duration::from_millis(5), Duration::from_millis(400));
     let output = launcher.wait_with_output().unwrap();
     let dir = out.join("pair0");
-    let counts = checked_causes(&dir, &output);
+    checked_causes(&dir, &output);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert!(summary["plant_overruns"].as_u64().unwrap() >= 1, "the plant woke late after its stops: {summary:#}");
-    assert_compute_is_rare(&counts);
+    assert_no_stop_is_blamed_on_compute(&dir, &stops);
     // A plant stall is no miss by itself (the deadline runs from its actual wake-up, and an
     // answer it takes late is applied), but its overdue cycles come in a burst: a miss on a cycle
     // on which the plant woke later than the deadline is the plant's.
