@@ -1,6 +1,9 @@
 //! Reading the files a plant/controller pair writes into its run folder.
 
 use std::collections::HashMap;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read};
+use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
 /// A CSV file as columns of numbers, looked up by header name.
@@ -26,8 +29,7 @@ pub enum ReadColumnsError {
         #[source]
         source: csv::Error,
     },
-    /// A line could not be read as CSV (the header included): unreadable, or another number of
-    /// cells than the header has.
+    /// A line could not be read as CSV (the header included).
     #[error("{} line {line}: {source}", path.display())]
     Line {
         /// The file.
@@ -37,6 +39,18 @@ pub enum ReadColumnsError {
         /// What the CSV reader said.
         #[source]
         source: csv::Error,
+    },
+    /// A row has another number of cells than the header.
+    #[error("{} line {line}: {cells} cells, the header has {expected}", path.display())]
+    Width {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number (the header is line 1).
+        line: u64,
+        /// Cells in the row.
+        cells: usize,
+        /// Cells in the header.
+        expected: usize,
     },
     /// A cell is not a number.
     #[error("{} line {line}: {cell:?} is not a number (every cell must be one; inf and NaN are allowed)", path.display())]
@@ -64,34 +78,50 @@ pub struct NoColumnError {
 
 impl Columns {
     /// Reads `path`; every cell must parse as a number (`inf` and `NaN` included).
+    ///
+    /// The rows are parsed in up to four parts side by side, split at line ends: after a lockstep
+    /// run, reading `controller.csv` (28 MB) on one thread was the longest part of the summary
+    /// (docs/performance.md, "Lockstep end to end").
     pub fn read(path: &Path) -> Result<Self, ReadColumnsError> {
-        let mut reader =
-            csv::Reader::from_path(path).map_err(|source| ReadColumnsError::Open { path: path.to_owned(), source })?;
-        let headers = reader
-            .headers()
-            .map_err(|source| ReadColumnsError::Line { path: path.to_owned(), line: 1, source })?
-            .clone();
-        let index = headers.iter().enumerate().map(|(i, h)| (h.to_owned(), i)).collect();
-        let mut columns: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
-        // One record reused for every line, its bytes parsed in place: reading a run's 28 MB
-        // `controller.csv` was most of the time `launch` takes after the run.
-        let mut record = csv::ByteRecord::new();
-        for n in 2.. {
-            let more = reader.read_byte_record(&mut record).map_err(|source| ReadColumnsError::Line {
-                path: path.to_owned(),
-                line: n,
-                source,
-            })?;
-            if !more {
-                break;
-            }
-            for (column, cell) in columns.iter_mut().zip(record.iter()) {
-                let value = std::str::from_utf8(cell).ok().and_then(|c| c.parse::<f64>().ok());
-                column.push(value.ok_or_else(|| ReadColumnsError::NotANumber {
-                    path: path.to_owned(),
-                    line: n,
-                    cell: String::from_utf8_lossy(cell).into_owned(),
-                })?);
+        let open_error = |e: std::io::Error| ReadColumnsError::Open { path: path.to_owned(), source: e.into() };
+        let file = File::open(path).map_err(open_error)?;
+        let len = file.metadata().map_err(open_error)?.len();
+        let mut header_line = Vec::new();
+        BufReader::new(Range::new(&file, 0, len)).read_until(b'\n', &mut header_line).map_err(open_error)?;
+        let mut header = csv::ReaderBuilder::new().has_headers(false).from_reader(header_line.as_slice());
+        let mut names = csv::StringRecord::new();
+        header.read_record(&mut names).map_err(|source| ReadColumnsError::Line {
+            path: path.to_owned(),
+            line: 1,
+            source,
+        })?;
+        let index = names.iter().enumerate().map(|(i, h)| (h.to_owned(), i)).collect();
+        let width = names.len();
+        let body_at = header_line.len() as u64;
+        let ranges =
+            split_at_line_ends(&file, body_at, len, parts_for((len - body_at) as usize)).map_err(open_error)?;
+        let file = &file;
+        let read = std::thread::scope(|scope| {
+            let handles: Vec<_> = ranges[1..]
+                .iter()
+                .map(|&(a, b)| scope.spawn(move || read_rows(Range::new(file, a, b), width)))
+                .collect();
+            let (a, b) = ranges[0];
+            let mut read = vec![read_rows(Range::new(file, a, b), width)];
+            read.extend(handles.into_iter().map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))));
+            read
+        });
+        if let Some(k) = read.iter().position(|r| r.bad.is_some()) {
+            // Line numbers are counted only for the error: the header's line, and the lines of
+            // the parts before.
+            let before = count_line_ends(Range::new(file, body_at, ranges[k].0)).map_err(open_error)?;
+            let (at, bad) = read.into_iter().nth(k).and_then(|r| r.bad).expect("part k has a bad line");
+            return Err(bad.into_error(path, 2 + before + at));
+        }
+        let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(read.iter().map(|r| r.rows).sum()); width];
+        for rows in read {
+            for (column, part_column) in columns.iter_mut().zip(rows.columns) {
+                column.extend(part_column);
             }
         }
         Ok(Self { path: path.to_owned(), index, columns })
@@ -125,6 +155,139 @@ impl Columns {
     }
 }
 
+/// Parts of at least 1 MiB, one per CPU, at most four.
+fn parts_for(bytes: usize) -> usize {
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    cpus.min(4).min(bytes / (1 << 20) + 1)
+}
+
+/// Bytes `start..end` of a file, read by position, so that threads share one open file.
+struct Range<'a> {
+    file: &'a File,
+    at: u64,
+    end: u64,
+}
+
+impl<'a> Range<'a> {
+    fn new(file: &'a File, start: u64, end: u64) -> Self {
+        Self { file, at: start, end }
+    }
+}
+
+impl Read for Range<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let room = (self.end.saturating_sub(self.at)).min(buf.len() as u64) as usize;
+        if room == 0 {
+            return Ok(0);
+        }
+        let n = self.file.read_at(&mut buf[..room], self.at)?;
+        self.at += n as u64;
+        Ok(n)
+    }
+}
+
+/// The body `start..end` of `file` cut into up to `parts` ranges of about equal size, each
+/// ending at a line end (the last at `end`).
+fn split_at_line_ends(file: &File, start: u64, end: u64, parts: usize) -> std::io::Result<Vec<(u64, u64)>> {
+    let mut ranges = Vec::with_capacity(parts);
+    let mut from = start;
+    for k in 1..parts as u64 {
+        let target = (start + (end - start) * k / parts as u64).max(from);
+        // The first line end at or after the target: read forward a window at a time.
+        let mut window = BufReader::with_capacity(1 << 16, Range::new(file, target, end));
+        let mut skipped = Vec::new();
+        if window.read_until(b'\n', &mut skipped)? == 0 || !skipped.ends_with(b"\n") {
+            break;
+        }
+        let cut = target + skipped.len() as u64;
+        ranges.push((from, cut));
+        from = cut;
+    }
+    ranges.push((from, end));
+    Ok(ranges)
+}
+
+/// The line ends in `range`.
+fn count_line_ends(mut range: Range<'_>) -> std::io::Result<u64> {
+    let mut buf = vec![0; 1 << 16];
+    let mut count = 0;
+    loop {
+        let n = range.read(&mut buf)?;
+        if n == 0 {
+            return Ok(count);
+        }
+        count += buf[..n].iter().filter(|&&b| b == b'\n').count() as u64;
+    }
+}
+
+/// The first bad line of a part, before its line number is known.
+enum BadLine {
+    /// Another number of cells than the header has.
+    Width { cells: usize, expected: usize },
+    /// A cell that is not a number.
+    NotANumber(String),
+    /// What the CSV reader could not read.
+    Csv(csv::Error),
+}
+
+impl BadLine {
+    fn into_error(self, path: &Path, line: u64) -> ReadColumnsError {
+        let path = path.to_owned();
+        match self {
+            Self::Width { cells, expected } => ReadColumnsError::Width { path, line, cells, expected },
+            Self::NotANumber(cell) => ReadColumnsError::NotANumber { path, line, cell },
+            Self::Csv(source) => ReadColumnsError::Line { path, line, source },
+        }
+    }
+}
+
+/// One part's rows, column by column, up to its first bad line.
+struct PartRows {
+    columns: Vec<Vec<f64>>,
+    rows: usize,
+    /// The first bad line: its index among the part's lines (0-based), and what was wrong.
+    bad: Option<(u64, BadLine)>,
+}
+
+/// Parses the rows of `part`, each of `width` numbers.
+fn read_rows(part: Range<'_>, width: usize) -> PartRows {
+    let capacity = ((part.end - part.at) / 16) as usize / width.max(1);
+    // Flexible: a row of another width is reported as such, with its line in the whole file.
+    let mut reader =
+        csv::ReaderBuilder::new().has_headers(false).flexible(true).buffer_capacity(1 << 16).from_reader(part);
+    let mut rows = PartRows { columns: vec![Vec::with_capacity(capacity); width], rows: 0, bad: None };
+    // One record reused for every line, its bytes parsed in place.
+    let mut record = csv::ByteRecord::new();
+    loop {
+        let at = reader.position().line().saturating_sub(1);
+        match reader.read_byte_record(&mut record) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => {
+                rows.bad = Some((at, BadLine::Csv(e)));
+                break;
+            }
+        }
+        // The line the record started on (the reader skips empty lines).
+        let at = record.position().map_or(at, |p| p.line().saturating_sub(1));
+        if record.len() != width {
+            rows.bad = Some((at, BadLine::Width { cells: record.len(), expected: width }));
+            break;
+        }
+        for (column, cell) in rows.columns.iter_mut().zip(record.iter()) {
+            match std::str::from_utf8(cell).ok().and_then(|c| c.parse::<f64>().ok()) {
+                Some(value) => column.push(value),
+                None => {
+                    rows.bad = Some((at, BadLine::NotANumber(String::from_utf8_lossy(cell).into_owned())));
+                    return rows;
+                }
+            }
+        }
+        rows.rows += 1;
+    }
+    rows
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -141,6 +304,46 @@ mod tests {
         let err = Columns::read(&path).unwrap_err();
         assert!(matches!(&err, ReadColumnsError::NotANumber { line: 3, cell, .. } if cell == "x"), "{err}");
         assert!(err.to_string().contains("line 3: \"x\" is not a number"), "{err}");
+        std::fs::write(&path, "a,b\n1,2\n3\n").unwrap();
+        let err = Columns::read(&path).unwrap_err();
+        assert!(err.to_string().ends_with("line 3: 1 cells, the header has 2"), "{err}");
+        std::fs::remove_file(&path).unwrap();
+    }
+
+    /// A file large enough to be read in parts (several MiB) reads as one, and its first bad
+    /// line is named by its line in the whole file, whichever part it falls in.
+    #[test]
+    fn a_file_read_in_parts_gives_every_row_in_order_and_the_first_bad_line_of_the_file() {
+        let path = std::env::temp_dir().join(format!("run-folder-parts-{}.csv", std::process::id()));
+        let rows = 300_000;
+        let mut text = String::from("k,v,w\n");
+        for k in 0..rows {
+            text.push_str(&format!("{k},{},{}\n", k as f64 * 0.25, -(k as f64)));
+        }
+        assert!(text.len() > 4 << 20, "{} bytes: large enough for four parts", text.len());
+        std::fs::write(&path, &text).unwrap();
+        let file = File::open(&path).unwrap();
+        let ranges = split_at_line_ends(&file, 6, text.len() as u64, 4).unwrap();
+        assert_eq!(ranges.len(), 4);
+        assert!(ranges.windows(2).all(|w| w[0].1 == w[1].0 && text.as_bytes()[w[0].1 as usize - 1] == b'\n'));
+        let columns = Columns::read(&path).unwrap();
+        assert_eq!(columns.len(), rows);
+        let (k, v) = (columns.column("k").unwrap(), columns.column("v").unwrap());
+        assert!(k.iter().enumerate().all(|(i, x)| *x == i as f64), "every row once, in file order");
+        assert!(v.iter().enumerate().all(|(i, x)| *x == i as f64 * 0.25));
+        // Bad lines late in the file (in the last part) and early (in the first): the first is
+        // named, with its line in the file (row k is line k + 2).
+        for (bad_row, also_bad) in [(rows - 5, None), (290_000, Some(12)), (7, Some(299_000))] {
+            let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+            lines[bad_row + 1] = format!("{bad_row},oops,0");
+            if let Some(other) = also_bad {
+                lines[other + 1] = format!("{other},1");
+            }
+            std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+            let err = Columns::read(&path).unwrap_err();
+            let first = also_bad.map_or(bad_row, |o| o.min(bad_row));
+            assert!(err.to_string().contains(&format!("line {}: ", first + 2)), "{err} (row {first})");
+        }
         std::fs::remove_file(&path).unwrap();
     }
 }
