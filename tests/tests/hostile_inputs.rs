@@ -260,6 +260,28 @@ fn a_lockstep_pair_given_one_cpu_runs_both_loops_there() {
 }
 
 #[test]
+fn a_run_without_telemetry_writes_every_other_record_and_without_no_mcap_is_refused() {
+    let _serial = serial();
+    let out = scratch_dir("no_telemetry").join("run");
+    let output = launcher(&["--lockstep", "--duration-s", "0.2", "--no-telemetry"], &out).output().unwrap();
+    // run.mcap is made from telemetry.csv.
+    assert_refused_before_start(&output, &out, "--no-mcap");
+    let output =
+        launcher(&["--lockstep", "--duration-s", "0.2", "--no-mcap", "--no-telemetry"], &out).output().unwrap();
+    let all = text(&output);
+    assert!(output.status.success(), "{all}");
+    let dir = out.join("pair0");
+    assert!(!dir.join("telemetry.csv").exists(), "{all}");
+    for file in ["timing.csv", "controller.csv", "summary.json"] {
+        assert!(dir.join(file).is_file(), "{file} missing\n{all}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["cycles"], 200, "{summary:#}");
+    assert_eq!(summary["incomplete_records"], serde_json::json!([]), "{summary:#}");
+}
+
+#[test]
 fn a_live_address_with_port_zero_is_refused() {
     for live in ["udp://127.0.0.1:0", "udp://localhost:0"] {
         let out = scratch_dir("live_port_zero").join("run");

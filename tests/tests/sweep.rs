@@ -199,6 +199,8 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     run_ok(plan_command(&[]).arg("--plan").arg(&planned), "sweep --plan");
     let commands = std::fs::read_to_string(planned.join("commands.txt")).unwrap();
     assert_eq!(commands.lines().count(), 9, "{commands}");
+    // A point whose records are dropped writes no telemetry.csv in the first place.
+    assert!(commands.lines().all(|l| l.contains(" --no-telemetry ")), "{commands}");
     // A plain shell loop, from the sweep's folder, as a batch scheduler would run the lines.
     let mut shell = Command::new("sh");
     shell.env_remove("CARGO");
@@ -238,6 +240,8 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     let mut one = Command::new("sh");
     run_ok(one.env_remove("CARGO").current_dir(&kept).args(["-c", &first]), "one kept line");
     assert!(kept.join("runs/p0001/pair0/controller.csv").is_file());
+    assert!(!commands.contains("--no-telemetry"), "kept runs keep every record: {commands}");
+    assert!(kept.join("runs/p0001/pair0/telemetry.csv").is_file());
     let mut collect = Command::new(binary("paper", "sweep"));
     let out = collect.env_remove("CARGO").arg("--collect").arg(&kept).output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout);

@@ -434,15 +434,21 @@ impl Plan {
     /// lone lockstep run's are (`--cpus`, `--no-fifo`: pinning and memory locking, no
     /// SCHED_FIFO); without, as when several points share the machine's cores, nothing is
     /// pinned and the default wait's polls yield the CPU to the other points' processes
-    /// (docs/performance.md, "Lockstep pairs that share CPUs").
-    pub fn launch_args(&self, i: usize, cpus: Option<[usize; 2]>) -> Vec<String> {
+    /// (docs/performance.md, "Lockstep pairs that share CPUs"). With `drop_records` (the point's
+    /// per-cycle records are removed once its row is computed) the plant writes no
+    /// `telemetry.csv`, which the row is not computed from.
+    pub fn launch_args(&self, i: usize, cpus: Option<[usize; 2]>, drop_records: bool) -> Vec<String> {
         let name = self.grid().point_name(i);
         let mut args = vec![format!("points/{name}.toml"), "--lockstep".into()];
         match cpus {
             Some([a, b]) => args.extend(["--no-fifo".into(), "--cpus".into(), format!("{a},{b}")]),
             None => args.push("--no-rt".into()),
         }
-        args.extend(["--no-progress".into(), "--no-mcap".into(), "--out".into(), format!("runs/{name}")]);
+        args.extend(["--no-progress".into(), "--no-mcap".into()]);
+        if drop_records {
+            args.push("--no-telemetry".into());
+        }
+        args.extend(["--out".into(), format!("runs/{name}")]);
         args
     }
 
@@ -456,7 +462,8 @@ impl Plan {
     /// how many lines run at once, and on which machine, is the batch scheduler's choice.
     pub fn command_line(&self, i: usize) -> String {
         let mut words = vec![shell_quote(&self.definition.launcher.to_string_lossy())];
-        words.extend(self.launch_args(i, None).iter().map(|a| shell_quote(a)));
+        // A line that finishes its point drops its records, as a direct sweep does.
+        words.extend(self.launch_args(i, None, self.finisher.is_some()).iter().map(|a| shell_quote(a)));
         let log = shell_quote(&self.log_name(i));
         let launch = format!("{} > {log} 2>&1", words.join(" "));
         match &self.finisher {

@@ -167,8 +167,8 @@ fn last_line(path: &Path) -> String {
 }
 
 /// Starts point `i`'s launcher, its loops pinned to `cpus` if given, told by the kernel to stop
-/// (SIGTERM) if the sweep dies.
-fn spawn(plan: &Plan, i: usize, cpus: Option<[usize; 2]>) -> Result<Child, SpawnError> {
+/// (SIGTERM) if the sweep dies; with `drop_records`, as [`Plan::launch_args`] says.
+fn spawn(plan: &Plan, i: usize, cpus: Option<[usize; 2]>, drop_records: bool) -> Result<Child, SpawnError> {
     let folder = plan.run_folder(i);
     // A folder left by an interrupted run of this point: the launcher never reuses one.
     if folder.exists() {
@@ -178,7 +178,7 @@ fn spawn(plan: &Plan, i: usize, cpus: Option<[usize; 2]>) -> Result<Child, Spawn
     let log_error = |source| SpawnError::Log { log: log_path.clone(), source };
     let log = std::fs::File::create(&log_path).map_err(log_error)?;
     let mut cmd = Command::new(&plan.definition.launcher);
-    cmd.current_dir(&plan.dir).args(plan.launch_args(i, cpus)).stdin(Stdio::null());
+    cmd.current_dir(&plan.dir).args(plan.launch_args(i, cpus, drop_records)).stdin(Stdio::null());
     cmd.stdout(log.try_clone().map_err(log_error)?).stderr(log);
     bench::child_process::end_with_parent(&mut cmd);
     cmd.spawn().map_err(|source| SpawnError::Start { launcher: plan.definition.launcher.clone(), source })
@@ -231,7 +231,8 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
             let Some(i) = pending.pop_front() else { break };
             let slot = free_slots.pop().expect("checked non-empty");
             let cpus = slot_cpus.as_ref().map(|c| c[slot]);
-            let child = spawn(plan, i, cpus).map_err(|source| RunError::Spawn { point: grid.point_name(i), source })?;
+            let child = spawn(plan, i, cpus, !options.keep_runs)
+                .map_err(|source| RunError::Spawn { point: grid.point_name(i), source })?;
             running.push((i, child, slot));
         }
         let mut k = 0;

@@ -73,6 +73,11 @@ struct Cli {
     /// Do not write run.mcap (it takes disk for a long run; batch runs may skip it).
     #[arg(long)]
     no_mcap: bool,
+    /// The plant writes no telemetry.csv (its state and torques of every cycle): a batch run
+    /// that needs only the summary, the controller's records and the timing saves the writing.
+    /// Only with --no-mcap, which is made from it.
+    #[arg(long, requires = "no_mcap")]
+    no_telemetry: bool,
     /// Serve run.mcap's channels live to Foxglove (its WebSocket protocol) on HOST:PORT while the
     /// run goes on (default 127.0.0.1:8765; port 0 picks a free one). One local pair; not with
     /// --no-mcap (the recorder feeds it).
@@ -96,7 +101,7 @@ struct Cli {
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = [
         "pairs", "lockstep", "out", "duration_s", "deadline_us", "wait", "spin_us", "no_rt", "no_fifo", "priority", "cpus",
         "peer_timeout_ms", "stall_timeout_ms", "connect_timeout_s",
-        "no_mcap", "foxglove", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
+        "no_mcap", "no_telemetry", "foxglove", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
     ])]
     export_mcap: Option<PathBuf>,
     /// Live stream of both processes' records to a UDP receiver (PlotJuggler's UDP JSON source).
@@ -316,6 +321,7 @@ fn plan(cli: &Cli, checked: &Checked) -> Result<Vec<PairOptions>, String> {
             service: cli.service.clone(),
             run_dir: checked.out.join(format!("pair{i}")),
             lockstep: cli.lockstep,
+            no_telemetry: cli.no_telemetry,
             wait: pair_wait(cli, hosts),
             bridge_wait: cli.wait,
             realtime: cli.realtime,

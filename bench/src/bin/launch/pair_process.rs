@@ -88,6 +88,8 @@ pub struct PairOptions {
     pub run_dir: PathBuf,
     /// Lockstep mode.
     pub lockstep: bool,
+    /// The plant writes no `telemetry.csv`.
+    pub no_telemetry: bool,
     /// Wait strategy of the plant and the controller.
     pub wait: WaitArgs,
     /// Wait strategy of the bridge, for a pair across two hosts.
@@ -249,6 +251,9 @@ impl RunningPair {
         let mut plant = Command::new(&binaries.plant);
         options.add_process_args(&mut plant, options.plant_cpu, options.controller_cpu);
         plant.arg("--progress").stdout(Stdio::piped());
+        if options.no_telemetry {
+            plant.arg("--no-telemetry");
+        }
         if options.lockstep {
             // The controller cannot tell lockstep at start; its default wait depends on it.
             plant.arg("--lockstep");

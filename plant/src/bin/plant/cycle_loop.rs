@@ -238,10 +238,12 @@ fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<R
         format_row: timing_log::write_csv_row,
     };
     let stats = ReservedFile::create(&dir.join("plant_stats.json"), STATS_FILE_ROOM).map_err(write_error)?;
-    let writers = vec![
-        RecordWriter::start(who.clone(), telemetry_file, telemetry_source).map_err(write_error)?,
-        RecordWriter::start(who, timing_file, timing_source).map_err(write_error)?,
-    ];
+    let mut writers = Vec::with_capacity(2);
+    // Without a writer the loop still fills the preallocated log (the live stream reads it).
+    if !args.no_telemetry {
+        writers.push(RecordWriter::start(who.clone(), telemetry_file, telemetry_source).map_err(write_error)?);
+    }
+    writers.push(RecordWriter::start(who, timing_file, timing_source).map_err(write_error)?);
     Ok(Records { telemetry, timing, files: Some((writers, stats)), live })
 }
 

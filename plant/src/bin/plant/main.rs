@@ -38,6 +38,11 @@ pub struct Args {
     /// Print `progress <cycle> <total>` lines on stdout every 100 ms.
     #[arg(long)]
     pub progress: bool,
+    /// Write no telemetry.csv (the state and torques of every cycle), only timing.csv and the
+    /// stats: for batch runs whose results come from the controller's records and the timing,
+    /// such as sweep points. The live stream still carries the state.
+    #[arg(long)]
+    pub no_telemetry: bool,
 }
 
 fn main() -> ExitCode {
