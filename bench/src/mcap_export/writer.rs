@@ -30,7 +30,7 @@ pub(super) enum Topic {
 /// One channel of each message type, on one SDK context, as the SDK's raw channels: the recorder
 /// encodes each message into one buffer it keeps ([`Channels::log`]). The SDK's typed
 /// `Channel::log` encodes into a fresh 256 KiB stack buffer grown byte by byte, which took about a
-/// tenth of the recorder's time (docs/performance.md, "MCAP size and write time").
+/// quarter of the recorder's time (docs/performance.md, "The recorder at half its cost").
 pub(super) struct Channels {
     /// In [`TOPICS`] order.
     raw: [Arc<RawChannel>; TOPICS.len()],
