@@ -26,7 +26,7 @@
 //! bench --bin launch -p plant --bin plant -p controller --bin controller`) and run with
 //! `MCAP_BASELINE_LAUNCH=/tmp/old/target/release/launch`.
 
-use bench::repeats::median;
+use bench::repeats::{median, range};
 use bench::timed_command::workspace_root;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -53,17 +53,13 @@ fn lockstep(launch: &Path, out: &Path, extra: &[&str]) -> Sample {
     timed(launch, &args, out)
 }
 
-fn min(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::INFINITY, f64::min)
-}
-
 /// Prints one line of the table; returns the median.
 fn row(what: &str, samples: &[Sample]) -> f64 {
     let seconds: Vec<f64> = samples.iter().map(|s| s.seconds).collect();
     let size =
         samples.last().and_then(|s| s.bytes).map_or_else(|| "—".to_owned(), |b| format!("{:.1} MB", b as f64 / 1e6));
     let m = median(seconds.clone());
-    println!("{what:<58} {m:>8.3} s {:>8.3} s {size:>10}", min(&seconds));
+    println!("{what:<58} {m:>8.3} s {:>8.3} s {size:>10}", range(&seconds).0);
     m
 }
 

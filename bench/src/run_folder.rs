@@ -87,7 +87,7 @@ impl Columns {
         let file = File::open(path).map_err(open_error)?;
         let len = file.metadata().map_err(open_error)?.len();
         let mut header_line = Vec::new();
-        BufReader::new(Range::new(&file, 0, len)).read_until(b'\n', &mut header_line).map_err(open_error)?;
+        BufReader::new(FilePart::new(&file, 0, len)).read_until(b'\n', &mut header_line).map_err(open_error)?;
         let mut header = csv::ReaderBuilder::new().has_headers(false).from_reader(header_line.as_slice());
         let mut names = csv::StringRecord::new();
         header.read_record(&mut names).map_err(|source| ReadColumnsError::Line {
@@ -104,17 +104,17 @@ impl Columns {
         let read = std::thread::scope(|scope| {
             let handles: Vec<_> = ranges[1..]
                 .iter()
-                .map(|&(a, b)| scope.spawn(move || read_rows(Range::new(file, a, b), width)))
+                .map(|&(a, b)| scope.spawn(move || read_rows(FilePart::new(file, a, b), width)))
                 .collect();
             let (a, b) = ranges[0];
-            let mut read = vec![read_rows(Range::new(file, a, b), width)];
+            let mut read = vec![read_rows(FilePart::new(file, a, b), width)];
             read.extend(handles.into_iter().map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))));
             read
         });
         if let Some(k) = read.iter().position(|r| r.bad.is_some()) {
             // Line numbers are counted only for the error: the header's line, and the lines of
             // the parts before.
-            let before = count_line_ends(Range::new(file, body_at, ranges[k].0)).map_err(open_error)?;
+            let before = count_line_ends(FilePart::new(file, body_at, ranges[k].0)).map_err(open_error)?;
             let (at, bad) = read.into_iter().nth(k).and_then(|r| r.bad).expect("part k has a bad line");
             return Err(bad.into_error(path, 2 + before + at));
         }
@@ -162,19 +162,19 @@ fn parts_for(bytes: usize) -> usize {
 }
 
 /// Bytes `start..end` of a file, read by position, so that threads share one open file.
-struct Range<'a> {
+struct FilePart<'a> {
     file: &'a File,
     at: u64,
     end: u64,
 }
 
-impl<'a> Range<'a> {
+impl<'a> FilePart<'a> {
     fn new(file: &'a File, start: u64, end: u64) -> Self {
         Self { file, at: start, end }
     }
 }
 
-impl Read for Range<'_> {
+impl Read for FilePart<'_> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let room = (self.end.saturating_sub(self.at)).min(buf.len() as u64) as usize;
         if room == 0 {
@@ -194,7 +194,7 @@ fn split_at_line_ends(file: &File, start: u64, end: u64, parts: usize) -> std::i
     for k in 1..parts as u64 {
         let target = (start + (end - start) * k / parts as u64).max(from);
         // The first line end at or after the target: read forward a window at a time.
-        let mut window = BufReader::with_capacity(1 << 16, Range::new(file, target, end));
+        let mut window = BufReader::with_capacity(1 << 16, FilePart::new(file, target, end));
         let mut skipped = Vec::new();
         if window.read_until(b'\n', &mut skipped)? == 0 || !skipped.ends_with(b"\n") {
             break;
@@ -207,12 +207,12 @@ fn split_at_line_ends(file: &File, start: u64, end: u64, parts: usize) -> std::i
     Ok(ranges)
 }
 
-/// The line ends in `range`.
-fn count_line_ends(mut range: Range<'_>) -> std::io::Result<u64> {
+/// The line ends in `part`.
+fn count_line_ends(mut part: FilePart<'_>) -> std::io::Result<u64> {
     let mut buf = vec![0; 1 << 16];
     let mut count = 0;
     loop {
-        let n = range.read(&mut buf)?;
+        let n = part.read(&mut buf)?;
         if n == 0 {
             return Ok(count);
         }
@@ -250,7 +250,7 @@ struct PartRows {
 }
 
 /// Parses the rows of `part`, each of `width` numbers.
-fn read_rows(part: Range<'_>, width: usize) -> PartRows {
+fn read_rows(part: FilePart<'_>, width: usize) -> PartRows {
     let capacity = ((part.end - part.at) / 16) as usize / width.max(1);
     // Flexible: a row of another width is reported as such, with its line in the whole file.
     let mut reader =
