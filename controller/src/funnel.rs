@@ -1,7 +1,7 @@
 //! A set of `N` funnels (one per joint) sharing one decay profile: α_i(t), θ_i, η_i and R_i.
 
 use crate::performance::{DecayProfile, PerformanceFunction, ProfileValue};
-use crate::transform::{Branch, ErrorTransform};
+use crate::transform::{BeforeLog, Branch, CLAMP_MARGIN, ErrorTransform};
 use ipc_types::JOINT_COUNT;
 
 /// One joint's funnel evaluated at one sample.
@@ -67,28 +67,162 @@ impl<const N: usize> FunnelSet<N> {
     /// Real-time safe: no allocation; finite output for finite input.
     #[inline]
     pub fn evaluate(&self, phi: ProfileValue, e: &[f64; N]) -> [FunnelSample; N] {
-        let mut out = [FunnelSample::default(); N];
         let inv_delta = 1.0 / self.delta;
-        for i in 0..N {
-            let (alpha, _) = self.performance_function(i).at_profile(phi);
-            let inv_alpha = 1.0 / alpha;
+        let mut alpha = [0.0; N];
+        let mut inv_alpha = [0.0; N];
+        let mut parts = [BeforeLog { theta: 0.0, log_argument: 1.0, dmu_dtheta: 0.0, clamped: false }; N];
+        let done = self.transform_pairs(phi, e, inv_delta, &mut alpha, &mut inv_alpha, &mut parts);
+        for i in done..N {
+            alpha[i] = self.performance_function(i).at_profile(phi).0;
+            inv_alpha[i] = 1.0 / alpha[i];
             let transform = ErrorTransform { delta: self.delta, branch: self.branches[i] };
-            let t = transform.apply_scaled(e[i], inv_alpha, inv_delta);
-            out[i] = FunnelSample {
-                alpha,
-                eta: t.eta,
-                r: t.dmu_dtheta * inv_alpha,
-                error_used: t.theta * alpha,
-                clamped: t.clamped,
-            };
+            parts[i] = transform.apply_scaled_before_log(e[i], inv_alpha[i], inv_delta);
         }
-        out
+        // The platform's `ln`, one value at a time: a vectorised fdlibm logarithm of our own
+        // measured slower in this step (and would have changed the law's last bits).
+        std::array::from_fn(|i| FunnelSample {
+            alpha: alpha[i],
+            eta: parts[i].finish().eta,
+            r: parts[i].dmu_dtheta * inv_alpha[i],
+            error_used: parts[i].theta * alpha[i],
+            clamped: parts[i].clamped,
+        })
+    }
+}
+
+impl<const N: usize> FunnelSet<N> {
+    /// α, 1/α and the transform up to its logarithm for joints in pairs, two per SSE2 register,
+    /// with the operations of [`PerformanceFunction::at_profile`] and
+    /// [`ErrorTransform::apply_scaled_before_log`] in their order, so the bits are theirs (see
+    /// [`crate::lanes`]); the branch is folded into per-joint constants. Returns how many joints
+    /// it did (an even number).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn transform_pairs(
+        &self,
+        phi: ProfileValue,
+        e: &[f64; N],
+        inv_delta: f64,
+        alpha_out: &mut [f64; N],
+        inv_alpha_out: &mut [f64; N],
+        parts: &mut [BeforeLog; N],
+    ) -> usize {
+        use crate::lanes::{F64x2, Lane};
+        let d = self.delta;
+        // Per joint: θ's bounds held inside Ω, and (a, b) = (p + θ, r − θ) with the scale s.
+        let bounds = |i: usize| {
+            let (lower, upper) = ErrorTransform { delta: d, branch: self.branches[i] }.omega();
+            let margin = CLAMP_MARGIN * (upper - lower);
+            (lower + margin, upper - margin)
+        };
+        let constants = |i: usize| match self.branches[i] {
+            Branch::NonNegative => (d, 1.0, inv_delta),
+            Branch::Negative => (1.0, d, d),
+        };
+        let splat = F64x2::splat;
+        let mut j = 0;
+        while j + 2 <= N {
+            let ((lo0, hi0), (lo1, hi1)) = (bounds(j), bounds(j + 1));
+            let ((p0, r0, s0), (p1, r1, s1)) = (constants(j), constants(j + 1));
+            let (lower, upper) = (F64x2::new(lo0, lo1), F64x2::new(hi0, hi1));
+            let (p, r, scale) = (F64x2::new(p0, p1), F64x2::new(r0, r1), F64x2::new(s0, s1));
+
+            let steady = F64x2::load(&self.steady, j);
+            let alpha = splat(phi.phi) * (F64x2::load(&self.initial, j) - steady) + steady;
+            let inv_alpha = splat(1.0) / alpha;
+            let raw = F64x2::load(e, j) * inv_alpha;
+            let inside = raw.gt(lower).and(raw.lt(upper));
+            let theta = F64x2::select(raw.is_nan(), splat(0.0), raw.clamp(lower, upper));
+            let (a, b) = (p + theta, r - theta);
+            let inv_ab = splat(1.0) / (a * b);
+            let log_argument = a * a * inv_ab * scale;
+            let dmu_dtheta = splat(1.0 + d) * inv_ab;
+
+            alpha.store(alpha_out, j);
+            inv_alpha.store(inv_alpha_out, j);
+            for lane in 0..2 {
+                parts[j + lane] = BeforeLog {
+                    theta: theta.get(lane),
+                    log_argument: log_argument.get(lane),
+                    dmu_dtheta: dmu_dtheta.get(lane),
+                    clamped: !inside.get(lane),
+                };
+            }
+            j += 2;
+        }
+        j
+    }
+
+    /// Elsewhere every joint goes through the scalar path.
+    #[cfg(not(target_arch = "x86_64"))]
+    #[inline(always)]
+    fn transform_pairs(
+        &self,
+        _: ProfileValue,
+        _: &[f64; N],
+        _: f64,
+        _: &mut [f64; N],
+        _: &mut [f64; N],
+        _: &mut [BeforeLog; N],
+    ) -> usize {
+        0
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Deterministic xorshift stream of values in [0, 1).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn same_bits(a: &FunnelSample, b: &FunnelSample) -> bool {
+        [(a.alpha, b.alpha), (a.eta, b.eta), (a.r, b.r), (a.error_used, b.error_used)]
+            .iter()
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+            && a.clamped == b.clamped
+    }
+
+    #[test]
+    fn joints_taken_in_pairs_give_the_bits_of_one_joint_at_a_time() {
+        // Seven joints: three SSE2 pairs and one left over on x86-64. Each is checked against a
+        // one-joint set, which takes the scalar path everywhere.
+        let mut next = uniform(0x9E37_79B9_7F4A_7C15);
+        let special = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e300, -1e-300];
+        for round in 0..20_000 {
+            let delta = 0.05 + 0.9 * next();
+            let initial: [f64; 7] = std::array::from_fn(|_| 0.1 + 3.0 * next());
+            let steady: [f64; 7] = std::array::from_fn(|i| initial[i] * (0.001 + 0.5 * next()));
+            let mut set = FunnelSet::new(
+                DecayProfile::PrescribedTime { settling_time_s: 20.0, gamma: 0.8 },
+                initial,
+                steady,
+                delta,
+            );
+            set.fix_branches(&std::array::from_fn(|_| next() - 0.5));
+            let phi = ProfileValue { phi: next(), phi_dot: -next() };
+            // Errors inside the funnel, near and beyond its edges, and a few that are not numbers.
+            let e: [f64; 7] = std::array::from_fn(|i| match (round + i) % 11 {
+                0 => special[(round / 11 + i) % special.len()],
+                1 | 2 => (next() - 0.5) * 4.0 * initial[i],
+                _ => (next() * (1.0 + delta) - delta) * (phi.phi * (initial[i] - steady[i]) + steady[i]),
+            });
+            let together = set.evaluate(phi, &e);
+            for i in 0..7 {
+                let one = FunnelSet::<1>::new(set.profile, [initial[i]], [steady[i]], delta);
+                let one = FunnelSet { branches: [set.branches[i]], ..one };
+                let alone = one.evaluate(phi, &[e[i]])[0];
+                assert!(same_bits(&together[i], &alone), "joint {i}, e = {}: {:?} vs {alone:?}", e[i], together[i]);
+            }
+        }
+    }
 
     fn s1_q() -> FunnelSet {
         FunnelSet::new(

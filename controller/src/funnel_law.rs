@@ -94,19 +94,32 @@ impl<const N: usize, T: FunnelTerms<N>> FunnelLaw<N, T> {
             }
         }
         let (q_branch_non_negative, x_branch_non_negative) = self.terms.branches_non_negative();
-        self.diagnostics = StepDiagnostics {
-            time_s: e.since_start_s,
-            q_ref_rad: e.q_ref,
-            qd_ref_rad_s: e.qd_ref,
-            q_err_rad: e.q_err,
-            velocity_estimate_rad_s: e.velocity,
-            x: e.x,
-            alpha_q: f.alpha_q,
-            alpha_x: f.alpha_x,
-            delta: self.terms.delta(),
-            q_branch_non_negative,
-            x_branch_non_negative,
-        };
+        // Field by field in place: building the struct and assigning it cost a 400-byte memcpy
+        // call every step. The exhaustive pattern keeps a new field from being left stale.
+        let StepDiagnostics {
+            time_s,
+            q_ref_rad,
+            qd_ref_rad_s,
+            q_err_rad,
+            velocity_estimate_rad_s,
+            x,
+            alpha_q,
+            alpha_x,
+            delta,
+            q_branch_non_negative: q_branches,
+            x_branch_non_negative: x_branches,
+        } = &mut self.diagnostics;
+        *time_s = e.since_start_s;
+        *q_ref_rad = e.q_ref;
+        *qd_ref_rad_s = e.qd_ref;
+        *q_err_rad = e.q_err;
+        *velocity_estimate_rad_s = e.velocity;
+        *x = e.x;
+        *alpha_q = f.alpha_q;
+        *alpha_x = f.alpha_x;
+        *delta = self.terms.delta();
+        *q_branches = q_branch_non_negative;
+        *x_branches = x_branch_non_negative;
         self.core.finish(f.tau_nm, bits)
     }
 }

@@ -44,6 +44,7 @@ pub mod diagnostics_log;
 pub mod dynamic;
 pub mod funnel;
 pub mod funnel_law;
+mod lanes;
 pub mod law;
 pub mod params;
 #[cfg(feature = "scenario")]

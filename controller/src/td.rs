@@ -24,6 +24,9 @@
 //! arguments are saturated at ±[`SINH_ARGUMENT_LIMIT`] so that nothing overflows for any finite
 //! input (g stays increasing with g′ ≥ 1), and the saturation is reported.
 
+mod fast_path;
+
+use fast_path::{TwoSteps, sinh_cosh_polynomial};
 use ipc_types::JOINT_COUNT;
 
 /// Largest |argument| passed to sinh/cosh (sinh(40) ≈ 1.2e17). Reached only for angle errors
@@ -62,28 +65,6 @@ impl TdGains {
     pub fn linear_damping(&self) -> f64 {
         self.p0 * self.p2 * self.s2
     }
-}
-
-/// sinh(x), cosh(x) by their Taylor series to x¹⁴, accurate to 1e-16 relative for |x| ≤ 0.5.
-#[inline(always)]
-fn sinh_cosh_polynomial(x: f64) -> (f64, f64) {
-    let x2 = x * x;
-    // sinh = x Σ x^(2n)/(2n+1)!, cosh = Σ x^(2n)/(2n)!, n ≤ 7, Horner in x² (constant
-    // coefficients: no division).
-    const S: [f64; 7] = [
-        1.0 / 6.0,
-        1.0 / 120.0,
-        1.0 / 5040.0,
-        1.0 / 362880.0,
-        1.0 / 39916800.0,
-        1.0 / 6227020800.0,
-        1.0 / 1307674368000.0,
-    ];
-    const C: [f64; 7] =
-        [1.0 / 2.0, 1.0 / 24.0, 1.0 / 720.0, 1.0 / 40320.0, 1.0 / 3628800.0, 1.0 / 479001600.0, 1.0 / 87178291200.0];
-    let s = 1.0 + x2 * (S[0] + x2 * (S[1] + x2 * (S[2] + x2 * (S[3] + x2 * (S[4] + x2 * (S[5] + x2 * S[6]))))));
-    let c = 1.0 + x2 * (C[0] + x2 * (C[1] + x2 * (C[2] + x2 * (C[3] + x2 * (C[4] + x2 * (C[5] + x2 * C[6]))))));
-    (x * s, c)
 }
 
 /// sinh(x) and cosh(x) with x saturated at ±[`SINH_ARGUMENT_LIMIT`]; the returned slope is 0 where
@@ -202,19 +183,6 @@ impl StepCoefficients {
     }
 }
 
-/// g(ω) and g′(ω) with the polynomial sinh/cosh, plus whether both arguments were in the
-/// polynomial's range (|x| ≤ 0.5). Branch-free so the joints interleave.
-#[inline(always)]
-fn residual_small(c: &StepCoefficients, y0: f64, w0: f64, q_end: f64, w: f64) -> (f64, f64, bool) {
-    let xa = c.s1 * (y0 + c.h * w - q_end);
-    let xb = c.s2_over_p0 * w;
-    let (sa, ca) = sinh_cosh_polynomial(xa);
-    let (sb, cb) = sinh_cosh_polynomial(xb);
-    let value = w - w0 + c.k1 * sa + c.k2 * sb;
-    let slope = 1.0 + c.slope1 * ca + c.slope2 * cb;
-    (value, slope, xa.abs() <= 0.5 && xb.abs() <= 0.5)
-}
-
 /// [`backward_euler_step`] for `N` joints at once, with a fast path for the common case.
 ///
 /// Fast path: two Newton evaluations from ω₀ with the polynomial sinh (both arguments small),
@@ -230,20 +198,23 @@ pub fn backward_euler_step_all<const N: usize>(
     q_end: &[f64; N],
     h: f64,
 ) -> bool {
-    let mut w1 = [0.0; N];
+    let mut coefficients = [StepCoefficients::new(&gains[0], h); N];
+    for j in 1..N {
+        coefficients[j] = StepCoefficients::new(&gains[j], h);
+    }
+    let y0 = states.map(|s| s.position);
+    let w0 = states.map(|s| s.velocity);
+    let found = fast_path::two_newton_steps(&coefficients, &y0, &w0, q_end);
     let mut w2 = [0.0; N];
     let mut accepted = [false; N];
     for j in 0..N {
-        let c = StepCoefficients::new(&gains[j], h);
-        let (y0, w0) = (states[j].position, states[j].velocity);
-        let (v0, s0, ok0) = residual_small(&c, y0, w0, q_end[j], w0);
-        w1[j] = w0 - v0 / s0;
-        let (v1, s1, ok1) = residual_small(&c, y0, w0, q_end[j], w1[j]);
-        w2[j] = w1[j] - v1 / s1;
-        let step1 = (w1[j] - w0).abs();
-        let step2 = (w2[j] - w1[j]).abs();
-        let tolerance = 1e-13 * (1.0 + w2[j].abs());
-        accepted[j] = ok0 && ok1 && (step2 <= tolerance || step2 * step2 <= tolerance * step1);
+        let TwoSteps { w1, w2: last, arguments } = found[j];
+        w2[j] = last;
+        let step1 = (w1 - w0[j]).abs();
+        let step2 = (last - w1).abs();
+        let tolerance = 1e-13 * (1.0 + last.abs());
+        accepted[j] =
+            arguments.iter().all(|x| x.abs() <= 0.5) && (step2 <= tolerance || step2 * step2 <= tolerance * step1);
     }
     let mut saturated = false;
     for j in 0..N {

@@ -102,6 +102,13 @@ impl ErrorTransform {
     /// ∂μ/∂θ = (1 + δ)/(a b) and μ = ln(a²/(a b) · s) with s = 1/δ or δ respectively.
     #[inline]
     pub fn apply_scaled(&self, error: f64, inv_alpha: f64, inv_delta: f64) -> Transformed {
+        self.apply_scaled_before_log(error, inv_alpha, inv_delta).finish()
+    }
+
+    /// [`apply_scaled`](Self::apply_scaled) up to the logarithm, which [`BeforeLog::finish`]
+    /// takes: a caller with several joints computes this part for two joints at a time.
+    #[inline]
+    pub fn apply_scaled_before_log(&self, error: f64, inv_alpha: f64, inv_delta: f64) -> BeforeLog {
         let (lower, upper) = self.omega();
         let margin = CLAMP_MARGIN * (upper - lower);
         let raw = error * inv_alpha;
@@ -114,7 +121,33 @@ impl ErrorTransform {
             Branch::Negative => (1.0 + theta, d - theta, d),
         };
         let inv_ab = 1.0 / (a * b);
-        Transformed { theta, eta: (a * a * inv_ab * scale).ln(), dmu_dtheta: (1.0 + d) * inv_ab, clamped: !inside }
+        BeforeLog { theta, log_argument: a * a * inv_ab * scale, dmu_dtheta: (1.0 + d) * inv_ab, clamped: !inside }
+    }
+}
+
+/// A [`Transformed`] whose η = ln(`log_argument`) is still to be taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeforeLog {
+    /// Normalised error θ actually used (inside Ω), dimensionless.
+    pub theta: f64,
+    /// The positive number whose logarithm is η.
+    pub log_argument: f64,
+    /// ∂μ/∂θ at θ, dimensionless.
+    pub dmu_dtheta: f64,
+    /// Whether θ had left Ω and was held just inside.
+    pub clamped: bool,
+}
+
+impl BeforeLog {
+    /// The transformed sample, with η = ln(`log_argument`).
+    #[inline]
+    pub fn finish(self) -> Transformed {
+        Transformed {
+            theta: self.theta,
+            eta: self.log_argument.ln(),
+            dmu_dtheta: self.dmu_dtheta,
+            clamped: self.clamped,
+        }
     }
 }
 
