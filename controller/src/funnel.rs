@@ -107,7 +107,7 @@ impl<const N: usize> FunnelSet<N> {
         inv_alpha_out: &mut [f64; N],
         parts: &mut [BeforeLog; N],
     ) -> usize {
-        use crate::lanes::{F64x2, Lane};
+        use crate::lanes::{F64x2, Lane, LaneMask};
         let d = self.delta;
         // Per joint: θ's bounds held inside Ω, and (a, b) = (p + θ, r − θ) with the scale s.
         let bounds = |i: usize| {

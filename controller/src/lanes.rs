@@ -13,14 +13,48 @@ use std::ops::{Add, Div, Mul, Sub};
 pub(crate) trait Lane:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
 {
+    /// The result of a comparison, lane by lane.
+    type Mask: LaneMask;
     /// Every lane set to `v`.
     fn splat(v: f64) -> Self;
+    /// |x| (the sign bit cleared, as `f64::abs`).
+    fn abs(self) -> Self;
+    /// `self <= other` (false where either is NaN, as the scalar operator).
+    fn le(self, other: Self) -> Self::Mask;
+}
+
+/// Logic on comparison results.
+pub(crate) trait LaneMask: Copy {
+    /// Both hold.
+    fn and(self, other: Self) -> Self;
+    /// Either holds.
+    fn or(self, other: Self) -> Self;
 }
 
 impl Lane for f64 {
+    type Mask = bool;
     #[inline(always)]
     fn splat(v: f64) -> Self {
         v
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+}
+
+impl LaneMask for bool {
+    #[inline(always)]
+    fn and(self, other: Self) -> Self {
+        self && other
+    }
+    #[inline(always)]
+    fn or(self, other: Self) -> Self {
+        self || other
     }
 }
 
@@ -29,7 +63,7 @@ pub(crate) use sse2::F64x2;
 
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
-    use super::Lane;
+    use super::{Lane, LaneMask};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Sub};
 
@@ -104,13 +138,19 @@ mod sse2 {
         }
     }
 
-    impl Mask {
-        /// Lanes where both hold.
+    impl LaneMask for Mask {
         #[inline(always)]
-        pub(crate) fn and(self, other: Self) -> Self {
+        fn and(self, other: Self) -> Self {
             Mask(unsafe { _mm_and_pd(self.0, other.0) })
         }
 
+        #[inline(always)]
+        fn or(self, other: Self) -> Self {
+            Mask(unsafe { _mm_or_pd(self.0, other.0) })
+        }
+    }
+
+    impl Mask {
         /// Lane 0 or 1.
         #[inline(always)]
         pub(crate) fn get(self, lane: usize) -> bool {
@@ -120,9 +160,21 @@ mod sse2 {
     }
 
     impl Lane for F64x2 {
+        type Mask = Mask;
+
         #[inline(always)]
         fn splat(v: f64) -> Self {
             Self(unsafe { _mm_set1_pd(v) })
+        }
+
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self(unsafe { _mm_andnot_pd(_mm_set1_pd(-0.0), self.0) })
+        }
+
+        #[inline(always)]
+        fn le(self, other: Self) -> Mask {
+            Mask(unsafe { _mm_cmple_pd(self.0, other.0) })
         }
     }
 

@@ -26,7 +26,7 @@
 
 mod fast_path;
 
-use fast_path::{TwoSteps, sinh_cosh_polynomial};
+use fast_path::sinh_cosh_polynomial;
 use ipc_types::JOINT_COUNT;
 
 /// Largest |argument| passed to sinh/cosh (sinh(40) ≈ 1.2e17). Reached only for angle errors
@@ -202,24 +202,11 @@ pub fn backward_euler_step_all<const N: usize>(
     for j in 1..N {
         coefficients[j] = StepCoefficients::new(&gains[j], h);
     }
-    let y0 = states.map(|s| s.position);
-    let w0 = states.map(|s| s.velocity);
-    let found = fast_path::two_newton_steps(&coefficients, &y0, &w0, q_end);
-    let mut w2 = [0.0; N];
-    let mut accepted = [false; N];
-    for j in 0..N {
-        let TwoSteps { w1, w2: last, arguments } = found[j];
-        w2[j] = last;
-        let step1 = (w1 - w0[j]).abs();
-        let step2 = (last - w1).abs();
-        let tolerance = 1e-13 * (1.0 + last.abs());
-        accepted[j] =
-            arguments.iter().all(|x| x.abs() <= 0.5) && (step2 <= tolerance || step2 * step2 <= tolerance * step1);
-    }
+    let found = fast_path::fast_steps(&coefficients, states, q_end);
     let mut saturated = false;
     for j in 0..N {
-        if accepted[j] {
-            states[j] = TdState { position: states[j].position + h * w2[j], velocity: w2[j] };
+        if found[j].accepted {
+            states[j] = found[j].next;
         } else {
             let (next, sat) = backward_euler_step(&gains[j], states[j], q_end[j], h);
             states[j] = next;

@@ -3,10 +3,10 @@
 //! joint at a time (`f64`) or on two joints per SSE2 register (x86-64's baseline); both give
 //! the same bits (see [`crate::lanes`]). The six joints go in three registers.
 
-use super::StepCoefficients;
+use super::{StepCoefficients, TdState};
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::F64x2;
-use crate::lanes::Lane;
+use crate::lanes::{Lane, LaneMask};
 
 /// sinh(x), cosh(x) by their Taylor series to x¹⁴, accurate to 1e-16 relative for |x| ≤ 0.5.
 #[inline(always)]
@@ -47,16 +47,15 @@ struct Coefficients<L> {
     slope2: L,
 }
 
-/// What the fast path found for one joint: the two Newton iterates and the four sinh arguments
-/// it evaluated, from which the caller decides whether to accept ω₂.
+/// What the fast path found for one joint: the state after the step, and whether the fast path
+/// vouches for it (both sinh arguments within the polynomial's ±0.5 at both evaluations, and
+/// the second Newton step below tolerance, or the third, by quadratic convergence, would be).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub(super) struct TwoSteps {
-    /// ω₁ = ω₀ − g(ω₀)/g′(ω₀).
-    pub w1: f64,
-    /// ω₂ = ω₁ − g(ω₁)/g′(ω₁).
-    pub w2: f64,
-    /// The sinh arguments at ω₀ and ω₁; the polynomial holds only where all are within ±0.5.
-    pub arguments: [f64; 4],
+pub(super) struct FastStep {
+    /// (y₀ + h ω₂, ω₂).
+    pub next: TdState,
+    /// Whether `next` may be used; otherwise the general solver redoes the joint.
+    pub accepted: bool,
 }
 
 /// g(ω), g′(ω) and the two sinh arguments, with the polynomial sinh/cosh.
@@ -71,15 +70,15 @@ fn residual<L: Lane>(c: &Coefficients<L>, y0: L, w0: L, q_end: L, w: L) -> (L, L
     (value, slope, xa, xb)
 }
 
-/// Two Newton steps for `M` independent lanes, stage by stage so their chains interleave.
-/// (Plain loops: `std::array::from_fn` left its closure out of line, one call per lane.)
+/// Two Newton steps for `M` independent lanes, stage by stage so their chains interleave, and
+/// the test of their result: (y₁, ω₂, accepted) per lane.
 #[inline(always)]
 fn two_steps<L: Lane, const M: usize>(
     c: &[Coefficients<L>; M],
     y0: &[L; M],
     w0: &[L; M],
     q_end: &[L; M],
-) -> ([L; M], [L; M], [[L; 4]; M]) {
+) -> [(L, L, L::Mask); M] {
     let zero = L::splat(0.0);
     let mut first = [(zero, zero, zero, zero); M];
     for i in 0..M {
@@ -93,40 +92,52 @@ fn two_steps<L: Lane, const M: usize>(
     for i in 0..M {
         second[i] = residual(&c[i], y0[i], w0[i], q_end[i], w1[i]);
     }
-    let mut w2 = [zero; M];
-    let mut arguments = [[zero; 4]; M];
+    let half = L::splat(0.5);
+    let mut out = [(zero, zero, zero.le(zero)); M];
     for i in 0..M {
-        w2[i] = w1[i] - second[i].0 / second[i].1;
-        arguments[i] = [first[i].2, first[i].3, second[i].2, second[i].3];
-    }
-    (w1, w2, arguments)
-}
-
-/// The fast path's two Newton steps for each of `N` joints from (y₀, ω₀) towards `q_end`.
-#[inline(always)]
-pub(super) fn two_newton_steps<const N: usize>(
-    c: &[StepCoefficients; N],
-    y0: &[f64; N],
-    w0: &[f64; N],
-    q_end: &[f64; N],
-) -> [TwoSteps; N] {
-    let mut out = [TwoSteps::default(); N];
-    let done = paired(c, y0, w0, q_end, &mut out);
-    for j in done..N {
-        let lane = |f: fn(&StepCoefficients) -> f64| f(&c[j]);
-        let cj = [Coefficients {
-            h: lane(|c| c.h),
-            k1: lane(|c| c.k1),
-            k2: lane(|c| c.k2),
-            s1: lane(|c| c.s1),
-            s2_over_p0: lane(|c| c.s2_over_p0),
-            slope1: lane(|c| c.slope1),
-            slope2: lane(|c| c.slope2),
-        }];
-        let (w1, w2, arguments) = two_steps(&cj, &[y0[j]], &[w0[j]], &[q_end[j]]);
-        out[j] = TwoSteps { w1: w1[0], w2: w2[0], arguments: arguments[0] };
+        let w2 = w1[i] - second[i].0 / second[i].1;
+        let step1 = (w1[i] - w0[i]).abs();
+        let step2 = (w2 - w1[i]).abs();
+        let tolerance = L::splat(1e-13) * (L::splat(1.0) + w2.abs());
+        let (xa0, xb0, xa1, xb1) = (first[i].2, first[i].3, second[i].2, second[i].3);
+        let in_range = xa0.abs().le(half).and(xb0.abs().le(half)).and(xa1.abs().le(half)).and(xb1.abs().le(half));
+        let converged = step2.le(tolerance).or((step2 * step2).le(tolerance * step1));
+        out[i] = (y0[i] + c[i].h * w2, w2, in_range.and(converged));
     }
     out
+}
+
+/// The fast path for each of `N` joints from `states` towards `q_end`.
+#[inline(always)]
+pub(super) fn fast_steps<const N: usize>(
+    c: &[StepCoefficients; N],
+    states: &[TdState; N],
+    q_end: &[f64; N],
+) -> [FastStep; N] {
+    let mut out = [FastStep::default(); N];
+    let done = paired(c, states, q_end, &mut out);
+    for j in done..N {
+        let (y0, w0) = (states[j].position, states[j].velocity);
+        let [(position, velocity, accepted)] = two_steps(&[c[j].lanes(|c| c)], &[y0], &[w0], &[q_end[j]]);
+        out[j] = FastStep { next: TdState { position, velocity }, accepted };
+    }
+    out
+}
+
+impl StepCoefficients {
+    /// The constants as lanes, each built by `lane` from the field's value(s).
+    #[inline(always)]
+    fn lanes<L>(&self, lane: impl Fn(f64) -> L) -> Coefficients<L> {
+        Coefficients {
+            h: lane(self.h),
+            k1: lane(self.k1),
+            k2: lane(self.k2),
+            s1: lane(self.s1),
+            s2_over_p0: lane(self.s2_over_p0),
+            slope1: lane(self.slope1),
+            slope2: lane(self.slope2),
+        }
+    }
 }
 
 /// The joints in pairs, two per SSE2 register, three registers side by side (six joints) and
@@ -135,18 +146,17 @@ pub(super) fn two_newton_steps<const N: usize>(
 #[inline(always)]
 fn paired<const N: usize>(
     c: &[StepCoefficients; N],
-    y0: &[f64; N],
-    w0: &[f64; N],
+    states: &[TdState; N],
     q_end: &[f64; N],
-    out: &mut [TwoSteps; N],
+    out: &mut [FastStep; N],
 ) -> usize {
     let mut j = 0;
     while j + 6 <= N {
-        pairs_from::<3, N>(j, c, y0, w0, q_end, out);
+        pairs_from::<3, N>(j, c, states, q_end, out);
         j += 6;
     }
     while j + 2 <= N {
-        pairs_from::<1, N>(j, c, y0, w0, q_end, out);
+        pairs_from::<1, N>(j, c, states, q_end, out);
         j += 2;
     }
     j
@@ -158,51 +168,43 @@ fn paired<const N: usize>(
 fn pairs_from<const P: usize, const N: usize>(
     j: usize,
     c: &[StepCoefficients; N],
-    y0: &[f64; N],
-    w0: &[f64; N],
+    states: &[TdState; N],
     q_end: &[f64; N],
-    out: &mut [TwoSteps; N],
+    out: &mut [FastStep; N],
 ) {
-    let pair = |i: usize, f: fn(&StepCoefficients) -> f64| F64x2::new(f(&c[j + 2 * i]), f(&c[j + 2 * i + 1]));
     let zero = F64x2::splat(0.0);
-    let mut coefficients =
-        [Coefficients { h: zero, k1: zero, k2: zero, s1: zero, s2_over_p0: zero, slope1: zero, slope2: zero }; P];
-    for (i, slot) in coefficients.iter_mut().enumerate() {
-        *slot = Coefficients {
-            h: pair(i, |c| c.h),
-            k1: pair(i, |c| c.k1),
-            k2: pair(i, |c| c.k2),
-            s1: pair(i, |c| c.s1),
-            s2_over_p0: pair(i, |c| c.s2_over_p0),
-            slope1: pair(i, |c| c.slope1),
-            slope2: pair(i, |c| c.slope2),
-        };
-    }
-    let load = |v: &[f64; N]| -> [F64x2; P] {
-        let mut out = [zero; P];
-        for (i, slot) in out.iter_mut().enumerate() {
-            *slot = F64x2::new(v[j + 2 * i], v[j + 2 * i + 1]);
-        }
-        out
-    };
-    let (w1, w2, arguments) = two_steps(&coefficients, &load(y0), &load(w0), &load(q_end));
+    let mut coefficients = [c[0].lanes(|_| zero); P];
+    let (mut y0, mut w0, mut q) = ([zero; P], [zero; P], [zero; P]);
     for i in 0..P {
+        let (a, b) = (j + 2 * i, j + 2 * i + 1);
+        let (ca, cb) = (c[a].lanes(|v| v), c[b].lanes(|v| v));
+        coefficients[i] = Coefficients {
+            h: F64x2::new(ca.h, cb.h),
+            k1: F64x2::new(ca.k1, cb.k1),
+            k2: F64x2::new(ca.k2, cb.k2),
+            s1: F64x2::new(ca.s1, cb.s1),
+            s2_over_p0: F64x2::new(ca.s2_over_p0, cb.s2_over_p0),
+            slope1: F64x2::new(ca.slope1, cb.slope1),
+            slope2: F64x2::new(ca.slope2, cb.slope2),
+        };
+        y0[i] = F64x2::new(states[a].position, states[b].position);
+        w0[i] = F64x2::new(states[a].velocity, states[b].velocity);
+        q[i] = F64x2::new(q_end[a], q_end[b]);
+    }
+    let found = two_steps(&coefficients, &y0, &w0, &q);
+    for (i, (position, velocity, accepted)) in found.into_iter().enumerate() {
         for lane in 0..2 {
-            out[j + 2 * i + lane] =
-                TwoSteps { w1: w1[i].get(lane), w2: w2[i].get(lane), arguments: arguments[i].map(|a| a.get(lane)) };
+            out[j + 2 * i + lane] = FastStep {
+                next: TdState { position: position.get(lane), velocity: velocity.get(lane) },
+                accepted: accepted.get(lane),
+            };
         }
     }
 }
 
 #[cfg(not(target_arch = "x86_64"))]
 #[inline(always)]
-fn paired<const N: usize>(
-    _: &[StepCoefficients; N],
-    _: &[f64; N],
-    _: &[f64; N],
-    _: &[f64; N],
-    _: &mut [TwoSteps; N],
-) -> usize {
+fn paired<const N: usize>(_: &[StepCoefficients; N], _: &[TdState; N], _: &[f64; N], _: &mut [FastStep; N]) -> usize {
     0
 }
 
@@ -221,12 +223,13 @@ mod tests {
         }
     }
 
-    fn bits(t: &TwoSteps) -> [u64; 6] {
-        [t.w1, t.w2, t.arguments[0], t.arguments[1], t.arguments[2], t.arguments[3]].map(f64::to_bits)
+    fn bits(f: &FastStep) -> (u64, u64, bool) {
+        (f.next.position.to_bits(), f.next.velocity.to_bits(), f.accepted)
     }
 
     /// `N` joints at once against each joint alone (one joint: the scalar path everywhere).
-    fn check<const N: usize>(next: &mut impl FnMut() -> f64, scale: f64) {
+    /// Returns how many joints the fast path accepted.
+    fn check<const N: usize>(next: &mut impl FnMut() -> f64, scale: f64) -> usize {
         let gains: [TdGains; N] = std::array::from_fn(|_| TdGains {
             p0: 18.0 + 10.0 * next(),
             p1: 18.0 + 10.0 * next(),
@@ -236,26 +239,28 @@ mod tests {
         });
         let h = 1e-3 * (1.0 + next());
         let c: [StepCoefficients; N] = std::array::from_fn(|j| StepCoefficients::new(&gains[j], h));
-        let y0: [f64; N] = std::array::from_fn(|_| next());
-        let w0: [f64; N] = std::array::from_fn(|_| next() * scale);
-        let q: [f64; N] = std::array::from_fn(|j| y0[j] + next() * 0.1 * scale);
-        let together = two_newton_steps(&c, &y0, &w0, &q);
+        let states: [TdState; N] = std::array::from_fn(|_| TdState { position: next(), velocity: next() * scale });
+        let q: [f64; N] = std::array::from_fn(|j| states[j].position + next() * 0.1 * scale);
+        let together = fast_steps(&c, &states, &q);
         for j in 0..N {
-            let alone = two_newton_steps(&[c[j]], &[y0[j]], &[w0[j]], &[q[j]])[0];
+            let alone = fast_steps(&[c[j]], &[states[j]], &[q[j]])[0];
             assert_eq!(bits(&together[j]), bits(&alone), "joint {j} of {N}: {:?} vs {alone:?}", together[j]);
         }
+        together.iter().filter(|f| f.accepted).count()
     }
 
     #[test]
     fn joints_taken_in_pairs_give_the_bits_of_one_joint_at_a_time() {
         // Six joints (three pairs), seven (three pairs and one), two (one pair), with states
-        // where the polynomial holds and where it does not (the caller then falls back).
+        // where the fast path holds and where it does not (the caller then falls back).
         let mut next = centred(0x2545_F491_4F6C_DD1D);
+        let (mut accepted, mut total) = (0, 0);
         for round in 0..20_000 {
-            let scale = [0.01, 1.0, 30.0][round % 3];
-            check::<6>(&mut next, scale);
-            check::<7>(&mut next, scale);
-            check::<2>(&mut next, scale);
+            let scale = [1e-4, 0.01, 1.0, 30.0][round % 4];
+            accepted += check::<6>(&mut next, scale) + check::<7>(&mut next, scale) + check::<2>(&mut next, scale);
+            total += 15;
         }
+        // Both outcomes occur, so both are compared.
+        assert!(accepted > total / 10 && accepted < total * 9 / 10, "{accepted} of {total} accepted");
     }
 }
