@@ -1,12 +1,14 @@
 //! Compute time of one control step, PTPPC+TD and traditional PPC, over ≥ 10⁶ calls each.
 //!
-//! Run: `cargo bench -p bench --bench controller_step`. Each call is timed with two
+//! Run: `cargo bench -p bench --bench controller_step`. The timing thread is pinned to the last
+//! CPU it may run on, as the pair's controller loop is (unpinned, its migrations fill the tail;
+//! it says so where pinning is refused). Each call is timed with two
 //! `Instant::now()` reads (the clock's own cost is measured and printed beside the results), and
 //! the samples go into an HDR histogram. Input: an S1-like approach of every joint to its
 //! set-point (q = q_r (1 − e^(−t/3))), which stays inside both funnels, replayed in 40 s runs.
 
 use bench::histogram::{LatencyHistogram, Percentiles, format_ns};
-use bench::step_timing::{s1_like_trajectory, time_steps};
+use bench::step_timing::{pin_to_last_cpu, s1_like_trajectory, time_steps};
 use controller::ControllerScenario;
 use std::hint::black_box;
 use std::time::Instant;
@@ -43,12 +45,17 @@ fn main() {
     let mut ppc = ControllerScenario::from_toml_str(&ppc_text).expect("valid PPC").build().expect("build");
     let q = s1_like_trajectory();
 
+    let pinned = pin_to_last_cpu();
     let clock = clock_overhead();
     let (p_ptppc, c1) = time_steps(ptppc.as_mut(), &q, CALLS);
     let (p_ppc, c2) = time_steps(ppc.as_mut(), &q, CALLS);
     assert_eq!(c1 + c2, 0, "the benchmark trajectory must stay inside the funnels");
 
-    println!("controller step compute time ({CALLS} calls each, timer overhead included)");
+    let placement = match pinned {
+        Some(cpu) => format!("pinned to cpu {cpu}"),
+        None => "unpinned: pinning was refused".to_string(),
+    };
+    println!("controller step compute time ({CALLS} calls each, timer overhead included, {placement})");
     println!("{:<22} {:>9} {:>9} {:>9} {:>9} {:>9}", "", "calls", "p50", "p99", "p99.99", "max");
     row("PTPPC + TD", &p_ptppc);
     row("traditional PPC + TD", &p_ppc);

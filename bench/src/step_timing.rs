@@ -43,3 +43,13 @@ pub fn time_steps(law: &mut dyn ControlLaw, q: &[[f64; JOINT_COUNT]], calls: usi
     }
     (hist.percentiles(), clamps)
 }
+
+/// Pins the calling thread to the last CPU it may run on, as the pair's controller loop is pinned
+/// (an unpinned thread migrates, and the migrations land in the timing's tail); returns the CPU,
+/// or `None` where pinning was refused.
+pub fn pin_to_last_cpu() -> Option<usize> {
+    use pair_runtime::realtime::{RtRequest, allowed_cpus, apply};
+    let cpu = allowed_cpus().last().copied().unwrap_or(0);
+    let request = RtRequest { cpu: Some(cpu), ..RtRequest::none() };
+    matches!(apply(&request).pinning, Some(Ok(_))).then_some(cpu)
+}

@@ -254,15 +254,16 @@ fn measure_max(steps: u64) -> Result<(), String> {
     let mut law = controller::ControllerScenario::from_toml_str(&text)
         .and_then(|s| s.build())
         .map_err(|e| format!("scenarios/s1.toml: {e}"))?;
-    let cpu = pair_runtime::realtime::allowed_cpus().last().copied().unwrap_or(0);
-    let request = pair_runtime::realtime::RtRequest { cpu: Some(cpu), ..pair_runtime::realtime::RtRequest::none() };
-    let pinned = matches!(pair_runtime::realtime::apply(&request).pinning, Some(Ok(_)));
+    let pinned = bench::step_timing::pin_to_last_cpu();
     let q = bench::step_timing::s1_like_trajectory();
     eprintln!("step_budget: timing {steps} steps of S1's law");
     let (p, clamps) = bench::step_timing::time_steps(law.as_mut(), &q, steps as usize);
     println!(
         "\n{steps} steps of S1's law (PTPPC, 6 joints) in a tight loop{}, each timed by two clock reads: p50 {} p99 {} p99.99 {} max {} ({clamps} clamps)",
-        if pinned { format!(", pinned to cpu {cpu}") } else { ", unpinned".into() },
+        match pinned {
+            Some(cpu) => format!(", pinned to cpu {cpu}"),
+            None => ", unpinned".into(),
+        },
         format_ns(p.p50),
         format_ns(p.p99),
         format_ns(p.p9999),
