@@ -1,7 +1,7 @@
 //! A set of `N` funnels (one per joint) sharing one decay profile: α_i(t), θ_i, η_i and R_i.
 
 use crate::performance::{DecayProfile, PerformanceFunction, ProfileValue};
-use crate::transform::{BeforeLog, Branch, CLAMP_MARGIN, ErrorTransform};
+use crate::transform::{BeforeLog, Branch, ErrorTransform};
 use ipc_types::JOINT_COUNT;
 
 /// One joint's funnel evaluated at one sample.
@@ -108,6 +108,7 @@ impl<const N: usize> FunnelSet<N> {
         parts: &mut [BeforeLog; N],
     ) -> usize {
         use crate::lanes::{F64x2, Lane, LaneMask};
+        use crate::transform::CLAMP_MARGIN;
         let d = self.delta;
         // Per joint: θ's bounds held inside Ω, and (a, b) = (p + θ, r − θ) with the scale s.
         let bounds = |i: usize| {
