@@ -173,16 +173,7 @@ impl<const N: usize> FunnelSet<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Deterministic xorshift stream of values in [0, 1).
-    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::xorshift::uniform;
 
     fn same_bits(a: &FunnelSample, b: &FunnelSample) -> bool {
         [(a.alpha, b.alpha), (a.eta, b.eta), (a.r, b.r), (a.error_used, b.error_used)]

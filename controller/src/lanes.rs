@@ -69,7 +69,7 @@ mod sse2 {
 
     /// Two f64 lanes in an SSE2 register.
     #[derive(Clone, Copy)]
-    pub(crate) struct F64x2(pub(crate) __m128d);
+    pub(crate) struct F64x2(__m128d);
 
     /// A lane mask: all ones where a comparison held.
     #[derive(Clone, Copy)]

@@ -59,6 +59,8 @@ pub mod td;
 pub mod tracking;
 pub mod transform;
 pub mod validation;
+#[cfg(test)]
+mod xorshift;
 
 #[cfg(feature = "scenario")]
 pub use config::{ControllerConfig, ControllerScenario, LawKind, ReferenceConfig};

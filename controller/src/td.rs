@@ -303,13 +303,7 @@ mod tests {
     #[test]
     fn the_six_joint_fast_path_agrees_with_the_general_solver() {
         // Deterministic pseudo-random small states (xorshift), where the fast path applies.
-        let mut seed = 0x9E3779B97F4A7C15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = crate::xorshift::centred(0x9E37_79B9_7F4A_7C15);
         let gains = [TdGains::PAPER; JOINT_COUNT];
         for _ in 0..1000 {
             let mut states: [TdState; JOINT_COUNT] =

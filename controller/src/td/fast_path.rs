@@ -118,7 +118,7 @@ pub(super) fn fast_steps<const N: usize>(
     let done = paired(c, states, q_end, &mut out);
     for j in done..N {
         let (y0, w0) = (states[j].position, states[j].velocity);
-        let [(position, velocity, accepted)] = two_steps(&[c[j].lanes(|c| c)], &[y0], &[w0], &[q_end[j]]);
+        let [(position, velocity, accepted)] = two_steps(&[c[j].lanes(|v| v)], &[y0], &[w0], &[q_end[j]]);
         out[j] = FastStep { next: TdState { position, velocity }, accepted };
     }
     out
@@ -212,16 +212,7 @@ fn paired<const N: usize>(_: &[StepCoefficients; N], _: &[TdState; N], _: &[f64;
 mod tests {
     use super::*;
     use crate::td::TdGains;
-
-    /// Deterministic xorshift stream of values in [−0.5, 0.5).
-    fn centred(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        }
-    }
+    use crate::xorshift::centred;
 
     fn bits(f: &FastStep) -> (u64, u64, bool) {
         (f.next.position.to_bits(), f.next.velocity.to_bits(), f.accepted)
