@@ -62,6 +62,17 @@ pub enum ReadColumnsError {
         /// The cell.
         cell: String,
     },
+    /// A file of binary rows whose body is not a whole number of rows (a writer stopped
+    /// mid-row, or another file under that name).
+    #[error("{} is cut short: the {bytes} bytes after its header line are not whole rows of {width} numbers ({} bytes each)", path.display(), width * 8)]
+    PartialRow {
+        /// The file.
+        path: PathBuf,
+        /// Bytes after the header line.
+        bytes: u64,
+        /// Numbers in a row (the header's cells).
+        width: usize,
+    },
 }
 
 /// A column asked of [`Columns`] is not in its file.
@@ -127,6 +138,36 @@ impl Columns {
         Ok(Self { path: path.to_owned(), index, columns })
     }
 
+    /// Reads a file of binary rows, as `controller run --f64-log` writes `controller.f64`: a CSV
+    /// header line, then each row's numbers as little-endian `f64`s. The same columns as the CSV
+    /// of the same rows, without parsing a number.
+    pub fn read_f64_rows(path: &Path) -> Result<Self, ReadColumnsError> {
+        let open_error = |e: std::io::Error| ReadColumnsError::Open { path: path.to_owned(), source: e.into() };
+        let bytes = std::fs::read(path).map_err(open_error)?;
+        let body_at = bytes.iter().position(|b| *b == b'\n').map_or(bytes.len(), |i| i + 1);
+        let mut header = csv::ReaderBuilder::new().has_headers(false).from_reader(&bytes[..body_at]);
+        let mut names = csv::StringRecord::new();
+        header.read_record(&mut names).map_err(|source| ReadColumnsError::Line {
+            path: path.to_owned(),
+            line: 1,
+            source,
+        })?;
+        let index = names.iter().enumerate().map(|(i, h)| (h.to_owned(), i)).collect();
+        let width = names.len();
+        let body = &bytes[body_at..];
+        if width == 0 || body.len() % (width * 8) != 0 {
+            return Err(ReadColumnsError::PartialRow { path: path.to_owned(), bytes: body.len() as u64, width });
+        }
+        let rows = body.len() / (width * 8);
+        let mut columns = vec![Vec::with_capacity(rows); width];
+        for row in body.chunks_exact(width * 8) {
+            for (column, cell) in columns.iter_mut().zip(row.chunks_exact(8)) {
+                column.push(f64::from_le_bytes(cell.try_into().expect("chunks of 8 bytes")));
+            }
+        }
+        Ok(Self { path: path.to_owned(), index, columns })
+    }
+
     /// Number of data rows.
     pub fn len(&self) -> usize {
         self.columns.first().map_or(0, Vec::len)
@@ -153,6 +194,13 @@ impl Columns {
         names.sort();
         names.into_iter().map(|(_, n)| n).collect()
     }
+}
+
+/// The controller's per-step log of the run folder `dir`: `controller.f64` where the run wrote
+/// its log in binary rows (`launch --f64-log`), else `controller.csv`.
+pub fn read_controller_log(dir: &Path) -> Result<Columns, ReadColumnsError> {
+    let binary = dir.join(controller::diagnostics_log::F64_ROWS_NAME);
+    if binary.exists() { Columns::read_f64_rows(&binary) } else { Columns::read(&dir.join("controller.csv")) }
 }
 
 /// Parts of at least 1 MiB, one per CPU, at most four.
@@ -308,6 +356,44 @@ mod tests {
         let err = Columns::read(&path).unwrap_err();
         assert!(err.to_string().ends_with("line 3: 1 cells, the header has 2"), "{err}");
         std::fs::remove_file(&path).unwrap();
+    }
+
+    /// The binary rows of a log give the columns its CSV gives, bit for bit, and a file cut
+    /// mid-row is refused with what a row should be.
+    #[test]
+    fn binary_rows_give_the_columns_of_the_same_rows_as_csv() {
+        use controller::diagnostics_log::{LogRecord, csv_header};
+        let dir = std::env::temp_dir().join(format!("run-folder-f64-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (mut text, mut binary) = (format!("{}\n", csv_header(6)).into_bytes(), Vec::new());
+        binary.extend_from_slice(&text);
+        let mut record = LogRecord::default();
+        for k in 0..500u64 {
+            record.cycle = k;
+            record.diagnostics.time_s = k as f64 * 1e-3;
+            record.output.status.0 = (k % 3) as u32;
+            let v = (k as f64 + 0.5).sqrt() / 7.0;
+            record.diagnostics.q_err_rad = [v, -v, v * 1e-9, -0.0, 1.0 / (k as f64 + 1.0), 3.0];
+            record.diagnostics.alpha_q = [f64::INFINITY; 6];
+            record.output.tau_nm = [v * 1e12, -v, 0.0, 1e-310, v, -v * 3.0];
+            record.write_csv_row(&mut text).unwrap();
+            record.write_f64_row(&mut binary);
+        }
+        std::fs::write(dir.join("controller.csv"), &text).unwrap();
+        let from_text = read_controller_log(&dir).unwrap();
+        std::fs::write(dir.join(controller::diagnostics_log::F64_ROWS_NAME), &binary).unwrap();
+        let from_binary = read_controller_log(&dir).unwrap();
+        assert_eq!(from_binary.path, dir.join("controller.f64"), "the binary log is preferred");
+        assert_eq!((from_binary.len(), from_binary.names()), (500, from_text.names()));
+        for name in from_text.names() {
+            let bits = |c: &Columns| c.column(&name).unwrap().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&from_binary), bits(&from_text), "column {name}");
+        }
+        binary.truncate(binary.len() - 8);
+        std::fs::write(dir.join("controller.f64"), &binary).unwrap();
+        let err = read_controller_log(&dir).unwrap_err();
+        assert!(err.to_string().contains("not whole rows of 39 numbers (312 bytes each)"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     /// A file large enough to be read in parts (several MiB) reads as one, and its first bad

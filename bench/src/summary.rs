@@ -369,7 +369,7 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
     // The two files are read side by side: after a lockstep run the reading is most of what the
     // launcher does (docs/performance.md, "Lockstep end to end").
     let (timing, log) = std::thread::scope(|scope| {
-        let log = scope.spawn(|| Columns::read(&dir.join("controller.csv")));
+        let log = scope.spawn(|| crate::run_folder::read_controller_log(dir));
         let timing = Columns::read(&dir.join("timing.csv"));
         (timing, log.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
     });

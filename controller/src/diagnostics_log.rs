@@ -53,6 +53,28 @@ impl<const N: usize> LogRecord<N> {
     }
 }
 
+impl<const N: usize> LogRecord<N> {
+    /// Appends the record as one row of [`F64_ROWS_NAME`]: the numbers of its CSV row, in the
+    /// same order, each as 8 little-endian bytes (the cycle and the status as exact `f64`s).
+    /// A CSV cell reads back to the same bits (shortest round-trip form), so both files give the
+    /// same columns, NaN payloads aside.
+    pub fn write_f64_row(&self, out: &mut Vec<u8>) {
+        let d = &self.diagnostics;
+        let mut put = |v: f64| out.extend_from_slice(&v.to_le_bytes());
+        put(self.cycle as f64);
+        put(d.time_s);
+        put(f64::from(self.output.status.0));
+        for values in [&d.q_err_rad, &d.x, &d.velocity_estimate_rad_s, &d.alpha_q, &d.alpha_x, &self.output.tau_nm] {
+            values.iter().for_each(|v| put(*v));
+        }
+    }
+}
+
+/// The controller's log in binary rows (`controller run --f64-log`): the line of
+/// [`csv_header`], then one row of `f64`s per record ([`LogRecord::write_f64_row`]). For batch
+/// runs that read the log back once and drop it: no number is formatted or parsed.
+pub const F64_ROWS_NAME: &str = "controller.f64";
+
 /// Writes a whole log as CSV.
 pub fn write_csv<const N: usize>(records: &[LogRecord<N>], out: &mut impl Write) -> io::Result<()> {
     writeln!(out, "{}", csv_header(N))?;
@@ -75,6 +97,26 @@ mod tests {
         let header_cells = lines.next().unwrap().split(',').count();
         assert_eq!(header_cells, 3 + 36);
         assert_eq!(lines.next().unwrap().split(',').count(), header_cells);
+    }
+
+    #[test]
+    fn a_binary_row_holds_the_numbers_of_the_csv_row_in_its_order() {
+        let mut record = LogRecord::<2> { cycle: 41, ..LogRecord::default() };
+        record.diagnostics.time_s = 0.041;
+        record.output.status.0 = 5;
+        record.diagnostics.q_err_rad = [0.1 / 3.0, -0.0];
+        record.diagnostics.alpha_q = [f64::INFINITY, 2.5e-300];
+        record.output.tau_nm = [-7.25, 1e17];
+        let mut text = Vec::new();
+        record.write_csv_row(&mut text).unwrap();
+        let from_text: Vec<f64> =
+            String::from_utf8(text).unwrap().trim_end().split(',').map(|c| c.parse().unwrap()).collect();
+        let mut bytes = Vec::new();
+        record.write_f64_row(&mut bytes);
+        let from_bytes: Vec<f64> = bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap())).collect();
+        assert_eq!(from_bytes.len(), 3 + 6 * 2);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&from_bytes), bits(&from_text));
     }
 
     #[test]

@@ -282,6 +282,36 @@ fn a_run_without_telemetry_writes_every_other_record_and_without_no_mcap_is_refu
 }
 
 #[test]
+fn a_run_with_its_log_in_binary_rows_is_summarized_as_its_csv_run_and_without_no_mcap_is_refused() {
+    let _serial = serial();
+    let out = scratch_dir("f64_log").join("run");
+    let output = launcher(&["--lockstep", "--duration-s", "0.3", "--f64-log"], &out).output().unwrap();
+    // run.mcap is made from controller.csv.
+    assert_refused_before_start(&output, &out, "--no-mcap");
+    let summary_of = |extra: &[&str], out: &std::path::Path| {
+        let mut args = vec!["--lockstep", "--duration-s", "0.3", "--no-mcap"];
+        args.extend_from_slice(extra);
+        let output = launcher(&args, out).output().unwrap();
+        let all = text(&output);
+        assert!(output.status.success(), "{all}");
+        let path = out.join("pair0/summary.json");
+        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        (summary, all)
+    };
+    let (binary, all) = summary_of(&["--f64-log"], &out);
+    let dir = out.join("pair0");
+    assert!(!dir.join("controller.csv").exists(), "{all}");
+    assert!(dir.join("controller.f64").is_file(), "{all}");
+    let csv_out = scratch_dir("f64_log_csv").join("run");
+    let (csv, _) = summary_of(&[], &csv_out);
+    assert!(csv_out.join("pair0/controller.csv").is_file());
+    assert_eq!(binary["law_steps"], 300, "{binary:#}");
+    for key in ["law_steps", "joints", "control_lost", "after_t_note", "incomplete_records"] {
+        assert_eq!(binary[key], csv[key], "{key}");
+    }
+}
+
+#[test]
 fn a_live_address_with_port_zero_is_refused() {
     for live in ["udp://127.0.0.1:0", "udp://localhost:0"] {
         let out = scratch_dir("live_port_zero").join("run");

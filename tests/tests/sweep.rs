@@ -199,8 +199,9 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     run_ok(plan_command(&[]).arg("--plan").arg(&planned), "sweep --plan");
     let commands = std::fs::read_to_string(planned.join("commands.txt")).unwrap();
     assert_eq!(commands.lines().count(), 9, "{commands}");
-    // A point whose records are dropped writes no telemetry.csv in the first place.
-    assert!(commands.lines().all(|l| l.contains(" --no-telemetry ")), "{commands}");
+    // A point whose records are dropped writes no telemetry.csv in the first place, and its
+    // controller's log in binary rows.
+    assert!(commands.lines().all(|l| l.contains(" --no-telemetry --f64-log ")), "{commands}");
     // A plain shell loop, from the sweep's folder, as a batch scheduler would run the lines.
     let mut shell = Command::new("sh");
     shell.env_remove("CARGO");
@@ -213,7 +214,7 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
         let run = planned.join("runs").join(point);
         assert!(run.join("row.csv").is_file(), "{point} left no row.csv");
         assert!(run.join("pair0/summary.json").is_file(), "{point} lost its summary");
-        for record in ["telemetry.csv", "controller.csv", "timing.csv", "controller_timing.csv"] {
+        for record in ["telemetry.csv", "controller.csv", "controller.f64", "timing.csv", "controller_timing.csv"] {
             assert!(!run.join("pair0").join(record).exists(), "{point} kept {record}");
         }
     }
@@ -241,6 +242,7 @@ fn plan_a_shell_loop_and_collect_give_the_direct_sweeps_table() {
     run_ok(one.env_remove("CARGO").current_dir(&kept).args(["-c", &first]), "one kept line");
     assert!(kept.join("runs/p0001/pair0/controller.csv").is_file());
     assert!(!commands.contains("--no-telemetry"), "kept runs keep every record: {commands}");
+    assert!(!commands.contains("--f64-log"), "kept runs keep controller.csv: {commands}");
     assert!(kept.join("runs/p0001/pair0/telemetry.csv").is_file());
     let mut collect = Command::new(binary("paper", "sweep"));
     let out = collect.env_remove("CARGO").arg("--collect").arg(&kept).output().unwrap();

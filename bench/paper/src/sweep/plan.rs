@@ -436,7 +436,8 @@ impl Plan {
     /// pinned and the default wait's polls yield the CPU to the other points' processes
     /// (docs/performance.md, "Lockstep pairs that share CPUs"). With `drop_records` (the point's
     /// per-cycle records are removed once its row is computed) the plant writes no
-    /// `telemetry.csv`, which the row is not computed from.
+    /// `telemetry.csv`, which the row is not computed from, and the controller writes its log
+    /// in binary rows (`controller.f64`), which are read back without parsing.
     pub fn launch_args(&self, i: usize, cpus: Option<[usize; 2]>, drop_records: bool) -> Vec<String> {
         let name = self.grid().point_name(i);
         let mut args = vec![format!("points/{name}.toml"), "--lockstep".into()];
@@ -446,7 +447,7 @@ impl Plan {
         }
         args.extend(["--no-progress".into(), "--no-mcap".into()]);
         if drop_records {
-            args.push("--no-telemetry".into());
+            args.extend(["--no-telemetry".into(), "--f64-log".into()]);
         }
         args.extend(["--out".into(), format!("runs/{name}")]);
         args

@@ -1,7 +1,7 @@
 //! What one point's run gave, read from its run folder: whether the loop held, how hard it
 //! pushed, and how much it oscillated before T. One row of `sweep.csv` after the inputs.
 
-use bench::run_folder::{Columns, NoColumnError, ReadColumnsError};
+use bench::run_folder::{NoColumnError, ReadColumnsError, read_controller_log};
 use bench::summary::Summary;
 use controller::ControllerScenario;
 use controller::performance::{DecayProfile, PerformanceFunction};
@@ -16,10 +16,11 @@ pub enum PointResultError {
     /// be.
     #[error(transparent)]
     Stats(#[from] StatsReadError),
-    /// `controller.csv` is missing or holds a cell that is not a number.
+    /// The controller's log (`controller.csv` or `controller.f64`) is missing or holds a cell
+    /// that is not a number.
     #[error(transparent)]
     Records(#[from] ReadColumnsError),
-    /// `controller.csv` lacks a column the results are computed from.
+    /// The controller's log lacks a column the results are computed from.
     #[error(transparent)]
     Column(#[from] NoColumnError),
 }
@@ -143,7 +144,7 @@ impl PointResult {
     pub fn read(dir: &Path, scenario: &ControllerScenario) -> Result<Self, PointResultError> {
         let summary: Summary = read_json(&dir.join("summary.json"))?;
         let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
-        let log = Columns::read(&dir.join("controller.csv"))?;
+        let log = read_controller_log(dir)?;
         let c = &scenario.controller;
         let t = log.column("t_s")?;
         let profile = DecayProfile::PrescribedTime { settling_time_s: c.settling_time_s, gamma: c.gamma };

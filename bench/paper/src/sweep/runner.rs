@@ -18,8 +18,15 @@ use std::time::{Duration, Instant};
 /// rates; the controller's answer timing was left behind, 1.8 MB a 40 s point, until
 /// 2026-12-22), and the histograms made from them. The summary and both processes' stats stay.
 fn bulky_files() -> impl Iterator<Item = String> {
-    let records = ["telemetry.csv", "controller.csv", "timing.csv", "controller_timing.csv", "histograms.hlog"]
-        .map(str::to_owned);
+    let records = [
+        "telemetry.csv",
+        "controller.csv",
+        controller::diagnostics_log::F64_ROWS_NAME,
+        "timing.csv",
+        "controller_timing.csv",
+        "histograms.hlog",
+    ]
+    .map(str::to_owned);
     records.into_iter().chain(LATENCY_NAMES.iter().map(|n| format!("{n}.hgrm")))
 }
 
@@ -226,7 +233,11 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
     let mut free_slots: Vec<usize> = (0..jobs).rev().collect();
     let mut running: Vec<(usize, Child, usize)> = Vec::new();
     let (mut ran, mut failed) = (0, Vec::new());
-    while !pending.is_empty() || !running.is_empty() {
+    // Fills the free job slots from the pending points.
+    let fill_slots = |pending: &mut VecDeque<usize>,
+                      free_slots: &mut Vec<usize>,
+                      running: &mut Vec<(usize, Child, usize)>|
+     -> Result<(), RunError> {
         while !free_slots.is_empty() && !shutdown::requested() {
             let Some(i) = pending.pop_front() else { break };
             let slot = free_slots.pop().expect("checked non-empty");
@@ -235,6 +246,11 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
                 .map_err(|source| RunError::Spawn { point: grid.point_name(i), source })?;
             running.push((i, child, slot));
         }
+        Ok(())
+    };
+    while !pending.is_empty() || !running.is_empty() {
+        fill_slots(&mut pending, &mut free_slots, &mut running)?;
+        let mut ended = Vec::new();
         let mut k = 0;
         while k < running.len() {
             let (i, child, _) = &mut running[k];
@@ -245,6 +261,14 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
             };
             let (i, _, slot) = running.swap_remove(k);
             free_slots.push(slot);
+            ended.push((i, status));
+        }
+        // The next points start before the ended ones' rows are read (a tenth of a CPU-second
+        // each), so that no job slot stands idle meanwhile.
+        if !ended.is_empty() {
+            fill_slots(&mut pending, &mut free_slots, &mut running)?;
+        }
+        for (i, status) in ended {
             let name = grid.point_name(i);
             bar.inc(1);
             if !status.success() {

@@ -78,6 +78,12 @@ struct Cli {
     /// Only with --no-mcap, which is made from it.
     #[arg(long, requires = "no_mcap")]
     no_telemetry: bool,
+    /// The controller writes its per-step log as controller.f64 instead of controller.csv: the
+    /// CSV's header line, then each row's numbers as little-endian f64, the same values. For
+    /// batch runs that need only the summary and drop the log after (sweep points): no number
+    /// is formatted or parsed. Only with --no-mcap, which reads controller.csv; not across hosts.
+    #[arg(long, requires = "no_mcap", conflicts_with_all = ["remote_controller", "remote_plant"])]
+    f64_log: bool,
     /// Serve run.mcap's channels live to Foxglove (its WebSocket protocol) on HOST:PORT while the
     /// run goes on (default 127.0.0.1:8765; port 0 picks a free one). One local pair; not with
     /// --no-mcap (the recorder feeds it).
@@ -101,7 +107,7 @@ struct Cli {
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = [
         "pairs", "lockstep", "out", "duration_s", "deadline_us", "wait", "spin_us", "no_rt", "no_fifo", "priority", "cpus",
         "peer_timeout_ms", "stall_timeout_ms", "connect_timeout_s",
-        "no_mcap", "no_telemetry", "foxglove", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
+        "no_mcap", "no_telemetry", "f64_log", "foxglove", "live", "live_rate_hz", "remote_controller", "remote_plant", "zenoh_config",
     ])]
     export_mcap: Option<PathBuf>,
     /// Live stream of both processes' records to a UDP receiver (PlotJuggler's UDP JSON source).
@@ -322,6 +328,7 @@ fn plan(cli: &Cli, checked: &Checked) -> Result<Vec<PairOptions>, String> {
             run_dir: checked.out.join(format!("pair{i}")),
             lockstep: cli.lockstep,
             no_telemetry: cli.no_telemetry,
+            f64_log: cli.f64_log,
             wait: pair_wait(cli, hosts),
             bridge_wait: cli.wait,
             realtime: cli.realtime,

@@ -90,6 +90,8 @@ pub struct PairOptions {
     pub lockstep: bool,
     /// The plant writes no `telemetry.csv`.
     pub no_telemetry: bool,
+    /// The controller writes `controller.f64` instead of `controller.csv`.
+    pub f64_log: bool,
     /// Wait strategy of the plant and the controller.
     pub wait: WaitArgs,
     /// Wait strategy of the bridge, for a pair across two hosts.
@@ -248,6 +250,9 @@ impl RunningPair {
         controller.arg("run");
         options.add_process_args(&mut controller, options.controller_cpu, options.plant_cpu);
         controller.args(["--log-capacity", &(options.cycles + 16).to_string()]);
+        if options.f64_log {
+            controller.arg("--f64-log");
+        }
         let mut plant = Command::new(&binaries.plant);
         options.add_process_args(&mut plant, options.plant_cpu, options.controller_cpu);
         plant.arg("--progress").stdout(Stdio::piped());

@@ -61,6 +61,11 @@ pub struct RunArgs {
     /// lockstep pair should where it runs (`wait::placement`); nothing else changes.
     #[arg(long)]
     pub lockstep: bool,
+    /// Write the per-step log as `controller.f64` (the CSV header line, then each row's numbers
+    /// as little-endian f64) instead of `controller.csv`: for batch runs whose log is read back
+    /// once and dropped (`launch --f64-log`, which sweep points use).
+    #[arg(long)]
+    pub f64_log: bool,
 }
 
 /// CPU the controller's loop is pinned to unless `--cpu` says otherwise.

@@ -183,7 +183,8 @@ fn check_records_keepable(args: &RunArgs) -> Result<(), ProcessError> {
     Ok(())
 }
 
-/// With a run folder, starts the writers of `controller.csv` and `controller_timing.csv` and
+/// With a run folder, starts the writers of `controller.csv` (or `controller.f64`) and
+/// `controller_timing.csv` and
 /// reserves the stats file's room (so it can be written even if the disk fills up).
 fn start_record_files(
     args: &RunArgs,
@@ -193,13 +194,22 @@ fn start_record_files(
     let Some(dir) = &args.process.run_dir else { return Ok(None) };
     let pair = &args.process.pair;
     let write_error = |source| ProcessError::Write { dir: dir.clone(), source };
-    let file = CsvRecordFile {
-        path: dir.join("controller.csv"),
-        header: format!("{}\n", diagnostics_log::csv_header(JOINT_COUNT)).into_bytes(),
-        format_row: |r: &LogRecord, out: &mut Vec<u8>| {
-            // Writing into a Vec cannot fail.
-            let _ = r.write_csv_row(out);
-        },
+    let header = format!("{}\n", diagnostics_log::csv_header(JOINT_COUNT)).into_bytes();
+    let file = if args.f64_log {
+        CsvRecordFile {
+            path: dir.join(diagnostics_log::F64_ROWS_NAME),
+            header,
+            format_row: |r: &LogRecord, out: &mut Vec<u8>| r.write_f64_row(out),
+        }
+    } else {
+        CsvRecordFile {
+            path: dir.join("controller.csv"),
+            header,
+            format_row: |r: &LogRecord, out: &mut Vec<u8>| {
+                // Writing into a Vec cannot fail.
+                let _ = r.write_csv_row(out);
+            },
+        }
     };
     let stats = ReservedFile::create(&dir.join("controller_stats.json"), STATS_FILE_ROOM).map_err(write_error)?;
     let timing_file = CsvRecordFile {

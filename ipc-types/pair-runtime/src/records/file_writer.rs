@@ -54,13 +54,14 @@ impl RecordFileReport {
     }
 }
 
-/// What to write: the file, its header line and how one record becomes one CSV row.
+/// What to write: the file, its header line and how one record becomes one row (a CSV line, or
+/// for the controller's `--f64-log`, binary numbers).
 pub struct CsvRecordFile<T> {
     /// Path of the file (created, or truncated if it exists).
     pub path: PathBuf,
     /// The header line, with its `\n`.
     pub header: Vec<u8>,
-    /// Appends one record's row, with its `\n`.
+    /// Appends one record's row (a CSV row with its `\n`).
     pub format_row: fn(&T, &mut Vec<u8>),
 }
 
