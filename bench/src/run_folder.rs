@@ -99,15 +99,7 @@ impl Columns {
         let len = file.metadata().map_err(open_error)?.len();
         let mut header_line = Vec::new();
         BufReader::new(FilePart::new(&file, 0, len)).read_until(b'\n', &mut header_line).map_err(open_error)?;
-        let mut header = csv::ReaderBuilder::new().has_headers(false).from_reader(header_line.as_slice());
-        let mut names = csv::StringRecord::new();
-        header.read_record(&mut names).map_err(|source| ReadColumnsError::Line {
-            path: path.to_owned(),
-            line: 1,
-            source,
-        })?;
-        let index = names.iter().enumerate().map(|(i, h)| (h.to_owned(), i)).collect();
-        let width = names.len();
+        let (index, width) = read_header(path, &header_line)?;
         let body_at = header_line.len() as u64;
         let ranges =
             split_at_line_ends(&file, body_at, len, parts_for((len - body_at) as usize)).map_err(open_error)?;
@@ -145,15 +137,7 @@ impl Columns {
         let open_error = |e: std::io::Error| ReadColumnsError::Open { path: path.to_owned(), source: e.into() };
         let bytes = std::fs::read(path).map_err(open_error)?;
         let body_at = bytes.iter().position(|b| *b == b'\n').map_or(bytes.len(), |i| i + 1);
-        let mut header = csv::ReaderBuilder::new().has_headers(false).from_reader(&bytes[..body_at]);
-        let mut names = csv::StringRecord::new();
-        header.read_record(&mut names).map_err(|source| ReadColumnsError::Line {
-            path: path.to_owned(),
-            line: 1,
-            source,
-        })?;
-        let index = names.iter().enumerate().map(|(i, h)| (h.to_owned(), i)).collect();
-        let width = names.len();
+        let (index, width) = read_header(path, &bytes[..body_at])?;
         let body = &bytes[body_at..];
         if width == 0 || body.len() % (width * 8) != 0 {
             return Err(ReadColumnsError::PartialRow { path: path.to_owned(), bytes: body.len() as u64, width });
@@ -194,6 +178,17 @@ impl Columns {
         names.sort();
         names.into_iter().map(|(_, n)| n).collect()
     }
+}
+
+/// The column index and the width given by the header line `line` of the file `path`.
+fn read_header(path: &Path, line: &[u8]) -> Result<(HashMap<String, usize>, usize), ReadColumnsError> {
+    let mut names = csv::StringRecord::new();
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(line)
+        .read_record(&mut names)
+        .map_err(|source| ReadColumnsError::Line { path: path.to_owned(), line: 1, source })?;
+    Ok((names.iter().enumerate().map(|(i, h)| (h.to_owned(), i)).collect(), names.len()))
 }
 
 /// The controller's per-step log of the run folder `dir`: `controller.f64` where the run wrote

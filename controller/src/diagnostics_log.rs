@@ -51,9 +51,7 @@ impl<const N: usize> LogRecord<N> {
         }
         writeln!(out)
     }
-}
 
-impl<const N: usize> LogRecord<N> {
     /// Appends the record as one row of [`F64_ROWS_NAME`]: the numbers of its CSV row, in the
     /// same order, each as 8 little-endian bytes (the cycle and the status as exact `f64`s).
     /// A CSV cell reads back to the same bits (shortest round-trip form), so both files give the

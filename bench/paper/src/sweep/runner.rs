@@ -263,8 +263,8 @@ pub fn run(plan: &Plan, options: RunOptions) -> Result<RunReport, RunError> {
             free_slots.push(slot);
             ended.push((i, status));
         }
-        // The next points start before the ended ones' rows are read (a tenth of a CPU-second
-        // each), so that no job slot stands idle meanwhile.
+        // The next points start before the ended ones' rows are read (each reads the point's
+        // log), so that no job slot stands idle meanwhile.
         if !ended.is_empty() {
             fill_slots(&mut pending, &mut free_slots, &mut running)?;
         }

@@ -184,8 +184,8 @@ fn check_records_keepable(args: &RunArgs) -> Result<(), ProcessError> {
 }
 
 /// With a run folder, starts the writers of `controller.csv` (or `controller.f64`) and
-/// `controller_timing.csv` and
-/// reserves the stats file's room (so it can be written even if the disk fills up).
+/// `controller_timing.csv` and reserves the stats file's room (so it can be written even if the
+/// disk fills up).
 fn start_record_files(
     args: &RunArgs,
     log_source: RecordSource<LogRecord>,

@@ -61,7 +61,7 @@ pub struct CsvRecordFile<T> {
     pub path: PathBuf,
     /// The header line, with its `\n`.
     pub header: Vec<u8>,
-    /// Appends one record's row (a CSV row with its `\n`).
+    /// Appends one record's row: a CSV line with its `\n`, or the row's binary numbers.
     pub format_row: fn(&T, &mut Vec<u8>),
 }
 
