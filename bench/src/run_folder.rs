@@ -194,8 +194,9 @@ fn read_header(path: &Path, line: &[u8]) -> Result<(HashMap<String, usize>, usiz
 /// The controller's per-step log of the run folder `dir`: `controller.f64` where the run wrote
 /// its log in binary rows (`launch --f64-log`), else `controller.csv`.
 pub fn read_controller_log(dir: &Path) -> Result<Columns, ReadColumnsError> {
-    let binary = dir.join(controller::diagnostics_log::F64_ROWS_NAME);
-    if binary.exists() { Columns::read_f64_rows(&binary) } else { Columns::read(&dir.join("controller.csv")) }
+    use controller::diagnostics_log::{CSV_NAME, F64_ROWS_NAME};
+    let binary = dir.join(F64_ROWS_NAME);
+    if binary.exists() { Columns::read_f64_rows(&binary) } else { Columns::read(&dir.join(CSV_NAME)) }
 }
 
 /// Parts of at least 1 MiB, one per CPU, at most four.

@@ -68,7 +68,10 @@ impl<const N: usize> LogRecord<N> {
     }
 }
 
-/// The controller's log in binary rows (`controller run --f64-log`): the line of
+/// The controller's log as CSV, in its run folder.
+pub const CSV_NAME: &str = "controller.csv";
+
+/// The controller's log in binary rows (`controller run --f64-log`), instead of [`CSV_NAME`]: the line of
 /// [`csv_header`], then one row of `f64`s per record ([`LogRecord::write_f64_row`]). For batch
 /// runs that read the log back once and drop it: no number is formatted or parsed.
 pub const F64_ROWS_NAME: &str = "controller.f64";

@@ -288,7 +288,7 @@ fn a_run_with_its_log_in_binary_rows_is_summarized_as_its_csv_run_and_without_no
     let output = launcher(&["--lockstep", "--duration-s", "0.3", "--f64-log"], &out).output().unwrap();
     // run.mcap is made from controller.csv.
     assert_refused_before_start(&output, &out, "--no-mcap");
-    let summary_of = |extra: &[&str], out: &std::path::Path| {
+    let summary_of = |extra: &[&str], out: &Path| {
         let mut args = vec!["--lockstep", "--duration-s", "0.3", "--no-mcap"];
         args.extend_from_slice(extra);
         let output = launcher(&args, out).output().unwrap();

@@ -52,7 +52,7 @@ impl RunFacts {
     pub fn read(dir: &Path) -> Result<Self, RunFactsError> {
         Ok(Self {
             summary: read_json(&dir.join("summary.json"))?,
-            log: Columns::read(&dir.join("controller.csv"))?,
+            log: Columns::read(&dir.join(controller::diagnostics_log::CSV_NAME))?,
             telemetry: Columns::read(&dir.join("telemetry.csv"))?,
         })
     }

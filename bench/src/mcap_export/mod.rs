@@ -352,7 +352,8 @@ fn write_messages(
     let (plant, controller) = (writers.map(|w| &w.plant), writers.map(|w| &w.controller));
     let mut telemetry = Rows::<f64>::open(dir, "telemetry.csv", &telemetry_columns, &[], plant, notes);
     let mut timing = Rows::<u64>::open(dir, "timing.csv", &TIMING_COLUMNS, &TIMING_OPTIONAL, plant, notes);
-    let mut steps = Rows::<f64>::open(dir, "controller.csv", &controller_columns, &[], controller, notes);
+    let mut steps =
+        Rows::<f64>::open(dir, controller::diagnostics_log::CSV_NAME, &controller_columns, &[], controller, notes);
 
     let mut clock = Clock::new(info, timing.row().is_some(), notes);
     let description = model.as_ref().map(|m| RobotDescription { data: m.urdf.clone() });

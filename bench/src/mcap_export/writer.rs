@@ -57,7 +57,7 @@ impl Channels {
             channel::<PlantState>(context, Topic::State, "telemetry.csv"),
             channel::<PlantApplied>(context, Topic::Applied, "telemetry.csv"),
             channel::<CycleTiming>(context, Topic::Timing, "timing.csv"),
-            channel::<ControllerStep>(context, Topic::Step, "controller.csv"),
+            channel::<ControllerStep>(context, Topic::Step, controller::diagnostics_log::CSV_NAME),
             channel::<FrameTransforms>(context, Topic::Tf, "telemetry.csv and the scenario's URDF (plant::kinematics)"),
             channel::<RobotDescription>(context, Topic::Description, "the scenario's URDF"),
         ];

@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 fn bulky_files() -> impl Iterator<Item = String> {
     let records = [
         "telemetry.csv",
-        "controller.csv",
+        controller::diagnostics_log::CSV_NAME,
         controller::diagnostics_log::F64_ROWS_NAME,
         "timing.csv",
         "controller_timing.csv",

@@ -194,22 +194,16 @@ fn start_record_files(
     let Some(dir) = &args.process.run_dir else { return Ok(None) };
     let pair = &args.process.pair;
     let write_error = |source| ProcessError::Write { dir: dir.clone(), source };
-    let header = format!("{}\n", diagnostics_log::csv_header(JOINT_COUNT)).into_bytes();
-    let file = if args.f64_log {
-        CsvRecordFile {
-            path: dir.join(diagnostics_log::F64_ROWS_NAME),
-            header,
-            format_row: |r: &LogRecord, out: &mut Vec<u8>| r.write_f64_row(out),
-        }
+    let (name, format_row): (_, fn(&LogRecord, &mut Vec<u8>)) = if args.f64_log {
+        (diagnostics_log::F64_ROWS_NAME, |r, out| r.write_f64_row(out))
     } else {
-        CsvRecordFile {
-            path: dir.join("controller.csv"),
-            header,
-            format_row: |r: &LogRecord, out: &mut Vec<u8>| {
-                // Writing into a Vec cannot fail.
-                let _ = r.write_csv_row(out);
-            },
-        }
+        // Writing into a Vec cannot fail.
+        (diagnostics_log::CSV_NAME, |r, out| drop(r.write_csv_row(out)))
+    };
+    let file = CsvRecordFile {
+        path: dir.join(name),
+        header: format!("{}\n", diagnostics_log::csv_header(JOINT_COUNT)).into_bytes(),
+        format_row,
     };
     let stats = ReservedFile::create(&dir.join("controller_stats.json"), STATS_FILE_ROOM).map_err(write_error)?;
     let timing_file = CsvRecordFile {
