@@ -4,7 +4,8 @@
 //! `omega_i` (TD velocity estimate, rad/s), `alpha_q_i` (rad; `inf` for a law without a q
 //! funnel), `alpha_x_i` (rad/s), `tau_i` (N m).
 //!
-//! Plain `std::io` formatting: no CSV crate, so it is there without the `scenario` feature.
+//! Plain `std::io` writing with `float_text` numbers (std's text, faster): no CSV crate, so it is
+//! there without the `scenario` feature.
 
 use crate::law::{StepDiagnostics, StepOutput};
 use ipc_types::JOINT_COUNT;
@@ -43,10 +44,14 @@ impl<const N: usize> LogRecord<N> {
     /// Writes the record as one CSV row (shortest round-trip floats).
     pub fn write_csv_row(&self, out: &mut impl Write) -> io::Result<()> {
         let d = &self.diagnostics;
-        write!(out, "{},{},{}", self.cycle, d.time_s, self.output.status.0)?;
+        write!(out, "{},", self.cycle)?;
+        float_text::write_plain(out, d.time_s)?;
+        write!(out, ",{}", self.output.status.0)?;
         for values in [&d.q_err_rad, &d.x, &d.velocity_estimate_rad_s, &d.alpha_q, &d.alpha_x, &self.output.tau_nm] {
-            for v in values {
-                write!(out, ",{v}")?;
+            for &v in values {
+                out.write_all(b",")?;
+                // std's `{v}`, byte for byte, in half the time (the writer thread's main work).
+                float_text::write_plain(out, v)?;
             }
         }
         writeln!(out)
