@@ -10,7 +10,8 @@ FileDescriptorSet that Google's descriptor pool accepts, naming the channel's me
 message decodes with it and carries no field the schema does not declare, and a field a message
 leaves out is one its schema declares optional (the validator); the metadata records run, scenario
 and realtime; the URDF and every *.hgrm of the folder are attached as they are; the message counts
-are the CSV row counts; every value of every message equals the CSV's (floats bit for bit; the
+are the CSV row counts; every value of every message equals the CSV's (controller.f64's, for a
+run that logged in binary rows; floats bit for bit; the
 latencies as bench::summary::latency_samples computes them, absent where it has none);
 log_time = publish_time as the run metadata's time_base says; messages in log-time order.
 /robot_description holds the URDF; /tf has one FrameTransforms per telemetry row whose tree has
@@ -26,6 +27,7 @@ kinematics for each telemetry row; the tool frame composed from each /tf message
 series of the recording as PlotJuggler names it once "/" is put in front. Prints one line; exits 1 with the first mismatch.
 """
 
+import array
 import csv
 import json
 import math
@@ -74,6 +76,40 @@ def read_csv(path, required):
         if len(row) != len(header):
             fail(f"{path.name} line {i + 2}: {len(row)} cells, header has {len(header)}")
     return header, rows
+
+
+def read_f64_rows(path, required):
+    """read_csv of a log in binary rows (controller.f64, `launch --f64-log`): its CSV header line,
+    then each row's numbers as little-endian f64. A cut last row is not a row. The cells are the
+    numbers' repr(), which reads back to the same float; the cycle and the status, whole numbers
+    stored as exact floats, as the integers the CSV has."""
+    if not path.exists():
+        if required:
+            fail(f"{path.name} is missing")
+        return None
+    data = path.read_bytes()
+    end = data.find(b"\n")
+    if end < 0:
+        fail(f"{path.name} has no header")
+    header = data[:end].decode("ascii").split(",")
+    body = data[end + 1:]
+    width = len(header)
+    values = array.array("d")
+    values.frombytes(body[: len(body) // (8 * width) * 8 * width])
+    if sys.byteorder != "little":
+        values.byteswap()
+    whole = {header.index(name) for name in ("cycle", "status") if name in header}
+    cell = lambda j, v: str(int(v)) if j in whole and v.is_integer() else repr(v)
+    rows = [[cell(j, v) for j, v in enumerate(values[i:i + width])] for i in range(0, len(values), width)]
+    return header, rows
+
+
+def read_controller_log(run_dir, required):
+    """controller.f64 where the run logged in binary rows, else controller.csv."""
+    binary = run_dir / "controller.f64"
+    if binary.exists():
+        return read_f64_rows(binary, required)
+    return read_csv(run_dir / "controller.csv", required)
 
 
 class Decoder:
@@ -360,7 +396,7 @@ def check(run_dir, partial, unfinished, tool_fk, series_file=None):
     csvs = {
         "/plant/state": read_csv(run_dir / "telemetry.csv", True),
         "/timing": read_csv(run_dir / "timing.csv", True),
-        "/controller/step": read_csv(run_dir / "controller.csv", not (partial or unfinished)),
+        "/controller/step": read_controller_log(run_dir, not (partial or unfinished)),
     }
     csvs["/plant/applied"] = csvs["/plant/state"]
     csvs["/tf"] = csvs["/plant/state"]

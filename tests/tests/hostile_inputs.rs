@@ -282,12 +282,14 @@ fn a_run_without_telemetry_writes_every_other_record_and_without_no_mcap_is_refu
 }
 
 #[test]
-fn a_run_with_its_log_in_binary_rows_is_summarized_as_its_csv_run_and_without_no_mcap_is_refused() {
+fn a_run_with_its_log_in_binary_rows_is_summarized_as_its_csv_run_and_live_viewing_is_refused() {
     let _serial = serial();
     let out = scratch_dir("f64_log").join("run");
-    let output = launcher(&["--lockstep", "--duration-s", "0.3", "--f64-log"], &out).output().unwrap();
-    // run.mcap is made from controller.csv.
-    assert_refused_before_start(&output, &out, "--no-mcap");
+    let output = launcher(&["--lockstep", "--duration-s", "0.3", "--f64-log", "--foxglove", "127.0.0.1:0"], &out)
+        .output()
+        .unwrap();
+    // The live channels are for a viewer's run, which logs as CSV.
+    assert_refused_before_start(&output, &out, "--foxglove");
     let summary_of = |extra: &[&str], out: &Path| {
         let mut args = vec!["--lockstep", "--duration-s", "0.3", "--no-mcap"];
         args.extend_from_slice(extra);

@@ -110,6 +110,37 @@ fn rows(path: &Path) -> usize {
 }
 
 #[test]
+fn a_run_that_logs_in_binary_rows_records_its_steps_from_them_exactly() {
+    let _guard = serial();
+    let out = scratch_dir("mcap_f64_log");
+    let output = launcher()
+        .args(["scenarios/s1.toml", "--lockstep", "--duration-s", "2", "--f64-log", "--no-progress", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run the launcher");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "launcher failed:\n{}\n{stderr}", String::from_utf8_lossy(&output.stdout));
+    let dir = out.join("pair0");
+    assert!(dir.join("controller.f64").is_file() && !dir.join("controller.csv").exists(), "{stderr}");
+    // check_mcap.py reads controller.f64 itself, with Python's own float decoding.
+    let line = check_mcap(&dir, Expect::Whole);
+    assert!(line.contains("/controller/step 2000"), "{line}");
+    // Exported again from the folder, the steps come from controller.f64 too.
+    let again = out.join("again.mcap");
+    let info = bench::mcap_export::RunInfo {
+        pair: "again".into(),
+        scenario: workspace_root().join("scenarios/s1.toml"),
+        lockstep: true,
+        period_ns: 1_000_000,
+        cycles_planned: 2_000,
+        controller_log_binary: true,
+    };
+    let written = bench::mcap_export::export(&dir, &info, &again).expect("export");
+    assert_eq!(written.messages["/controller/step"], 2_000, "{:?}", written.notes);
+    assert!(written.notes.is_empty(), "{:?}", written.notes);
+}
+
+#[test]
 fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata_and_histograms() {
     let _guard = serial();
     let out = scratch_dir("mcap_lockstep_s1");
@@ -144,6 +175,7 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
         lockstep: true,
         period_ns: 1_000_000,
         cycles_planned: 10_000,
+        controller_log_binary: false,
     };
     let again = out.join("again.mcap");
     let started = Instant::now();

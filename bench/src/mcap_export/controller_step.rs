@@ -39,16 +39,14 @@ impl ControllerStep {
     }
 }
 
-/// The cycle of `controller.csv`'s current row, or `None` at its end. A cycle that is not a whole
+/// The cycle of the controller log's current row, or `None` at its end. A cycle that is not a whole
 /// number below 2^53 ends the file with a note: the rows from there on cannot be placed.
 pub(super) fn cycle_of(steps: &mut Rows<f64>, notes: &mut Vec<String>) -> Option<u64> {
     match steps.row().map(|r| r[0]) {
         Some(c) if c >= 0.0 && c.fract() == 0.0 && c < 2f64.powi(53) => Some(c as u64),
         Some(c) => {
-            let note = format!(
-                "controller.csv line {}: cycle {c} is not a cycle number; the rows from there on are left out",
-                steps.line_no
-            );
+            let note =
+                format!("{}: cycle {c} is not a cycle number; the rows from there on are left out", steps.position());
             steps.leave_out_rest(note, notes);
             None
         }

@@ -1,5 +1,7 @@
 //! Reading a record file row by row, only the current row in memory; a missing file or column,
-//! or a cut or unreadable row, ends the file with a note instead of an error.
+//! or a cut or unreadable row, ends the file with a note instead of an error. A file is CSV, or
+//! binary rows (`controller.f64`: the CSV header line, then each row's numbers as little-endian
+//! `f64`).
 
 use super::follow::{Follow, WriterExited};
 use std::fs::File;
@@ -7,7 +9,25 @@ use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 use std::str::FromStr;
 
-/// One CSV file, read a row at a time: only the current row is in memory.
+/// A cell of a record file: CSV text parsed, or a binary row's `f64` taken as it is.
+pub(super) trait Cell: FromStr + Copy + Default {
+    /// The value of a binary row's number; `None` if this type cannot hold it.
+    fn from_f64(v: f64) -> Option<Self>;
+}
+
+impl Cell for f64 {
+    fn from_f64(v: f64) -> Option<Self> {
+        Some(v)
+    }
+}
+
+impl Cell for u64 {
+    fn from_f64(v: f64) -> Option<Self> {
+        (v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(64)).then_some(v as u64)
+    }
+}
+
+/// One record file, read a row at a time: only the current row is in memory.
 pub(super) struct Rows<T> {
     file: &'static str,
     /// `None` once the file ended, or could not be read further.
@@ -23,6 +43,8 @@ pub(super) struct Rows<T> {
     values: Vec<T>,
     /// Byte ranges of the current row's cells in `line`.
     cells: Vec<(usize, usize)>,
+    /// A binary file's current row (8 bytes a number); `None` for CSV.
+    binary_row: Option<Vec<u8>>,
     current: bool,
     /// Rows read so far, the current one included.
     pub(super) count: u64,
@@ -30,10 +52,10 @@ pub(super) struct Rows<T> {
     pub(super) left_rows_out: bool,
 }
 
-impl<T: FromStr + Copy + Default> Rows<T> {
+impl<T: Cell> Rows<T> {
     /// Opens `dir/file` and reads its first row. A missing file or column is noted, and the file
     /// then has no rows. With `writer`, the file is followed as it grows until that process has
-    /// exited ([`Follow`]); without, it is read as it is.
+    /// exited ([`Follow`]); without, it is read as it is. A file named `*.f64` holds binary rows.
     pub(super) fn open(
         dir: &Path,
         file: &'static str,
@@ -51,6 +73,7 @@ impl<T: FromStr + Copy + Default> Rows<T> {
             picks: Vec::new(),
             values: vec![T::default(); wanted.len()],
             cells: Vec::new(),
+            binary_row: None,
             current: false,
             count: 0,
             left_rows_out: false,
@@ -92,9 +115,20 @@ impl<T: FromStr + Copy + Default> Rows<T> {
             rows.picks.push(at);
         }
         rows.width = names.len();
+        if file.ends_with(".f64") {
+            rows.binary_row = Some(vec![0; rows.width * 8]);
+        }
         rows.reader = Some(reader);
         rows.advance(notes);
         rows
+    }
+
+    /// Where the current row is, for a note: "controller.csv line 12", "controller.f64 row 11".
+    pub(super) fn position(&self) -> String {
+        match self.binary_row {
+            Some(_) => format!("{} row {}", self.file, self.count),
+            None => format!("{} line {}", self.file, self.line_no),
+        }
     }
 
     /// The current row's wanted values, in the order asked for.
@@ -119,6 +153,9 @@ impl<T: FromStr + Copy + Default> Rows<T> {
     /// not parse (noted: the file holds no more rows that can be trusted).
     pub(super) fn advance(&mut self, notes: &mut Vec<String>) -> bool {
         self.current = false;
+        if self.binary_row.is_some() {
+            return self.advance_binary(notes);
+        }
         let Some(reader) = &mut self.reader else { return false };
         self.line.clear();
         let file = self.file;
@@ -185,6 +222,68 @@ impl<T: FromStr + Copy + Default> Rows<T> {
         self.count += 1;
         true
     }
+
+    /// [`advance`](Self::advance) in a binary file: the next whole row of `width` numbers.
+    fn advance_binary(&mut self, notes: &mut Vec<String>) -> bool {
+        let (Some(reader), Some(row)) = (&mut self.reader, &mut self.binary_row) else { return false };
+        let file = self.file;
+        let n = self.count + 1;
+        let got = match read_whole(reader, row) {
+            Ok(0) => {
+                self.stop();
+                return false;
+            }
+            Ok(got) => got,
+            Err(e) => {
+                self.leave_out_rest(
+                    format!("{file}: cannot read after row {} ({e}); the rest is left out", n - 1),
+                    notes,
+                );
+                return false;
+            }
+        };
+        // A record file ends at a row boundary; a shorter row was cut while written.
+        if got < row.len() {
+            let note = format!("{file} row {n}: cut ({got} of its {} bytes); left out", row.len());
+            self.leave_out_rest(note, notes);
+            return false;
+        }
+        for (value, pick) in self.values.iter_mut().zip(&self.picks) {
+            *value = match pick {
+                None => T::default(),
+                Some(i) => {
+                    let v = f64::from_le_bytes(row[i * 8..i * 8 + 8].try_into().expect("8 bytes"));
+                    match T::from_f64(v) {
+                        Some(v) => v,
+                        None => {
+                            let note =
+                                format!("{file} row {n}: {v} is not a count; the rows from there on are left out");
+                            self.leave_out_rest(note, notes);
+                            return false;
+                        }
+                    }
+                }
+            };
+        }
+        self.line_no += 1;
+        self.current = true;
+        self.count += 1;
+        true
+    }
+}
+
+/// Fills `buf` from `reader`, short only at the end of the file; the bytes read.
+fn read_whole(reader: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match reader.read(&mut buf[got..]) {
+            Ok(0) => break,
+            Ok(k) => got += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(got)
 }
 
 #[cfg(test)]
@@ -211,6 +310,31 @@ mod tests {
         }
         assert!(notes[0].contains("a.csv line 4: cut"), "{notes:?}");
         assert!(notes[1].contains("b.csv line 3: \"x\" is not a number"), "{notes:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn binary_rows_give_their_numbers_as_they_are_and_a_cut_last_row_is_noted() {
+        let dir = std::env::temp_dir().join(format!("mcap-binary-rows-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut bytes = b"n,m,k\n".to_vec();
+        let numbers = [0.0, -0.0, 1.5e-300, 2.0, f64::INFINITY, 0.1];
+        for v in numbers {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        bytes.extend_from_slice(&7.0f64.to_le_bytes()); // a third row, cut after one number
+        std::fs::write(dir.join("log.f64"), &bytes).unwrap();
+        let mut notes = Vec::new();
+        let mut r = Rows::<f64>::open(&dir, "log.f64", &["k", "n"], &[], None, &mut notes);
+        let mut seen = Vec::new();
+        while let Some(row) = r.row() {
+            seen.extend(row.iter().map(|v| v.to_bits()));
+            r.advance(&mut notes);
+        }
+        let expected = [numbers[2], numbers[0], numbers[5], numbers[3]].map(f64::to_bits);
+        assert_eq!(seen, expected, "the picked columns' bits, row by row");
+        assert!(r.left_rows_out, "{notes:?}");
+        assert_eq!(notes, ["log.f64 row 3: cut (8 of its 24 bytes); left out"]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

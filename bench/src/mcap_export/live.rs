@@ -81,7 +81,8 @@ impl LiveServer {
             .bind(self.host.clone(), self.port)
             .start_blocking()
             .map_err(|source| LiveServerError::Start { host: self.host.clone(), port: self.port, source })?;
-        let channels = Channels::new(&context);
+        // A live run logs as CSV: `launch --f64-log` is for batch runs, not with `--foxglove`.
+        let channels = Channels::new(&context, controller::diagnostics_log::CSV_NAME);
         Ok(Live { _context: context, channels, server, every_cycles: self.every_cycles })
     }
 }

@@ -116,6 +116,20 @@ pub struct RunInfo {
     pub period_ns: u64,
     /// Cycles the run was to have.
     pub cycles_planned: u64,
+    /// Whether the controller logged its steps in binary rows (`controller.f64`, `launch
+    /// --f64-log`) rather than as `controller.csv`.
+    pub controller_log_binary: bool,
+}
+
+impl RunInfo {
+    /// The controller's log in the run folder: `controller.f64` or `controller.csv`.
+    pub fn controller_log(&self) -> &'static str {
+        if self.controller_log_binary {
+            controller::diagnostics_log::F64_ROWS_NAME
+        } else {
+            controller::diagnostics_log::CSV_NAME
+        }
+    }
 }
 
 /// What was written.
@@ -194,7 +208,7 @@ pub fn write_run_mcap(dir: &Path, info: &RunInfo) -> Result<McapSummary, ExportE
 /// under a temporary name and renamed when finished, so `out` never holds a half-written file.
 pub fn export(dir: &Path, info: &RunInfo, out: &Path) -> Result<McapSummary, ExportError> {
     let partial = partial_path(out);
-    let result = Out::create(&partial, None).and_then(|mut file| {
+    let result = Out::create(&partial, None, info.controller_log()).and_then(|mut file| {
         let mut notes = Vec::new();
         let mut model = RunModel::load(&info.scenario, &mut notes);
         let (clock, rows_left_out) = write_messages(dir, info, &mut file, model.as_mut(), None, &mut notes);
@@ -216,7 +230,7 @@ fn partial_path(out: &Path) -> PathBuf {
 struct Writers {
     /// Writes `telemetry.csv` and `timing.csv`.
     plant: WriterExited,
-    /// Writes `controller.csv`.
+    /// Writes the controller's log.
     controller: WriterExited,
 }
 
@@ -250,7 +264,7 @@ impl Recording {
     /// leaves a `run.mcap` that holds every chunk written before the kill (without the summary
     /// section, which readers rebuild by reading it through).
     pub fn start(dir: &Path, info: &RunInfo, live: Option<Live>) -> Result<Self, ExportError> {
-        let mut out = Out::create(&dir.join(FILE_NAME), live)?;
+        let mut out = Out::create(&dir.join(FILE_NAME), live, info.controller_log())?;
         let writers = Writers::default();
         let (thread_dir, thread_info, thread_writers) = (dir.to_owned(), info.clone(), writers.clone());
         let thread = std::thread::Builder::new()
@@ -352,8 +366,7 @@ fn write_messages(
     let (plant, controller) = (writers.map(|w| &w.plant), writers.map(|w| &w.controller));
     let mut telemetry = Rows::<f64>::open(dir, "telemetry.csv", &telemetry_columns, &[], plant, notes);
     let mut timing = Rows::<u64>::open(dir, "timing.csv", &TIMING_COLUMNS, &TIMING_OPTIONAL, plant, notes);
-    let mut steps =
-        Rows::<f64>::open(dir, controller::diagnostics_log::CSV_NAME, &controller_columns, &[], controller, notes);
+    let mut steps = Rows::<f64>::open(dir, info.controller_log(), &controller_columns, &[], controller, notes);
 
     let mut clock = Clock::new(info, timing.row().is_some(), notes);
     let description = model.as_ref().map(|m| RobotDescription { data: m.urdf.clone() });
@@ -409,6 +422,7 @@ mod tests {
             lockstep: false,
             period_ns: 1_000_000,
             cycles_planned: 3,
+            controller_log_binary: false,
         }
     }
 

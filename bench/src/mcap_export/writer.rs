@@ -39,8 +39,9 @@ pub(super) struct Channels {
 }
 
 impl Channels {
-    /// Advertises every channel of [`TOPICS`] on `context`, each with the file its data comes from.
-    pub(super) fn new(context: &Arc<Context>) -> Self {
+    /// Advertises every channel of [`TOPICS`] on `context`, each with the file its data comes from
+    /// (`controller_log`: the controller's, `controller.csv` or `controller.f64`).
+    pub(super) fn new(context: &Arc<Context>, controller_log: &str) -> Self {
         fn channel<T: Encode>(context: &Arc<Context>, topic: Topic, source: &str) -> Arc<RawChannel> {
             let metadata = BTreeMap::from([("source".to_owned(), source.to_owned())]);
             context
@@ -57,7 +58,7 @@ impl Channels {
             channel::<PlantState>(context, Topic::State, "telemetry.csv"),
             channel::<PlantApplied>(context, Topic::Applied, "telemetry.csv"),
             channel::<CycleTiming>(context, Topic::Timing, "timing.csv"),
-            channel::<ControllerStep>(context, Topic::Step, controller::diagnostics_log::CSV_NAME),
+            channel::<ControllerStep>(context, Topic::Step, controller_log),
             channel::<FrameTransforms>(context, Topic::Tf, "telemetry.csv and the scenario's URDF (plant::kinematics)"),
             channel::<RobotDescription>(context, Topic::Description, "the scenario's URDF"),
         ];
@@ -151,8 +152,9 @@ pub(super) struct Out {
 }
 
 impl Out {
-    /// Creates `path` (replacing a file of that name) and advertises the channels.
-    pub(super) fn create(path: &Path, live: Option<Live>) -> Result<Self, ExportError> {
+    /// Creates `path` (replacing a file of that name) and advertises the channels, the
+    /// controller's steps read from `controller_log`.
+    pub(super) fn create(path: &Path, live: Option<Live>, controller_log: &str) -> Result<Self, ExportError> {
         let file = File::create(path).map_err(|source| ExportError::Create { path: path.to_owned(), source })?;
         // The default buffer: each finished chunk (larger than it) reaches the file at once, so a
         // killed launcher leaves every chunk but the one being filled.
@@ -172,7 +174,7 @@ impl Out {
             .mcap_writer_with_options(options)
             .create(tracked)
             .map_err(|source| ExportError::Write { path: path.to_owned(), source })?;
-        let channels = Channels::new(&context);
+        let channels = Channels::new(&context, controller_log);
         Ok(Self { _context: context, handle, path: path.to_owned(), channels, counts: [0; TOPICS.len()], live })
     }
 
@@ -228,7 +230,7 @@ mod tests {
 
     #[test]
     fn each_topic_indexes_its_own_channel() {
-        let channels = Channels::new(&Context::new());
+        let channels = Channels::new(&Context::new(), controller::diagnostics_log::CSV_NAME);
         for (i, channel) in channels.raw.iter().enumerate() {
             assert_eq!(channel.topic(), TOPICS[i]);
         }

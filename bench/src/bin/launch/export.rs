@@ -97,6 +97,8 @@ fn run_info(dir: &Path, scenario: Option<&Path>, pair: Option<&str>) -> Result<R
         lockstep: plant.mode == Mode::Lockstep,
         period_ns: (plant.period_s * 1e9).round() as u64,
         cycles_planned: plant.cycles_planned,
+        // The file the summary reads too (`run_folder::read_controller_log`).
+        controller_log_binary: dir.join(controller::diagnostics_log::F64_ROWS_NAME).exists(),
     })
 }
 

@@ -80,9 +80,9 @@ struct Cli {
     no_telemetry: bool,
     /// The controller writes its per-step log as controller.f64 instead of controller.csv: the
     /// CSV's header line, then each row's numbers as little-endian f64, the same values. For
-    /// batch runs that need only the summary and drop the log after (sweep points): no number
-    /// is formatted or parsed. Only with --no-mcap, which reads controller.csv; not across hosts.
-    #[arg(long, requires = "no_mcap", conflicts_with_all = ["remote_controller", "remote_plant"])]
+    /// batch runs (sweep points): no number of the log is formatted or parsed, by the summary or
+    /// by run.mcap's recorder. Not across hosts, not with --foxglove.
+    #[arg(long, conflicts_with_all = ["remote_controller", "remote_plant", "foxglove"])]
     f64_log: bool,
     /// Serve run.mcap's channels live to Foxglove (its WebSocket protocol) on HOST:PORT while the
     /// run goes on (default 127.0.0.1:8765; port 0 picks a free one). One local pair; not with
@@ -413,6 +413,7 @@ fn run_info(cli: &Cli, checked: &Checked, pair: &str) -> bench::mcap_export::Run
         lockstep: cli.lockstep,
         period_ns: checked.run_config.period_ns(),
         cycles_planned: checked.run_config.cycles(),
+        controller_log_binary: cli.f64_log,
     }
 }
 
