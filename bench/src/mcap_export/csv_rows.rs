@@ -33,8 +33,9 @@ pub(super) struct Rows<T> {
     /// `None` once the file ended, or could not be read further.
     reader: Option<BufReader<Box<dyn Read + Send>>>,
     line: String,
-    /// Line number of the current row (the header is line 1).
-    pub(super) line_no: u64,
+    /// Line number of the current row (the header is line 1) of a CSV file; a binary file's
+    /// rows are counted by `count` ([`Rows::position`]).
+    line_no: u64,
     /// Cells per row (the header's).
     width: usize,
     /// Index in the row of each wanted column; `None` for a missing optional one (read as 0).
@@ -265,7 +266,6 @@ impl<T: Cell> Rows<T> {
                 }
             };
         }
-        self.line_no += 1;
         self.current = true;
         self.count += 1;
         true

@@ -21,7 +21,7 @@
 //! | --- | --- | --- |
 //! | [`TOPIC_PLANT_STATE`] | `telemetry.csv` row | `t`, `base_position.{x,y,z}`, `base_orientation.{w,x,y,z}`, `base_linear_velocity.{x,y,z}`, `base_angular_velocity.{x,y,z}`, `q[0..6]`, `qd[0..6]` |
 //! | [`TOPIC_PLANT_APPLIED`] | `telemetry.csv` row | `t`, `joint_torque[0..6]`, `base_torque[0..3]` (x, y, z) |
-//! | [`TOPIC_CONTROLLER_STEP`] | `controller.csv` row | `cycle`, `t`, `status`, `q_err`, `x`, `omega`, `alpha_q`, `alpha_x`, `tau` (arrays of 6) |
+//! | [`TOPIC_CONTROLLER_STEP`] | `controller.csv` row (`controller.f64`'s, [`RunInfo::controller_log_binary`]) | `cycle`, `t`, `status`, `q_err`, `x`, `omega`, `alpha_q`, `alpha_x`, `tau` (arrays of 6) |
 //! | [`TOPIC_TIMING`] | `timing.csv` row | `cycle`, optional `round_trip_ns`, `compute_ns`, `sensor_one_way_ns`, `torque_one_way_ns`, `wake_lateness_ns`; `missed`, `rejected`, `stalled`, `status` |
 //! | [`TOPIC_TF`] | `telemetry.csv` row | `transforms`: `world` → base, each joint's parent → child link, each fixed frame (`tool0`) |
 //! | [`TOPIC_ROBOT_DESCRIPTION`] | run (the first cycle) | `data`: the URDF text |
@@ -87,7 +87,7 @@ pub const FILE_NAME: &str = "run.mcap";
 pub const TOPIC_PLANT_STATE: &str = "/plant/state";
 /// The generalized forces the plant applied over each cycle (from `telemetry.csv`).
 pub const TOPIC_PLANT_APPLIED: &str = "/plant/applied";
-/// What the controller saw and computed each step (from `controller.csv`).
+/// What the controller saw and computed each step (from `controller.csv` or `controller.f64`).
 pub const TOPIC_CONTROLLER_STEP: &str = "/controller/step";
 /// Each cycle's latencies and flags (from `timing.csv`).
 pub const TOPIC_TIMING: &str = "/timing";
