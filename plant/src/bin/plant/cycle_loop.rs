@@ -306,6 +306,8 @@ fn run_inner(args: &Args) -> Result<PlantEnding, RunError> {
         CycleLoop::new(pair, &mut s, &signals, &mut records.telemetry, &mut records.timing, &mut stats).run(cycles);
     (stats.loop_wall_s, stats.loop_cpu_s) = loop_clock.elapsed_s();
     signals.finished.store(true, Ordering::Relaxed);
+    // Ends the reporter's tick now rather than up to 100 ms later (`unpark` publishes the store).
+    reporter.thread().unpark();
     let strangers = reporter.join().unwrap_or_default();
     // A failure mid-run still leaves every cycle before it on disk, with stats that say so
     // (the error itself is printed last, by `run`).

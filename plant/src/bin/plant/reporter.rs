@@ -11,7 +11,10 @@ use std::io::Write;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
+
+/// How often the reporter looks at the loop's counters (and prints progress).
+const TICK: Duration = Duration::from_millis(100);
 
 /// Counters shared between the loop (writer) and the reporter (reader).
 #[derive(Debug, Default)]
@@ -58,7 +61,23 @@ impl LoopSignals {
     }
 }
 
-/// Starts the reporter thread for pair `pair`; it returns the strangers it saw.
+/// Waits 100 ms, or less once the loop has ended and unparked this thread: the plant waits for
+/// its reporter before it writes its stats and exits, and a whole tick would be up to 100 ms
+/// that every run waits for nothing.
+fn wait_for_tick_or_end(signals: &LoopSignals) {
+    let tick_ends = Instant::now() + TICK;
+    while !signals.finished.load(Ordering::Relaxed) {
+        let now = Instant::now();
+        if now >= tick_ends {
+            return;
+        }
+        // Woken early by `unpark` at the loop's end (or spuriously: the loop re-checks).
+        std::thread::park_timeout(tick_ends - now);
+    }
+}
+
+/// Starts the reporter thread for pair `pair`; it returns the strangers it saw. Unpark its
+/// thread once `signals.finished` is set, so that it ends without finishing its tick.
 pub fn spawn(
     pair: String,
     total_cycles: u64,
@@ -129,7 +148,7 @@ pub fn spawn(
                     return watch.seen().to_vec();
                 }
                 ticks += 1;
-                std::thread::sleep(Duration::from_millis(100));
+                wait_for_tick_or_end(&signals);
             }
         })
         .expect("spawn the reporter thread")
