@@ -2,8 +2,8 @@
 //! run: the text the writer threads of the controller and the plant spend most of their time on.
 //!
 //! It runs `launch --lockstep --no-mcap` of S1 once, reads every number of its `controller.csv`
-//! (std's `{}` form) and `telemetry.csv` (`{}` for 1e-4 ≤ |v| < 1e15 and zero, `{:e}` beyond, as
-//! `plant::telemetry` writes them), and formats each file's numbers, comma-separated into one
+//! (std's `{}` form) and `telemetry.csv` (`{}` or `{:e}` as `plant::telemetry::in_plain_form`
+//! chooses), and formats each file's numbers, comma-separated into one
 //! buffer, with std and with `float_text`, in turns. The two texts must be byte-identical (the
 //! benchmark stops otherwise); it prints ns per number at the median of the rounds and the ratio.
 //!
@@ -24,14 +24,10 @@ enum Form {
     Telemetry,
 }
 
-fn plain_near_one(v: f64) -> bool {
-    v == 0.0 || (1e-4..1e15).contains(&v.abs()) || !v.is_finite()
-}
-
 fn with_std(values: &[f64], form: Form, out: &mut Vec<u8>) {
     for &v in values {
         let _ = match form {
-            Form::Telemetry if !plain_near_one(v) => write!(out, "{v:e},"),
+            Form::Telemetry if !plant::telemetry::in_plain_form(v) => write!(out, "{v:e},"),
             _ => write!(out, "{v},"),
         };
     }
@@ -40,7 +36,7 @@ fn with_std(values: &[f64], form: Form, out: &mut Vec<u8>) {
 fn with_float_text(values: &[f64], form: Form, out: &mut Vec<u8>) {
     for &v in values {
         let _ = match form {
-            Form::Telemetry if !plain_near_one(v) => float_text::write_exponent(out, v),
+            Form::Telemetry if !plant::telemetry::in_plain_form(v) => float_text::write_exponent(out, v),
             _ => float_text::write_plain(out, v),
         };
         out.push(b',');

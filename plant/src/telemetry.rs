@@ -86,15 +86,17 @@ base_vx_mps,base_vy_mps,base_vz_mps,base_wx_radps,base_wy_radps,base_wz_radps",
     }
 }
 
-/// Shortest round-trip form, switching to exponent notation far from 1 so a line stays short.
+/// Whether a telemetry number is written in plain decimal (`{v}`): zero, the non-finite values
+/// and magnitudes in [1e-4, 1e15); the others take exponent notation (`{v:e}`), so a line stays
+/// short.
+pub fn in_plain_form(v: f64) -> bool {
+    v == 0.0 || (1e-4..1e15).contains(&v.abs()) || !v.is_finite()
+}
+
+/// Shortest round-trip form, in the notation [`in_plain_form`] chooses.
 fn write_number(out: &mut impl Write, v: f64) -> io::Result<()> {
-    let a = v.abs();
     // std's `{v}` and `{v:e}`, byte for byte, in half the time (the writer thread's main work).
-    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() {
-        float_text::write_plain(out, v)
-    } else {
-        float_text::write_exponent(out, v)
-    }
+    if in_plain_form(v) { float_text::write_plain(out, v) } else { float_text::write_exponent(out, v) }
 }
 
 #[cfg(test)]

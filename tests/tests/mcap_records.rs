@@ -102,6 +102,21 @@ fn launcher() -> Command {
     cmd
 }
 
+/// Runs `launch --lockstep` of the first `seconds` of S1 into `out` with `extra` options, and
+/// checks that it succeeded; returns its standard error.
+fn lockstep_s1(out: &Path, seconds: &str, extra: &[&str]) -> String {
+    let output = launcher()
+        .args(["scenarios/s1.toml", "--lockstep", "--duration-s", seconds, "--no-progress"])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("run the launcher");
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(output.status.success(), "launcher failed:\n{}\n{stderr}", String::from_utf8_lossy(&output.stdout));
+    stderr
+}
+
 /// Rows of a CSV file of whole rows (its lines after the header).
 fn rows(path: &Path) -> usize {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -113,13 +128,7 @@ fn rows(path: &Path) -> usize {
 fn a_run_that_logs_in_binary_rows_records_its_steps_from_them_exactly() {
     let _guard = serial();
     let out = scratch_dir("mcap_f64_log");
-    let output = launcher()
-        .args(["scenarios/s1.toml", "--lockstep", "--duration-s", "2", "--f64-log", "--no-progress", "--out"])
-        .arg(&out)
-        .output()
-        .expect("run the launcher");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "launcher failed:\n{}\n{stderr}", String::from_utf8_lossy(&output.stdout));
+    let stderr = lockstep_s1(&out, "2", &["--f64-log"]);
     let dir = out.join("pair0");
     assert!(dir.join("controller.f64").is_file() && !dir.join("controller.csv").exists(), "{stderr}");
     // check_mcap.py reads controller.f64 itself, with Python's own float decoding.
@@ -146,13 +155,7 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
     let out = scratch_dir("mcap_lockstep_s1");
     // S1's first 10 s (the funnels' whole transient and steady state), to keep the Python
     // decoding of every message short.
-    let output = launcher()
-        .args(["scenarios/s1.toml", "--lockstep", "--duration-s", "10", "--no-progress", "--out"])
-        .arg(&out)
-        .output()
-        .expect("run the launcher");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "launcher failed:\n{}\n{stderr}", String::from_utf8_lossy(&output.stdout));
+    let stderr = lockstep_s1(&out, "10", &[]);
     let dir = out.join("pair0");
     assert!(dir.join("run.mcap").is_file(), "no run.mcap:\n{stderr}");
     assert!(!dir.join("run.mcap.partial").exists(), "the temporary file was left behind");
@@ -412,12 +415,7 @@ fn a_taken_foxglove_port_stops_the_run_before_any_process_starts() {
 fn a_run_without_mcap_can_be_exported_afterwards() {
     let _guard = serial();
     let out = scratch_dir("mcap_exported_afterwards");
-    let run = launcher()
-        .args(["scenarios/s1.toml", "--lockstep", "--duration-s", "2", "--no-mcap", "--no-progress", "--out"])
-        .arg(&out)
-        .output()
-        .expect("run the launcher");
-    assert!(run.status.success(), "launcher failed:\n{}", String::from_utf8_lossy(&run.stderr));
+    lockstep_s1(&out, "2", &["--no-mcap"]);
     let dir = out.join("pair0");
     assert!(!dir.join("run.mcap").exists(), "--no-mcap wrote run.mcap");
 

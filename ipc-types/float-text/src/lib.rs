@@ -32,26 +32,17 @@ pub fn write_plain(out: &mut impl Write, v: f64) -> io::Result<()> {
     let Some(d) = Digits::parse(shortest) else { return write!(out, "{v}") };
     let digits = d.digits();
     let point = d.point;
+    // Far from 1 the plain form is long (5e-324 is 326 characters): std writes those.
+    let zeros = if point <= 0 { point.unsigned_abs() as usize } else { (point as usize).saturating_sub(digits.len()) };
+    if zeros + digits.len() + 3 > Text::ROOM {
+        return write!(out, "{v}");
+    }
     let mut text = Text::new(d.negative);
     if point <= 0 {
-        let zeros = point.unsigned_abs() as usize;
-        // 5e-324 is 326 characters in this form: those go out in pieces.
-        if zeros + digits.len() + 3 > text.bytes.len() {
-            out.write_all(text.as_bytes())?;
-            out.write_all(b"0.")?;
-            write_zeros(out, zeros)?;
-            return out.write_all(digits);
-        }
         text.push(b"0.");
         text.push_zeros(zeros);
         text.push(digits);
     } else if point as usize >= digits.len() {
-        let zeros = point as usize - digits.len();
-        if zeros + digits.len() + 1 > text.bytes.len() {
-            out.write_all(text.as_bytes())?;
-            out.write_all(digits)?;
-            return write_zeros(out, zeros);
-        }
         text.push(digits);
         text.push_zeros(zeros);
     } else {
@@ -98,20 +89,23 @@ pub fn write_exponent(out: &mut impl Write, v: f64) -> io::Result<()> {
 
 /// A number's text, built on the stack and written once.
 struct Text {
-    bytes: [u8; 64],
+    bytes: [u8; Text::ROOM],
     len: usize,
 }
 
 impl Text {
+    /// Bytes a text may take: a sign, at most 17 digits, a point and zeros or an exponent.
+    const ROOM: usize = 64;
+
     fn new(negative: bool) -> Self {
-        let mut text = Self { bytes: [0; 64], len: 0 };
+        let mut text = Self { bytes: [0; Text::ROOM], len: 0 };
         if negative {
             text.push(b"-");
         }
         text
     }
 
-    /// Appends `part`; the callers keep within the 64 bytes (digits ≤ 24, sign, point, exponent).
+    /// Appends `part`; the callers keep within [`Text::ROOM`].
     fn push(&mut self, part: &[u8]) {
         self.bytes[self.len..self.len + part.len()].copy_from_slice(part);
         self.len += part.len();
@@ -125,16 +119,6 @@ impl Text {
     fn as_bytes(&self) -> &[u8] {
         &self.bytes[..self.len]
     }
-}
-
-fn write_zeros(out: &mut impl Write, mut count: usize) -> io::Result<()> {
-    const ZEROS: [u8; 64] = [b'0'; 64];
-    while count > 0 {
-        let n = count.min(ZEROS.len());
-        out.write_all(&ZEROS[..n])?;
-        count -= n;
-    }
-    Ok(())
 }
 
 /// Whether std must print `v`: zero, NaN, the infinities and [`may_tie`] values.
@@ -164,20 +148,27 @@ impl Digits {
             Some(at) => (&text[..at], parse_exponent(&text[at + 1..])?),
             None => (text, 0),
         };
-        // The text is the integer RAW (its digits, '.' left out) times 10^(exponent − the
-        // digits after the point); leading zeros of RAW are dropped, trailing ones moved into
-        // the scale.
-        let point_at = mantissa.iter().position(|&c| c == b'.');
-        let raw_len = mantissa.len() - usize::from(point_at.is_some());
-        let leading_zeros = mantissa.iter().take_while(|&&c| c == b'0' || c == b'.').filter(|&&c| c == b'0').count();
+        // The text is the integer of its digits ('.' left out) times 10^(exponent − the digits
+        // after the point); leading zeros do not change that integer and are dropped, trailing
+        // ones are moved into the scale.
         let mut d = Self { negative, bytes: [0; 24], len: 0, point: 0 };
-        for &c in &mantissa[leading_zeros + usize::from(point_at.is_some_and(|p| p < leading_zeros))..] {
-            if c != b'.' {
-                *d.bytes.get_mut(d.len)? = c;
-                d.len += 1;
+        let mut after_point: Option<i32> = None;
+        for &c in mantissa {
+            match c {
+                b'.' => after_point = Some(0),
+                b'0'..=b'9' => {
+                    if let Some(n) = &mut after_point {
+                        *n += 1;
+                    }
+                    if d.len > 0 || c != b'0' {
+                        *d.bytes.get_mut(d.len)? = c;
+                        d.len += 1;
+                    }
+                }
+                _ => return None,
             }
         }
-        let mut scale = exponent - (raw_len - point_at.unwrap_or(raw_len)) as i32;
+        let mut scale = exponent - after_point.unwrap_or(0);
         while d.len > 1 && d.bytes[d.len - 1] == b'0' {
             d.len -= 1;
             scale += 1;
