@@ -1,5 +1,6 @@
 //! Reading the files a plant/controller pair writes into its run folder.
 
+use pair_runtime::records::binary_twin;
 use std::collections::HashMap;
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
@@ -136,20 +137,28 @@ impl Columns {
     pub fn read_f64_rows(path: &Path) -> Result<Self, ReadColumnsError> {
         let open_error = |e: std::io::Error| ReadColumnsError::Open { path: path.to_owned(), source: e.into() };
         let bytes = std::fs::read(path).map_err(open_error)?;
-        let body_at = bytes.iter().position(|b| *b == b'\n').map_or(bytes.len(), |i| i + 1);
-        let (index, width) = read_header(path, &bytes[..body_at])?;
-        let body = &bytes[body_at..];
-        if width == 0 || body.len() % (width * 8) != 0 {
-            return Err(ReadColumnsError::PartialRow { path: path.to_owned(), bytes: body.len() as u64, width });
+        let BinaryRows { index, width, body } = binary_rows(path, &bytes)?;
+        Ok(Self { path: path.to_owned(), index, columns: binary_columns(body, width, f64::from_le_bytes) })
+    }
+
+    /// Reads the binary twin at `twin` of the record file `csv` (`binary_twin`), if it holds
+    /// exactly `rows` whole rows (the rows the process's stats say the CSV holds), as the columns
+    /// the CSV gives: an `f64` twin's numbers as they are, a `u64` twin's as the `f64` that
+    /// parsing their text gives (both round to nearest). `None` for a twin that is missing, cut,
+    /// of another length or of unknown numbers: the caller then reads the CSV.
+    fn read_twin(twin: &Path, csv: &Path, rows: u64) -> Option<Self> {
+        let bytes = std::fs::read(twin).ok()?;
+        let BinaryRows { index, width, body } = binary_rows(twin, &bytes).ok()?;
+        if (body.len() / (width * binary_twin::NUMBER_BYTES)) as u64 != rows {
+            return None;
         }
-        let rows = body.len() / (width * 8);
-        let mut columns = vec![Vec::with_capacity(rows); width];
-        for row in body.chunks_exact(width * 8) {
-            for (column, cell) in columns.iter_mut().zip(row.chunks_exact(8)) {
-                column.push(f64::from_le_bytes(cell.try_into().expect("chunks of 8 bytes")));
-            }
-        }
-        Ok(Self { path: path.to_owned(), index, columns })
+        let columns = match twin.extension().and_then(|e| e.to_str()) {
+            Some("f64") => binary_columns(body, width, f64::from_le_bytes),
+            Some("u64") => binary_columns(body, width, |b| u64::from_le_bytes(b) as f64),
+            _ => return None,
+        };
+        // Errors name the file the user has: the twin is removed after the run.
+        Some(Self { path: csv.to_owned(), index, columns })
     }
 
     /// Number of data rows.
@@ -180,6 +189,48 @@ impl Columns {
     }
 }
 
+/// A binary rows file, split: its header's column index and width, and the rows' bytes.
+struct BinaryRows<'a> {
+    index: HashMap<String, usize>,
+    width: usize,
+    body: &'a [u8],
+}
+
+/// Splits the binary rows file `bytes` read from `path`; an error if it does not end at a row
+/// boundary.
+fn binary_rows<'a>(path: &Path, bytes: &'a [u8]) -> Result<BinaryRows<'a>, ReadColumnsError> {
+    let body_at = bytes.iter().position(|b| *b == b'\n').map_or(bytes.len(), |i| i + 1);
+    let (index, width) = read_header(path, &bytes[..body_at])?;
+    let body = &bytes[body_at..];
+    if width == 0 || !body.len().is_multiple_of(width * binary_twin::NUMBER_BYTES) {
+        return Err(ReadColumnsError::PartialRow { path: path.to_owned(), bytes: body.len() as u64, width });
+    }
+    Ok(BinaryRows { index, width, body })
+}
+
+/// The columns of binary rows of `width` 8-byte numbers, each decoded by `decode`.
+fn binary_columns(body: &[u8], width: usize, decode: fn([u8; 8]) -> f64) -> Vec<Vec<f64>> {
+    let mut columns = vec![Vec::with_capacity(body.len() / (width * 8)); width];
+    for row in body.chunks_exact(width * 8) {
+        for (column, cell) in columns.iter_mut().zip(row.chunks_exact(8)) {
+            column.push(decode(cell.try_into().expect("chunks of 8 bytes")));
+        }
+    }
+    columns
+}
+
+/// The columns of the record file `csv` (`"timing.csv"`, `"controller.csv"`) of the run folder
+/// `dir`: from its binary twin where the twin holds the `rows_written` rows the process's stats
+/// say the CSV holds, else from the CSV. The same numbers either way; the twin saves parsing
+/// them (`pair_runtime::records::binary_twin`).
+pub fn read_record(dir: &Path, csv: &str, rows_written: Option<u64>) -> Result<Columns, ReadColumnsError> {
+    let twin = binary_twin::of_csv(csv).zip(rows_written);
+    match twin.and_then(|(twin, rows)| Columns::read_twin(&binary_twin::path(dir, twin), &dir.join(csv), rows)) {
+        Some(columns) => Ok(columns),
+        None => Columns::read(&dir.join(csv)),
+    }
+}
+
 /// The column index and the width given by the header line `line` of the file `path`.
 fn read_header(path: &Path, line: &[u8]) -> Result<(HashMap<String, usize>, usize), ReadColumnsError> {
     let mut names = csv::StringRecord::new();
@@ -193,10 +244,13 @@ fn read_header(path: &Path, line: &[u8]) -> Result<(HashMap<String, usize>, usiz
 
 /// The controller's per-step log of the run folder `dir`: `controller.f64` where the run wrote
 /// its log in binary rows (`launch --f64-log`), else `controller.csv`.
-pub fn read_controller_log(dir: &Path) -> Result<Columns, ReadColumnsError> {
+///
+/// `csv_rows` is the rows the controller's stats say `controller.csv` holds, if known: where its
+/// binary twin holds as many, the twin is read instead ([`read_record`]).
+pub fn read_controller_log(dir: &Path, csv_rows: Option<u64>) -> Result<Columns, ReadColumnsError> {
     use controller::diagnostics_log::{CSV_NAME, F64_ROWS_NAME};
     let binary = dir.join(F64_ROWS_NAME);
-    if binary.exists() { Columns::read_f64_rows(&binary) } else { Columns::read(&dir.join(CSV_NAME)) }
+    if binary.exists() { Columns::read_f64_rows(&binary) } else { read_record(dir, CSV_NAME, csv_rows) }
 }
 
 /// Parts of at least 1 MiB, one per CPU, at most four.
@@ -376,9 +430,9 @@ mod tests {
             record.write_f64_row(&mut binary);
         }
         std::fs::write(dir.join("controller.csv"), &text).unwrap();
-        let from_text = read_controller_log(&dir).unwrap();
+        let from_text = read_controller_log(&dir, None).unwrap();
         std::fs::write(dir.join(controller::diagnostics_log::F64_ROWS_NAME), &binary).unwrap();
-        let from_binary = read_controller_log(&dir).unwrap();
+        let from_binary = read_controller_log(&dir, None).unwrap();
         assert_eq!(from_binary.path, dir.join("controller.f64"), "the binary log is preferred");
         assert_eq!((from_binary.len(), from_binary.names()), (500, from_text.names()));
         for name in from_text.names() {
@@ -387,8 +441,51 @@ mod tests {
         }
         binary.truncate(binary.len() - 8);
         std::fs::write(dir.join("controller.f64"), &binary).unwrap();
-        let err = read_controller_log(&dir).unwrap_err();
+        let err = read_controller_log(&dir, None).unwrap_err();
         assert!(err.to_string().contains("not whole rows of 39 numbers (312 bytes each)"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_twin_is_read_in_place_of_its_csv_only_when_it_holds_every_row_the_csv_holds() {
+        let dir = std::env::temp_dir().join(format!("run-folder-twin-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join(binary_twin::DIR)).unwrap();
+        let header = "cycle,wake_ns\n";
+        let (mut text, mut twin, mut other) =
+            (header.to_owned(), header.as_bytes().to_vec(), header.as_bytes().to_vec());
+        // Stamps beyond f64's exact integers: the twin's u64 gives the f64 the text parses to.
+        let rows: Vec<[u64; 2]> = (0..300u64).map(|k| [k, 1_766_637_000_123_456_789 + k * 999_983]).collect();
+        for row in &rows {
+            text.push_str(&format!("{},{}\n", row[0], row[1]));
+            row.iter().for_each(|v| twin.extend_from_slice(&v.to_le_bytes()));
+            row.iter().for_each(|v| other.extend_from_slice(&(v + 1).to_le_bytes()));
+        }
+        std::fs::write(dir.join("timing.csv"), &text).unwrap();
+        let twin_path = binary_twin::path(&dir, binary_twin::TIMING);
+        let bits = |c: &Columns| c.columns.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let from_text = Columns::read(&dir.join("timing.csv")).unwrap();
+        std::fs::write(&twin_path, &twin).unwrap();
+        let from_twin = read_record(&dir, "timing.csv", Some(300)).unwrap();
+        assert_eq!(bits(&from_twin), bits(&from_text));
+        assert_eq!((from_twin.path.clone(), from_twin.names()), (dir.join("timing.csv"), from_text.names()));
+        // A twin of other numbers shows which file was read.
+        std::fs::write(&twin_path, &other).unwrap();
+        assert_ne!(bits(&read_record(&dir, "timing.csv", Some(300)).unwrap()), bits(&from_text), "the twin is read");
+        for (rows, why) in [(Some(301), "a twin short of the CSV's rows"), (None, "rows unknown")] {
+            assert_eq!(
+                bits(&read_record(&dir, "timing.csv", rows).unwrap()),
+                bits(&from_text),
+                "{why}: the CSV is read"
+            );
+        }
+        other.pop();
+        std::fs::write(&twin_path, &other).unwrap();
+        assert_eq!(
+            bits(&read_record(&dir, "timing.csv", Some(300)).unwrap()),
+            bits(&from_text),
+            "a cut twin is not read"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -7,11 +7,13 @@ use crate::machine_baseline::ReadBaselineError;
 use crate::miss_causes::{MissCauses, MissCausesError, miss_causes};
 use crate::run_folder::{Columns, NoColumnError, ReadColumnsError};
 use controller::ControllerScenario;
+use controller::diagnostics_log::CSV_NAME;
 use controller::performance::{DecayProfile, PerformanceFunction};
 use ipc_types::JOINT_COUNT;
 use pair_runtime::process::stats::{
     BridgeStats, ControllerEnding, ControllerStats, Mode, PlantEnding, PlantStats, StatsReadError, read_json,
 };
+use pair_runtime::records::RecordFileReport;
 use pair_runtime::transport::Stranger;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -366,11 +368,15 @@ fn joint_summary(
 pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Result<Summarized, SummarizeError> {
     let plant: PlantStats = read_json(&dir.join("plant_stats.json"))?;
     let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
-    // The two files are read side by side: after a lockstep run the reading is most of what the
-    // launcher does (docs/performance.md, "Lockstep end to end").
+    // The two files are read side by side, from their binary twins where the launcher asked for
+    // them: after a lockstep run the reading is most of what the launcher does
+    // (docs/performance.md, "Lockstep end to end").
+    let rows_of =
+        |records: &[RecordFileReport], file: &str| records.iter().find(|r| r.file == file).map(|r| r.rows_written);
+    let (timing_rows, log_rows) = (rows_of(&plant.records, "timing.csv"), rows_of(&ctrl.records, CSV_NAME));
     let (timing, log) = std::thread::scope(|scope| {
-        let log = scope.spawn(|| crate::run_folder::read_controller_log(dir));
-        let timing = Columns::read(&dir.join("timing.csv"));
+        let log = scope.spawn(|| crate::run_folder::read_controller_log(dir, log_rows));
+        let timing = crate::run_folder::read_record(dir, "timing.csv", timing_rows);
         (timing, log.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
     });
     let (timing, log) = (timing?, log?);

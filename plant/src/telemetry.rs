@@ -66,7 +66,27 @@ base_vx_mps,base_vy_mps,base_vz_mps,base_wx_radps,base_wy_radps,base_wz_radps",
     /// or a preallocated `Vec<u8>`.
     pub fn write_csv_row(&self, out: &mut impl Write) -> io::Result<()> {
         write_number(out, self.t)?;
-        let groups: [&[f64]; 8] = [
+        for group in self.groups() {
+            for &v in group {
+                out.write_all(b",")?;
+                write_number(out, v)?;
+            }
+        }
+        out.write_all(b"\n")
+    }
+
+    /// Appends this record's numbers, in the CSV's column order, as little-endian `f64`s: the
+    /// row of the binary twin of `telemetry.csv` (`pair_runtime::records::binary_twin`).
+    pub fn write_f64_row(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.t.to_le_bytes());
+        for group in self.groups() {
+            group.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+        }
+    }
+
+    /// The columns after `t`, in the CSV's order.
+    fn groups(&self) -> [&[f64]; 8] {
+        [
             &self.base_position,
             &self.base_orientation_wxyz,
             &self.base_linear_velocity,
@@ -75,14 +95,7 @@ base_vx_mps,base_vy_mps,base_vz_mps,base_wx_radps,base_wy_radps,base_wz_radps",
             &self.qd,
             &self.joint_torque,
             &self.base_torque,
-        ];
-        for group in groups {
-            for &v in group {
-                out.write_all(b",")?;
-                write_number(out, v)?;
-            }
-        }
-        out.write_all(b"\n")
+        ]
     }
 }
 

@@ -166,6 +166,9 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
     assert!(line.contains("/plant/state 10000") && line.contains("/controller/step 10000"), "{line}");
     assert!(line.contains("/tf 10000") && line.contains("/robot_description 1"), "{line}");
     assert!(line.contains("time base simulated") && line.contains("6 attachment(s)"), "{line}");
+    // The recorder and the summary read the records' binary twins, which the launcher removed.
+    assert!(!dir.join(pair_runtime::records::binary_twin::DIR).exists(), "the binary twins were left behind");
+    assert_summary_is_the_csvs(&dir);
 
     // The same folder exported again gives the same file, but for the scenario's path (given
     // absolute here, relative to the workspace by the launcher above).
@@ -193,6 +196,68 @@ fn a_lockstep_s1_run_mcap_holds_every_csv_value_exactly_and_its_summary_metadata
         "run.mcap of a 10 s lockstep S1 run: {first} bytes; exported again in {:.2} s (this test's profile)",
         took.as_secs_f64()
     );
+}
+
+/// Checks that `summary.json` of the run folder `dir` is the summary made from its CSV files.
+fn assert_summary_is_the_csvs(dir: &Path) {
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let scenario = controller::ControllerScenario::from_file(&workspace_root().join("scenarios/s1.toml")).unwrap();
+    let pair = written["pair"].as_str().expect("pair name");
+    let from_csvs = bench::summary::summarize(dir, &scenario, pair).expect("summarized from the CSVs").summary;
+    assert_eq!(written, serde_json::to_value(&from_csvs).unwrap(), "summary.json differs from the CSVs' summary");
+}
+
+/// Writes the binary twin of the CSV file `csv` at `twin`, in `u64` numbers or `f64`, of its
+/// first `rows` rows.
+fn write_twin(csv: &Path, twin: &Path, u64_numbers: bool, rows: usize) {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let mut bytes = format!("{}\n", lines.next().expect("a header")).into_bytes();
+    for line in lines.take(rows) {
+        for cell in line.split(',') {
+            if u64_numbers {
+                bytes.extend_from_slice(&cell.parse::<u64>().unwrap().to_le_bytes());
+            } else {
+                bytes.extend_from_slice(&cell.parse::<f64>().unwrap().to_le_bytes());
+            }
+        }
+    }
+    std::fs::create_dir_all(twin.parent().unwrap()).unwrap();
+    std::fs::write(twin, bytes).unwrap();
+}
+
+#[test]
+fn a_recording_whose_binary_twins_lack_rows_of_the_csvs_is_written_again_from_the_csvs() {
+    use pair_runtime::records::binary_twin;
+    let _guard = serial();
+    let out = scratch_dir("mcap_short_twin");
+    lockstep_s1(&out, "2", &[]);
+    let dir = out.join("pair0");
+    std::fs::remove_file(dir.join("run.mcap")).unwrap();
+    // Twins as a process writes them, but the telemetry's short of its last 24 rows (as after a
+    // twin that could not be written): recorded from them, run.mcap would lack those cycles.
+    write_twin(&dir.join("telemetry.csv"), &binary_twin::path(&dir, binary_twin::TELEMETRY), false, 1_976);
+    write_twin(&dir.join("timing.csv"), &binary_twin::path(&dir, binary_twin::TIMING), true, 2_000);
+    write_twin(&dir.join("controller.csv"), &binary_twin::path(&dir, binary_twin::CONTROLLER_LOG), false, 2_000);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let info = bench::mcap_export::RunInfo {
+        pair: summary["pair"].as_str().expect("pair name").to_owned(),
+        scenario: workspace_root().join("scenarios/s1.toml"),
+        lockstep: true,
+        period_ns: 1_000_000,
+        cycles_planned: 2_000,
+        controller_log_binary: false,
+    };
+    // Both processes have exited: the recorder reads the twins to their ends, then checks them
+    // against the rows the stats files say the CSVs hold.
+    let recording = bench::mcap_export::Recording::start(&dir, &info, None, true).expect("start");
+    let written = recording.finish().expect("finish");
+    assert!(written.notes.is_empty(), "{:?}", written.notes);
+    assert_eq!(written.messages["/plant/state"], 2_000, "{:?}", written.messages);
+    let line = check_mcap(&dir, Expect::Whole);
+    assert!(line.contains("/plant/state 2000") && line.contains("/controller/step 2000"), "{line}");
 }
 
 /// The pids of the pair's processes (`plant`, `controller run`) writing into `run_dir`, found by

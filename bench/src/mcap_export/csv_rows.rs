@@ -1,7 +1,7 @@
 //! Reading a record file row by row, only the current row in memory; a missing file or column,
 //! or a cut or unreadable row, ends the file with a note instead of an error. A file is CSV, or
-//! binary rows (`controller.f64`: the CSV header line, then each row's numbers as little-endian
-//! `f64`).
+//! binary rows (`controller.f64`, or a binary twin: the CSV header line, then each row's numbers
+//! as little-endian `f64`, or `u64` in a file named `*.u64`).
 
 use super::follow::{Follow, WriterExited};
 use std::fs::File;
@@ -11,13 +11,19 @@ use std::str::FromStr;
 
 /// A cell of a record file: CSV text parsed, or a binary row's `f64` taken as it is.
 pub(super) trait Cell: FromStr + Copy + Default {
-    /// The value of a binary row's number; `None` if this type cannot hold it.
+    /// The value of a binary row's `f64`; `None` if this type cannot hold it.
     fn from_f64(v: f64) -> Option<Self>;
+    /// The value of a binary row's `u64`; `None` if this type cannot hold it exactly.
+    fn from_u64(v: u64) -> Option<Self>;
 }
 
 impl Cell for f64 {
     fn from_f64(v: f64) -> Option<Self> {
         Some(v)
+    }
+
+    fn from_u64(v: u64) -> Option<Self> {
+        (v < 1 << f64::MANTISSA_DIGITS).then_some(v as f64)
     }
 }
 
@@ -25,6 +31,17 @@ impl Cell for u64 {
     fn from_f64(v: f64) -> Option<Self> {
         (v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(64)).then_some(v as u64)
     }
+
+    fn from_u64(v: u64) -> Option<Self> {
+        Some(v)
+    }
+}
+
+/// How a binary file's numbers are stored.
+#[derive(Clone, Copy)]
+enum Numbers {
+    F64,
+    U64,
 }
 
 /// One record file, read a row at a time: only the current row is in memory.
@@ -44,8 +61,8 @@ pub(super) struct Rows<T> {
     values: Vec<T>,
     /// Byte ranges of the current row's cells in `line`.
     cells: Vec<(usize, usize)>,
-    /// A binary file's current row (8 bytes a number); `None` for CSV.
-    binary_row: Option<Vec<u8>>,
+    /// A binary file's current row (8 bytes a number) and its numbers' kind; `None` for CSV.
+    binary_row: Option<(Vec<u8>, Numbers)>,
     current: bool,
     /// Rows read so far, the current one included.
     pub(super) count: u64,
@@ -56,7 +73,8 @@ pub(super) struct Rows<T> {
 impl<T: Cell> Rows<T> {
     /// Opens `dir/file` and reads its first row. A missing file or column is noted, and the file
     /// then has no rows. With `writer`, the file is followed as it grows until that process has
-    /// exited ([`Follow`]); without, it is read as it is. A file named `*.f64` holds binary rows.
+    /// exited ([`Follow`]); without, it is read as it is. A file named `*.f64` or `*.u64` holds
+    /// binary rows.
     pub(super) fn open(
         dir: &Path,
         file: &'static str,
@@ -116,9 +134,8 @@ impl<T: Cell> Rows<T> {
             rows.picks.push(at);
         }
         rows.width = names.len();
-        if file.ends_with(".f64") {
-            rows.binary_row = Some(vec![0; rows.width * 8]);
-        }
+        let numbers = [(".f64", Numbers::F64), (".u64", Numbers::U64)].into_iter().find(|(end, _)| file.ends_with(end));
+        rows.binary_row = numbers.map(|(_, numbers)| (vec![0; rows.width * 8], numbers));
         rows.reader = Some(reader);
         rows.advance(notes);
         rows
@@ -226,7 +243,8 @@ impl<T: Cell> Rows<T> {
 
     /// [`advance`](Self::advance) in a binary file: the next whole row of `width` numbers.
     fn advance_binary(&mut self, notes: &mut Vec<String>) -> bool {
-        let (Some(reader), Some(row)) = (&mut self.reader, &mut self.binary_row) else { return false };
+        let (Some(reader), Some((row, numbers))) = (&mut self.reader, &mut self.binary_row) else { return false };
+        let numbers = *numbers;
         let file = self.file;
         let n = self.count + 1;
         let got = match read_whole(reader, row) {
@@ -253,12 +271,21 @@ impl<T: Cell> Rows<T> {
             *value = match pick {
                 None => T::default(),
                 Some(i) => {
-                    let v = f64::from_le_bytes(row[i * 8..i * 8 + 8].try_into().expect("8 bytes"));
-                    match T::from_f64(v) {
+                    let bytes: [u8; 8] = row[i * 8..i * 8 + 8].try_into().expect("8 bytes");
+                    let value = match numbers {
+                        Numbers::F64 => T::from_f64(f64::from_le_bytes(bytes)),
+                        Numbers::U64 => T::from_u64(u64::from_le_bytes(bytes)),
+                    };
+                    match value {
                         Some(v) => v,
                         None => {
-                            let note =
-                                format!("{file} row {n}: {v} is not a count; the rows from there on are left out");
+                            let v = match numbers {
+                                Numbers::F64 => f64::from_le_bytes(bytes).to_string(),
+                                Numbers::U64 => u64::from_le_bytes(bytes).to_string(),
+                            };
+                            let note = format!(
+                                "{file} row {n}: {v} does not fit the column's numbers; the rows from there on are left out"
+                            );
                             self.leave_out_rest(note, notes);
                             return false;
                         }

@@ -3,8 +3,9 @@
 //!
 //! The launcher records it **while the run goes on** ([`Recording`]): a normal-priority thread
 //! reads the rows the processes' record writer threads append to the run folder's CSV files
-//! (every 100 ms, `follow.rs`), and logs each as it comes, so the file is finished moments after
-//! the loop is. One file holds both processes' records, so it is written by the one process that
+//! (every 100 ms, `follow.rs`), or to their binary twins where the processes write them
+//! ([`pair_runtime::records::binary_twin`], which the launcher asks for), and logs each as it
+//! comes, so the file is finished moments after the loop is. One file holds both processes' records, so it is written by the one process that
 //! sees both (the launcher), from what their writer threads stream. `launch --export-mcap` writes
 //! the same file afterwards from a finished run folder ([`write_run_mcap`]). Either way it holds
 //! exactly what the CSV files hold, also when the run ended by Ctrl-C or by the death of a process.
@@ -74,6 +75,7 @@ pub use follow::WriterExited;
 pub use frames::WORLD_FRAME;
 use frames::{RobotDescription, RunModel};
 use live::Live;
+use pair_runtime::records::binary_twin;
 use plant_applied::PlantApplied;
 use plant_state::PlantState;
 use std::collections::BTreeMap;
@@ -211,8 +213,10 @@ pub fn export(dir: &Path, info: &RunInfo, out: &Path) -> Result<McapSummary, Exp
     let result = Out::create(&partial, None, info.controller_log()).and_then(|mut file| {
         let mut notes = Vec::new();
         let mut model = RunModel::load(&info.scenario, &mut notes);
-        let (clock, rows_left_out) = write_messages(dir, info, &mut file, model.as_mut(), None, &mut notes);
-        finish_file(Streamed { out: file, clock, notes, model, rows_left_out }, dir, info, &partial, out)
+        let read = write_messages(dir, info, &mut file, model.as_mut(), None, false, &mut notes);
+        let streamed =
+            Streamed { out: file, clock: read.clock, notes, model, rows_left_out: read.rows_left_out, twin_rows: None };
+        finish_file(streamed, dir, info, &partial, out)
     });
     if result.is_err() {
         let _ = std::fs::remove_file(&partial);
@@ -242,6 +246,40 @@ struct Streamed {
     model: Option<RunModel>,
     /// Whether a record file was left at a row that was cut or did not parse.
     rows_left_out: bool,
+    /// The rows read from each binary twin, where the recorder followed the twins.
+    twin_rows: Option<TwinRows>,
+}
+
+/// Rows the recorder read from the binary twins, to be checked against the rows the processes'
+/// stats say their CSVs hold.
+struct TwinRows {
+    telemetry: u64,
+    timing: u64,
+    /// `None` where the controller's log is `controller.f64` itself (`--f64-log`).
+    controller_log: Option<u64>,
+}
+
+impl TwinRows {
+    /// Whether every twin held every row of its CSV (per the stats files of `dir`); `false` if a
+    /// stats file cannot be read (its process was killed).
+    fn match_the_csvs(&self, dir: &Path) -> bool {
+        use pair_runtime::process::stats::{ControllerStats, PlantStats, read_json};
+        use pair_runtime::records::RecordFileReport;
+        let rows_of = |records: &[RecordFileReport], file: &str| {
+            records.iter().find(|r| r.file == file).map_or(0, |r| r.rows_written)
+        };
+        let (Ok(plant), Ok(controller)) = (
+            read_json::<PlantStats>(&dir.join("plant_stats.json")),
+            read_json::<ControllerStats>(&dir.join("controller_stats.json")),
+        ) else {
+            return false;
+        };
+        rows_of(&plant.records, "telemetry.csv") == self.telemetry
+            && rows_of(&plant.records, "timing.csv") == self.timing
+            && self
+                .controller_log
+                .is_none_or(|n| rows_of(&controller.records, controller::diagnostics_log::CSV_NAME) == n)
+    }
 }
 
 /// `run.mcap` being written while the run goes on: a thread follows the run folder's record
@@ -258,12 +296,15 @@ pub struct Recording {
 
 impl Recording {
     /// Creates `dir/run.mcap` and starts following `dir`'s record files (which the processes
-    /// may not have created yet). `live` also serves the channels live.
+    /// may not have created yet). `live` also serves the channels live. With `binary_twins` (the
+    /// processes were given `--binary-twins`) it follows the files' binary twins instead of
+    /// parsing the CSVs ([`pair_runtime::records::binary_twin`]); [`Recording::finish`] checks
+    /// that they held every row of the CSVs.
     ///
     /// The file has its name from the start, as a recorder's does: a launcher killed mid-run
     /// leaves a `run.mcap` that holds every chunk written before the kill (without the summary
     /// section, which readers rebuild by reading it through).
-    pub fn start(dir: &Path, info: &RunInfo, live: Option<Live>) -> Result<Self, ExportError> {
+    pub fn start(dir: &Path, info: &RunInfo, live: Option<Live>, binary_twins: bool) -> Result<Self, ExportError> {
         let mut out = Out::create(&dir.join(FILE_NAME), live, info.controller_log())?;
         let writers = Writers::default();
         let (thread_dir, thread_info, thread_writers) = (dir.to_owned(), info.clone(), writers.clone());
@@ -272,15 +313,23 @@ impl Recording {
             .spawn(move || {
                 let mut notes = Vec::new();
                 let mut model = RunModel::load(&thread_info.scenario, &mut notes);
-                let (clock, rows_left_out) = write_messages(
+                let read = write_messages(
                     &thread_dir,
                     &thread_info,
                     &mut out,
                     model.as_mut(),
                     Some(&thread_writers),
+                    binary_twins,
                     &mut notes,
                 );
-                Streamed { out, clock, notes, model, rows_left_out }
+                Streamed {
+                    out,
+                    clock: read.clock,
+                    notes,
+                    model,
+                    rows_left_out: read.rows_left_out,
+                    twin_rows: read.twin_rows,
+                }
             })
             .map_err(|e| ExportError::Thread(format!("cannot start: {e}")))?;
         Ok(Self { thread, writers, dir: dir.to_owned(), info: info.clone() })
@@ -302,13 +351,15 @@ impl Recording {
     ///
     /// A streamed file whose rows hit a cut or unreadable line (a record writer's failed write
     /// is cut back and written again, which a follower cannot see) is written again from the
-    /// finished files, so `run.mcap` always holds exactly what the CSV files hold.
+    /// finished files, so `run.mcap` always holds exactly what the CSV files hold; so is a file
+    /// whose binary twins held fewer rows than the CSVs (a twin that could not be written).
     pub fn finish(self) -> Result<McapSummary, ExportError> {
         self.plant_exited();
         self.controller_exited();
         let streamed = self.thread.join().map_err(|_| ExportError::Thread("it panicked".into()))?;
         let out = self.dir.join(FILE_NAME);
-        if streamed.rows_left_out {
+        let twins_short = streamed.twin_rows.as_ref().is_some_and(|rows| !rows.match_the_csvs(&self.dir));
+        if streamed.rows_left_out || twins_short {
             drop(streamed.out.finish());
             return export(&self.dir, &self.info, &out);
         }
@@ -348,25 +399,46 @@ fn finish_file(
     Ok(McapSummary { path: out.to_owned(), messages, attachments, notes, bytes })
 }
 
-/// Writes every channel's messages, merging the three CSV files cycle by cycle (following them
-/// as they grow with `writers`); returns the clock that stamped them (its time base and last log
-/// time are for the metadata and attachments) and whether a file was left at a row that was cut
-/// or did not parse.
+/// What [`write_messages`] read.
+struct Read {
+    /// The clock that stamped the messages (its time base and last log time are for the
+    /// metadata and attachments).
+    clock: Clock,
+    /// Whether a file was left at a row that was cut or did not parse.
+    rows_left_out: bool,
+    /// With `twins`, the rows read from each twin.
+    twin_rows: Option<TwinRows>,
+}
+
+/// Writes every channel's messages, merging the three record files cycle by cycle (following
+/// them as they grow with `writers`), from the CSVs or, with `twins`, from their binary twins.
+#[allow(clippy::too_many_arguments)]
 fn write_messages(
     dir: &Path,
     info: &RunInfo,
     out: &mut Out,
     model: Option<&mut RunModel>,
     writers: Option<&Writers>,
+    twins: bool,
     notes: &mut Vec<String>,
-) -> (Clock, bool) {
+) -> Read {
     let telemetry_columns: Vec<&str> = plant::telemetry::CSV_HEADER.split(',').collect();
     let controller_header = controller::diagnostics_log::csv_header(JOINTS);
     let controller_columns: Vec<&str> = controller_header.split(',').collect();
     let (plant, controller) = (writers.map(|w| &w.plant), writers.map(|w| &w.controller));
-    let mut telemetry = Rows::<f64>::open(dir, "telemetry.csv", &telemetry_columns, &[], plant, notes);
-    let mut timing = Rows::<u64>::open(dir, "timing.csv", &TIMING_COLUMNS, &TIMING_OPTIONAL, plant, notes);
-    let mut steps = Rows::<f64>::open(dir, info.controller_log(), &controller_columns, &[], controller, notes);
+    let twin_dir = dir.join(binary_twin::DIR);
+    let (plant_dir, telemetry_file, timing_file) = if twins {
+        (twin_dir.as_path(), binary_twin::TELEMETRY, binary_twin::TIMING)
+    } else {
+        (dir, "telemetry.csv", "timing.csv")
+    };
+    // A log in binary rows is its own twin.
+    let log_twin = twins && !info.controller_log_binary;
+    let (log_dir, log_file) =
+        if log_twin { (twin_dir.as_path(), binary_twin::CONTROLLER_LOG) } else { (dir, info.controller_log()) };
+    let mut telemetry = Rows::<f64>::open(plant_dir, telemetry_file, &telemetry_columns, &[], plant, notes);
+    let mut timing = Rows::<u64>::open(plant_dir, timing_file, &TIMING_COLUMNS, &TIMING_OPTIONAL, plant, notes);
+    let mut steps = Rows::<f64>::open(log_dir, log_file, &controller_columns, &[], controller, notes);
 
     let mut clock = Clock::new(info, timing.row().is_some(), notes);
     let description = model.as_ref().map(|m| RobotDescription { data: m.urdf.clone() });
@@ -408,7 +480,12 @@ fn write_messages(
             steps.advance(notes);
         }
     }
-    (clock, telemetry.left_rows_out || timing.left_rows_out || steps.left_rows_out)
+    let twin_rows = twins.then(|| TwinRows {
+        telemetry: telemetry.count,
+        timing: timing.count,
+        controller_log: log_twin.then_some(steps.count),
+    });
+    Read { clock, rows_left_out: telemetry.left_rows_out || timing.left_rows_out || steps.left_rows_out, twin_rows }
 }
 
 #[cfg(test)]

@@ -144,7 +144,7 @@ impl PointResult {
     pub fn read(dir: &Path, scenario: &ControllerScenario) -> Result<Self, PointResultError> {
         let summary: Summary = read_json(&dir.join("summary.json"))?;
         let ctrl: ControllerStats = read_json(&dir.join("controller_stats.json"))?;
-        let log = read_controller_log(dir)?;
+        let log = read_controller_log(dir, None)?;
         let c = &scenario.controller;
         let t = log.column("t_s")?;
         let profile = DecayProfile::PrescribedTime { settling_time_s: c.settling_time_s, gamma: c.gamma };

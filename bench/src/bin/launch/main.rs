@@ -329,6 +329,9 @@ fn plan(cli: &Cli, checked: &Checked) -> Result<Vec<PairOptions>, String> {
             lockstep: cli.lockstep,
             no_telemetry: cli.no_telemetry,
             f64_log: cli.f64_log,
+            // Across hosts the launcher does not read the records back (each side's summary is
+            // its own).
+            binary_twins: *hosts == Hosts::Local,
             wait: pair_wait(cli, hosts),
             bridge_wait: cli.wait,
             realtime: cli.realtime,
@@ -471,6 +474,7 @@ fn finish(
             all_ok = false;
             console_line!("launch: pair {name}: cannot write run.mcap: {e}");
         }
+        pair_process::remove_binary_twins(&dir, &name);
         phases.recorded();
         print_line(&format!("  run folder: {}", dir.display()));
     }

@@ -92,6 +92,9 @@ pub struct PairOptions {
     pub no_telemetry: bool,
     /// The controller writes `controller.f64` instead of `controller.csv`.
     pub f64_log: bool,
+    /// Both processes also write their records' binary twins (`--binary-twins`), which the
+    /// summary and run.mcap's recorder read instead of parsing the CSVs.
+    pub binary_twins: bool,
     /// Wait strategy of the plant and the controller.
     pub wait: WaitArgs,
     /// Wait strategy of the bridge, for a pair across two hosts.
@@ -198,6 +201,25 @@ fn add_wait_args(cmd: &mut Command, wait: &WaitArgs) {
     }
 }
 
+/// Removes the binary twins of the run folder `run_dir` once the summary and `run.mcap` have
+/// read them: they repeat the CSVs' numbers. Twins that stay (they cannot be removed) are said; a
+/// file of that name that is not a folder is not the processes' and is left alone.
+pub fn remove_binary_twins(run_dir: &Path, pair: &str) {
+    let twins = run_dir.join(pair_runtime::records::binary_twin::DIR);
+    if !std::fs::symlink_metadata(&twins).is_ok_and(|m| m.is_dir()) {
+        return;
+    }
+    match std::fs::remove_dir_all(&twins) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            console_line!(
+                "launch: pair {pair}: cannot remove {} ({e}); it repeats the CSVs' rows and may be deleted",
+                twins.display()
+            );
+        }
+        _ => {}
+    }
+}
+
 /// One process of a running pair.
 struct Member {
     name: &'static str,
@@ -259,6 +281,10 @@ impl RunningPair {
         if options.no_telemetry {
             plant.arg("--no-telemetry");
         }
+        if options.binary_twins {
+            plant.arg("--binary-twins");
+            controller.arg("--binary-twins");
+        }
         if options.lockstep {
             // The controller cannot tell lockstep at start; its default wait depends on it.
             plant.arg("--lockstep");
@@ -317,7 +343,7 @@ impl RunningPair {
 
     /// Starts writing `run.mcap` while the pair runs (and serving it live with `live`).
     pub fn record(&mut self, info: &RunInfo, live: Option<Live>) -> Result<(), String> {
-        let recording = Recording::start(&self.options.run_dir, info, live)
+        let recording = Recording::start(&self.options.run_dir, info, live, self.options.binary_twins)
             .map_err(|e| format!("pair {}: cannot record run.mcap: {e}", self.options.pair))?;
         self.recording = Some(recording);
         Ok(())

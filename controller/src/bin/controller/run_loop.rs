@@ -27,7 +27,8 @@ use pair_runtime::process::stats::{ControllerEnding, ControllerStats};
 use pair_runtime::realtime::{self, RtRequest};
 use pair_runtime::records::reserved::STATS_FILE_ROOM;
 use pair_runtime::records::{
-    CsvRecordFile, RecordFileReport, RecordSink, RecordSource, RecordWriter, ReservedFile, record_log,
+    CsvRecordFile, RecordFileReport, RecordSink, RecordSource, RecordWriter, ReservedFile, TwinFile, binary_twin,
+    record_log,
 };
 use pair_runtime::transport::{ControllerEndpoint, OpenError, PeerState, ReceiveError, SendError};
 use pair_runtime::wait::PlacedWait;
@@ -200,16 +201,23 @@ fn start_record_files(
         // Writing into a Vec cannot fail.
         (diagnostics_log::CSV_NAME, |r, out| drop(r.write_csv_row(out)))
     };
+    // A log in binary rows is its own twin.
+    let twin = (args.process.binary_twins && !args.f64_log).then(|| TwinFile {
+        path: binary_twin::path(dir, binary_twin::CONTROLLER_LOG),
+        format_row: |r: &LogRecord, out: &mut Vec<u8>| r.write_f64_row(out),
+    });
     let file = CsvRecordFile {
         path: dir.join(name),
         header: format!("{}\n", diagnostics_log::csv_header(JOINT_COUNT)).into_bytes(),
         format_row,
+        twin,
     };
     let stats = ReservedFile::create(&dir.join("controller_stats.json"), STATS_FILE_ROOM).map_err(write_error)?;
     let timing_file = CsvRecordFile {
         path: dir.join("controller_timing.csv"),
         header: format!("{}\n", answer_timing::CSV_HEADER).into_bytes(),
         format_row: answer_timing::write_csv_row,
+        twin: None,
     };
     let writers = vec![
         RecordWriter::start(format!("controller {pair}"), file, log_source).map_err(write_error)?,

@@ -196,6 +196,11 @@ pub struct ProcessArgs {
     /// older name of the same option.
     #[arg(long = "out", alias = "run-dir", value_name = "DIR")]
     pub run_dir: Option<PathBuf>,
+    /// Also write each CSV record file's rows as binary numbers into `DIR/.binary-rows/`
+    /// (`pair_runtime::records::binary_twin`), for a launcher that reads them back without
+    /// parsing text and then removes them.
+    #[arg(long, requires = "run_dir")]
+    pub binary_twins: bool,
     /// How long to wait for the peer, and when its silence counts.
     #[command(flatten)]
     pub timeouts: TimeoutArgs,

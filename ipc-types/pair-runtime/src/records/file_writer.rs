@@ -8,6 +8,11 @@
 //! that offset. The failure is reported on the console the moment it happens, the loop is not
 //! disturbed (its records stay in memory), writing is retried every [`RETRY_INTERVAL`] and once
 //! more at the end, and the [`RecordFileReport`] says how many rows reached the file.
+//!
+//! A file may have a [binary twin](super::binary_twin): the same rows as binary numbers, for a
+//! launcher that reads them back without parsing text. Each chunk goes to the twin only after it
+//! has reached the CSV, so the twin never holds a row the CSV lacks; a twin that cannot be written
+//! is removed, and its reader falls back to the CSV.
 
 use super::log::RecordSource;
 use serde::{Deserialize, Serialize};
@@ -63,6 +68,17 @@ pub struct CsvRecordFile<T> {
     pub header: Vec<u8>,
     /// Appends one record's row: a CSV line with its `\n`, or the row's binary numbers.
     pub format_row: fn(&T, &mut Vec<u8>),
+    /// The file's binary twin, if one is wanted (`--binary-twins`).
+    pub twin: Option<TwinFile<T>>,
+}
+
+/// A binary twin of a record file: the same header line, then each row's numbers as
+/// [`binary_twin`](super::binary_twin) describes.
+pub struct TwinFile<T> {
+    /// Path of the twin (its folder is created if missing).
+    pub path: PathBuf,
+    /// Appends one record's numbers.
+    pub format_row: fn(&T, &mut Vec<u8>),
 }
 
 /// A running record writer.
@@ -80,6 +96,7 @@ impl RecordWriter {
         source: RecordSource<T>,
     ) -> std::io::Result<Self> {
         let handle = File::create(&file.path)?;
+        let twin = file.twin.as_ref().and_then(|twin| Twin::create(&who, twin));
         let finish = Arc::new(AtomicBool::new(false));
         let name = file_name(&file.path);
         let thread = {
@@ -87,7 +104,7 @@ impl RecordWriter {
             std::thread::Builder::new().name(format!("write-{name}")).spawn(move || {
                 // Started by the loop's thread, it would inherit its priority and its core.
                 crate::realtime::run_in_background();
-                Writer::new(who, name, handle, file).run(&source, &finish)
+                Writer::new(who, name, handle, file, twin).run(&source, &finish)
             })?
         };
         Ok(Self { finish, thread })
@@ -123,10 +140,12 @@ struct Writer<T> {
     /// The error of the current failure episode, and when writing was last tried.
     failing: Option<(String, Instant)>,
     chunk: Vec<u8>,
+    /// The binary twin, while it can be written.
+    twin: Option<Twin<T>>,
 }
 
 impl<T: Copy> Writer<T> {
-    fn new(who: String, name: String, handle: File, file: CsvRecordFile<T>) -> Self {
+    fn new(who: String, name: String, handle: File, file: CsvRecordFile<T>, twin: Option<Twin<T>>) -> Self {
         Self {
             who,
             name,
@@ -137,6 +156,7 @@ impl<T: Copy> Writer<T> {
             rows_written: 0,
             failing: None,
             chunk: Vec::with_capacity(256 * 1024),
+            twin,
         }
     }
 
@@ -175,6 +195,7 @@ impl<T: Copy> Writer<T> {
                 return;
             }
             self.header_written = true;
+            self.write_twin(&[]);
         }
         while self.rows_written < records.len() {
             let end = records.len().min(self.rows_written + ROWS_PER_CHUNK);
@@ -185,6 +206,7 @@ impl<T: Copy> Writer<T> {
             if !self.write_chunk(end - self.rows_written) {
                 return;
             }
+            self.write_twin(&records[self.rows_written..end]);
             self.rows_written = end;
         }
     }
@@ -223,6 +245,73 @@ impl<T: Copy> Writer<T> {
             }
         }
     }
+
+    /// Appends `records`, which have just reached the CSV, to the twin; a twin that cannot be
+    /// written is removed (its reader then reads the CSV), with one line saying so.
+    fn write_twin(&mut self, records: &[T]) {
+        let Some(twin) = &mut self.twin else { return };
+        if let Err(e) = twin.append(&self.file.header, records) {
+            let _ = std::fs::remove_file(&twin.path);
+            crate::console_line!(
+                "{}: {}: cannot write its binary twin {} ({e}); the twin is removed, and the launcher reads {} instead",
+                self.who,
+                self.name,
+                twin.path.display(),
+                self.name
+            );
+            self.twin = None;
+        }
+    }
+}
+
+/// A binary twin being written.
+struct Twin<T> {
+    path: PathBuf,
+    handle: File,
+    format_row: fn(&T, &mut Vec<u8>),
+    /// Bytes in the file; 0 until the header is written.
+    committed_bytes: u64,
+    chunk: Vec<u8>,
+}
+
+impl<T> Twin<T> {
+    /// Creates the twin (and its folder); `None`, with one line saying so, if it cannot be.
+    fn create(who: &str, twin: &TwinFile<T>) -> Option<Self> {
+        let created = match twin.path.parent() {
+            Some(dir) => std::fs::create_dir_all(dir).and_then(|()| File::create(&twin.path)),
+            None => File::create(&twin.path),
+        };
+        match created {
+            Ok(handle) => Some(Self {
+                path: twin.path.clone(),
+                handle,
+                format_row: twin.format_row,
+                committed_bytes: 0,
+                chunk: Vec::with_capacity(128 * 1024),
+            }),
+            Err(e) => {
+                crate::console_line!(
+                    "{who}: cannot create the binary twin {} ({e}); the launcher reads the CSV instead",
+                    twin.path.display()
+                );
+                None
+            }
+        }
+    }
+
+    /// Appends `records`' rows, after the header the first time.
+    fn append(&mut self, header: &[u8], records: &[T]) -> std::io::Result<()> {
+        self.chunk.clear();
+        if self.committed_bytes == 0 {
+            self.chunk.extend_from_slice(header);
+        }
+        for record in records {
+            (self.format_row)(record, &mut self.chunk);
+        }
+        self.handle.write_all_at(&self.chunk, self.committed_bytes)?;
+        self.committed_bytes += self.chunk.len() as u64;
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -245,7 +334,7 @@ mod tests {
     fn rows_reach_the_file_while_the_loop_runs_and_all_of_them_at_the_end() {
         let dir = scratch("incremental");
         let (mut sink, source) = record_log(10_000, 0u64);
-        let file = CsvRecordFile { path: dir.join("n.csv"), header: b"n\n".to_vec(), format_row: format };
+        let file = CsvRecordFile { path: dir.join("n.csv"), header: b"n\n".to_vec(), format_row: format, twin: None };
         let writer = RecordWriter::start("test".into(), file, source).unwrap();
         for i in 0..5_000 {
             sink.push(i);
@@ -269,11 +358,50 @@ mod tests {
         assert_eq!(text, expected);
     }
 
+    fn as_binary(v: &u64, out: &mut Vec<u8>) {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+
+    #[test]
+    fn a_twin_holds_its_files_rows_as_numbers_and_one_that_cannot_be_created_is_left_out() {
+        let dir = scratch("twin");
+        std::fs::write(dir.join("blocked"), b"").unwrap();
+        for (twin_path, expect_twin) in
+            [(dir.join(".twins").join("n.u64"), true), (dir.join("blocked").join("n.u64"), false)]
+        {
+            let (mut sink, source) = record_log(3_000, 0u64);
+            let twin = TwinFile { path: twin_path.clone(), format_row: as_binary };
+            let file = CsvRecordFile {
+                path: dir.join("n.csv"),
+                header: b"n\n".to_vec(),
+                format_row: format,
+                twin: Some(twin),
+            };
+            let writer = RecordWriter::start("test".into(), file, source).unwrap();
+            (0..3_000).for_each(|i| assert!(sink.push(i * 7)));
+            let report = writer.finish();
+            assert!(report.is_complete(), "the CSV does not depend on its twin: {report:?}");
+            let text = std::fs::read_to_string(dir.join("n.csv")).unwrap();
+            assert_eq!(text.lines().count(), 3_001);
+            if expect_twin {
+                let mut expected = b"n\n".to_vec();
+                (0..3_000u64).for_each(|i| expected.extend_from_slice(&(i * 7).to_le_bytes()));
+                assert!(
+                    std::fs::read(&twin_path).unwrap() == expected,
+                    "the twin is the header, then the rows' numbers"
+                );
+            } else {
+                assert!(!twin_path.exists());
+            }
+        }
+    }
+
     #[test]
     fn a_file_that_cannot_be_written_is_reported_incomplete_with_the_reason() {
         // /dev/full accepts the open and fails every write with ENOSPC, as a full disk does.
         let (mut sink, source) = record_log(10, 0u64);
-        let file = CsvRecordFile { path: PathBuf::from("/dev/full"), header: b"n\n".to_vec(), format_row: format };
+        let file =
+            CsvRecordFile { path: PathBuf::from("/dev/full"), header: b"n\n".to_vec(), format_row: format, twin: None };
         let writer = RecordWriter::start("test".into(), file, source).unwrap();
         for i in 0..10 {
             assert!(sink.push(i), "the loop is not disturbed");

@@ -26,7 +26,9 @@ use pair_runtime::process::preflight;
 use pair_runtime::process::stats::{Mode, PlantEnding, PlantStats};
 use pair_runtime::realtime::{self, RtRequest};
 use pair_runtime::records::reserved::STATS_FILE_ROOM;
-use pair_runtime::records::{CsvRecordFile, RecordFileReport, RecordSink, RecordWriter, ReservedFile, record_log};
+use pair_runtime::records::{
+    CsvRecordFile, RecordFileReport, RecordSink, RecordWriter, ReservedFile, TwinFile, binary_twin, record_log,
+};
 use pair_runtime::transport::{OpenError, PeerState, PlantEndpoint, ReceiveError, SendError, Stranger, StrangerWatch};
 use pair_runtime::wait::{PlacedWait, WaitStrategy};
 use pair_runtime::{clock, console_line, shutdown};
@@ -224,6 +226,7 @@ fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<R
     let who = format!("plant {}", args.process.pair);
     let mut header = Vec::new();
     TelemetryRecord::<JOINT_COUNT>::write_csv_header(&mut header).map_err(write_error)?;
+    let twin_path = |name| args.process.binary_twins.then(|| binary_twin::path(dir, name));
     let telemetry_file = CsvRecordFile {
         path: dir.join("telemetry.csv"),
         header,
@@ -231,11 +234,14 @@ fn start_records(args: &Args, cycles: u64, live: Option<LiveTarget>) -> Result<R
             // Writing into a Vec cannot fail.
             let _ = r.write_csv_row(out);
         },
+        twin: twin_path(binary_twin::TELEMETRY)
+            .map(|path| TwinFile { path, format_row: TelemetryRecord::<JOINT_COUNT>::write_f64_row }),
     };
     let timing_file = CsvRecordFile {
         path: dir.join("timing.csv"),
         header: format!("{}\n", timing_log::CSV_HEADER).into_bytes(),
         format_row: timing_log::write_csv_row,
+        twin: twin_path(binary_twin::TIMING).map(|path| TwinFile { path, format_row: timing_log::write_u64_row }),
     };
     let stats = ReservedFile::create(&dir.join("plant_stats.json"), STATS_FILE_ROOM).map_err(write_error)?;
     let mut writers = Vec::with_capacity(2);

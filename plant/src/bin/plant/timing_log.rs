@@ -83,6 +83,28 @@ pub fn write_csv_row(r: &CycleTiming, out: &mut Vec<u8>) {
     );
 }
 
+/// Appends one cycle's numbers, in [`CSV_HEADER`]'s order, as little-endian `u64`s: the row of
+/// the binary twin of `timing.csv` (`pair_runtime::records::binary_twin`).
+pub fn write_u64_row(r: &CycleTiming, out: &mut Vec<u8>) {
+    let numbers = [
+        r.cycle,
+        r.scheduled_ns,
+        r.wake_ns,
+        r.publish_ns,
+        r.controller_receive_ns,
+        r.controller_send_ns,
+        r.torque_receive_ns,
+        u64::from(r.status),
+        u64::from(r.missed),
+        u64::from(r.rejected),
+        u64::from(r.stalled),
+        u64::from(r.late),
+        u64::from(r.startup),
+        r.answer_wait_stall_ns,
+    ];
+    numbers.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+}
+
 /// The last [`LATE_ANSWER_WINDOW`] cycles' rows, held back from the log so that a late answer
 /// can still be added to its cycle's row. Rows come in cycle order from 0. Real-time safe once
 /// made: no allocation.
