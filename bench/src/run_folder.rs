@@ -147,16 +147,31 @@ impl Columns {
     /// parsing their text gives (both round to nearest). `None` for a twin that is missing, cut,
     /// of another length or of unknown numbers: the caller then reads the CSV.
     fn read_twin(twin: &Path, csv: &Path, rows: u64) -> Option<Self> {
-        let bytes = std::fs::read(twin).ok()?;
-        let BinaryRows { index, width, body } = binary_rows(twin, &bytes).ok()?;
-        if (body.len() / (width * binary_twin::NUMBER_BYTES)) as u64 != rows {
-            return None;
-        }
-        let columns = match twin.extension().and_then(|e| e.to_str()) {
-            Some("f64") => binary_columns(body, width, f64::from_le_bytes),
-            Some("u64") => binary_columns(body, width, |b| u64::from_le_bytes(b) as f64),
+        let decode: fn([u8; 8]) -> f64 = match twin.extension().and_then(|e| e.to_str()) {
+            Some("f64") => f64::from_le_bytes,
+            Some("u64") => |b| u64::from_le_bytes(b) as f64,
             _ => return None,
         };
+        let file = File::open(twin).ok()?;
+        let len = file.metadata().ok()?.len();
+        let mut reader = BufReader::with_capacity(1 << 16, file);
+        let mut header = Vec::new();
+        reader.read_until(b'\n', &mut header).ok()?;
+        let (index, width) = read_header(twin, &header).ok()?;
+        let row_bytes = width * binary_twin::NUMBER_BYTES;
+        if width == 0 || len - header.len() as u64 != rows * row_bytes as u64 {
+            return None;
+        }
+        // Row by row through a small buffer: the file is not held whole beside its columns (on
+        // this VM, first touching a page of memory costs more than reading it).
+        let mut columns = vec![Vec::with_capacity(rows as usize); width];
+        let mut row = vec![0; row_bytes];
+        for _ in 0..rows {
+            reader.read_exact(&mut row).ok()?;
+            for (column, cell) in columns.iter_mut().zip(row.chunks_exact(8)) {
+                column.push(decode(cell.try_into().expect("chunks of 8 bytes")));
+            }
+        }
         // Errors name the file the user has: the twin is removed after the run.
         Some(Self { path: csv.to_owned(), index, columns })
     }

@@ -135,4 +135,36 @@ mod tests {
             assert!(text.len() <= 24, "{text}");
         }
     }
+
+    #[test]
+    fn a_binary_twin_row_holds_the_numbers_its_csv_row_reads_back_to_in_column_order() {
+        let mut k = 0.0f64;
+        let mut next = || {
+            k += 1.0;
+            (k * 0.37).sin() * 10f64.powf(k % 9.0 - 6.0)
+        };
+        let record = TelemetryRecord::<SPACE_ARM_JOINTS> {
+            t: next(),
+            base_position: [next(), next(), next()],
+            base_orientation_wxyz: [next(), next(), next(), next()],
+            base_linear_velocity: [next(), next(), next()],
+            base_angular_velocity: [next(), next(), next()],
+            q: std::array::from_fn(|_| next()),
+            qd: std::array::from_fn(|_| next()),
+            joint_torque: std::array::from_fn(|_| next()),
+            base_torque: [next(), -0.0, f64::INFINITY],
+        };
+        let (mut text, mut binary) = (Vec::new(), Vec::new());
+        record.write_csv_row(&mut text).expect("writing to a Vec cannot fail");
+        record.write_f64_row(&mut binary);
+        let from_text: Vec<u64> = std::str::from_utf8(&text)
+            .unwrap()
+            .trim_end()
+            .split(',')
+            .map(|c| c.parse::<f64>().unwrap().to_bits())
+            .collect();
+        let from_binary: Vec<u64> = binary.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().unwrap())).collect();
+        assert_eq!(from_binary, from_text);
+        assert_eq!(from_binary.len(), TelemetryRecord::<SPACE_ARM_JOINTS>::COLUMNS);
+    }
 }

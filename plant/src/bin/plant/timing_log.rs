@@ -62,31 +62,22 @@ pub const CSV_HEADER: &str = "cycle,scheduled_ns,wake_ns,publish_ns,controller_r
 
 /// Appends one cycle's row (with `\n`) to `out`.
 pub fn write_csv_row(r: &CycleTiming, out: &mut Vec<u8>) {
-    // Writing into a Vec cannot fail.
-    let _ = writeln!(
-        out,
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.cycle,
-        r.scheduled_ns,
-        r.wake_ns,
-        r.publish_ns,
-        r.controller_receive_ns,
-        r.controller_send_ns,
-        r.torque_receive_ns,
-        r.status,
-        u8::from(r.missed),
-        u8::from(r.rejected),
-        u8::from(r.stalled),
-        u8::from(r.late),
-        u8::from(r.startup),
-        r.answer_wait_stall_ns
-    );
+    for (i, v) in columns(r).iter().enumerate() {
+        // Writing into a Vec cannot fail.
+        let _ = if i == 0 { write!(out, "{v}") } else { write!(out, ",{v}") };
+    }
+    out.push(b'\n');
 }
 
 /// Appends one cycle's numbers, in [`CSV_HEADER`]'s order, as little-endian `u64`s: the row of
 /// the binary twin of `timing.csv` (`pair_runtime::records::binary_twin`).
 pub fn write_u64_row(r: &CycleTiming, out: &mut Vec<u8>) {
-    let numbers = [
+    columns(r).iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+}
+
+/// One cycle's numbers in [`CSV_HEADER`]'s order (a flag is 0 or 1).
+fn columns(r: &CycleTiming) -> [u64; 14] {
+    [
         r.cycle,
         r.scheduled_ns,
         r.wake_ns,
@@ -101,8 +92,7 @@ pub fn write_u64_row(r: &CycleTiming, out: &mut Vec<u8>) {
         u64::from(r.late),
         u64::from(r.startup),
         r.answer_wait_stall_ns,
-    ];
-    numbers.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+    ]
 }
 
 /// The last [`LATE_ANSWER_WINDOW`] cycles' rows, held back from the log so that a late answer
@@ -163,6 +153,27 @@ mod tests {
 
     fn row(cycle: u64, missed: bool) -> CycleTiming {
         CycleTiming { cycle, missed, ..CycleTiming::default() }
+    }
+
+    #[test]
+    fn a_row_and_its_binary_twin_hold_the_same_numbers_in_the_headers_order() {
+        let r = CycleTiming {
+            cycle: 7,
+            scheduled_ns: u64::MAX - 3,
+            wake_ns: 11,
+            status: 0x20_0000,
+            missed: true,
+            late: true,
+            answer_wait_stall_ns: 5,
+            ..CycleTiming::default()
+        };
+        let (mut text, mut binary) = (Vec::new(), Vec::new());
+        write_csv_row(&r, &mut text);
+        write_u64_row(&r, &mut binary);
+        assert_eq!(String::from_utf8(text).unwrap(), "7,18446744073709551612,11,0,0,0,0,2097152,1,0,0,1,0,5\n");
+        let numbers: Vec<u64> = binary.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().unwrap())).collect();
+        assert_eq!(numbers, [7, u64::MAX - 3, 11, 0, 0, 0, 0, 0x20_0000, 1, 0, 0, 1, 0, 5]);
+        assert_eq!(numbers.len(), CSV_HEADER.split(',').count());
     }
 
     #[test]
