@@ -159,7 +159,8 @@ impl Columns {
         reader.read_until(b'\n', &mut header).ok()?;
         let (index, width) = read_header(twin, &header).ok()?;
         let row_bytes = width * binary_twin::NUMBER_BYTES;
-        if width == 0 || len - header.len() as u64 != rows * row_bytes as u64 {
+        let body = len.checked_sub(header.len() as u64);
+        if width == 0 || body.is_none() || body != rows.checked_mul(row_bytes as u64) {
             return None;
         }
         // Row by row through a small buffer: the file is not held whole beside its columns (on

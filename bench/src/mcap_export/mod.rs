@@ -5,8 +5,9 @@
 //! reads the rows the processes' record writer threads append to the run folder's CSV files
 //! (every 100 ms, `follow.rs`), or to their binary twins where the processes write them
 //! ([`pair_runtime::records::binary_twin`], which the launcher asks for), and logs each as it
-//! comes, so the file is finished moments after the loop is. One file holds both processes' records, so it is written by the one process that
-//! sees both (the launcher), from what their writer threads stream. `launch --export-mcap` writes
+//! comes, so the file is finished moments after the loop is. One file holds both processes'
+//! records, so it is written by the one process that sees both (the launcher), from what their
+//! writer threads stream. `launch --export-mcap` writes
 //! the same file afterwards from a finished run folder ([`write_run_mcap`]). Either way it holds
 //! exactly what the CSV files hold, also when the run ended by Ctrl-C or by the death of a process.
 //!
@@ -213,7 +214,7 @@ pub fn export(dir: &Path, info: &RunInfo, out: &Path) -> Result<McapSummary, Exp
     let result = Out::create(&partial, None, info.controller_log()).and_then(|mut file| {
         let mut notes = Vec::new();
         let mut model = RunModel::load(&info.scenario, &mut notes);
-        let read = write_messages(dir, info, &mut file, model.as_mut(), None, false, &mut notes);
+        let read = write_messages(dir, info, &mut file, model.as_mut(), Source::Finished, &mut notes);
         let streamed =
             Streamed { out: file, clock: read.clock, notes, model, rows_left_out: read.rows_left_out, twin_rows: None };
         finish_file(streamed, dir, info, &partial, out)
@@ -318,8 +319,7 @@ impl Recording {
                     &thread_info,
                     &mut out,
                     model.as_mut(),
-                    Some(&thread_writers),
-                    binary_twins,
+                    Source::Growing { writers: &thread_writers, twins: binary_twins },
                     &mut notes,
                 );
                 Streamed {
@@ -399,6 +399,16 @@ fn finish_file(
     Ok(McapSummary { path: out.to_owned(), messages, attachments, notes, bytes })
 }
 
+/// Where [`write_messages`] reads the rows from.
+#[derive(Clone, Copy)]
+enum Source<'a> {
+    /// The CSV files of a finished run folder, as they are.
+    Finished,
+    /// Files that grow until their processes have exited (`writers` says when): the CSVs or,
+    /// with `twins`, their binary twins.
+    Growing { writers: &'a Writers, twins: bool },
+}
+
 /// What [`write_messages`] read.
 struct Read {
     /// The clock that stamped the messages (its time base and last log time are for the
@@ -406,25 +416,26 @@ struct Read {
     clock: Clock,
     /// Whether a file was left at a row that was cut or did not parse.
     rows_left_out: bool,
-    /// With `twins`, the rows read from each twin.
+    /// The rows read from each twin, where the source was the twins.
     twin_rows: Option<TwinRows>,
 }
 
-/// Writes every channel's messages, merging the three record files cycle by cycle (following
-/// them as they grow with `writers`), from the CSVs or, with `twins`, from their binary twins.
-#[allow(clippy::too_many_arguments)]
+/// Writes every channel's messages, merging the three record files of `source` cycle by cycle.
 fn write_messages(
     dir: &Path,
     info: &RunInfo,
     out: &mut Out,
     model: Option<&mut RunModel>,
-    writers: Option<&Writers>,
-    twins: bool,
+    source: Source,
     notes: &mut Vec<String>,
 ) -> Read {
     let telemetry_columns: Vec<&str> = plant::telemetry::CSV_HEADER.split(',').collect();
     let controller_header = controller::diagnostics_log::csv_header(JOINTS);
     let controller_columns: Vec<&str> = controller_header.split(',').collect();
+    let (writers, twins) = match source {
+        Source::Finished => (None, false),
+        Source::Growing { writers, twins } => (Some(writers), twins),
+    };
     let (plant, controller) = (writers.map(|w| &w.plant), writers.map(|w| &w.controller));
     let twin_dir = dir.join(binary_twin::DIR);
     let (plant_dir, telemetry_file, timing_file) = if twins {
