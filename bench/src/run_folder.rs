@@ -137,8 +137,16 @@ impl Columns {
     pub fn read_f64_rows(path: &Path) -> Result<Self, ReadColumnsError> {
         let open_error = |e: std::io::Error| ReadColumnsError::Open { path: path.to_owned(), source: e.into() };
         let bytes = std::fs::read(path).map_err(open_error)?;
-        let BinaryRows { index, width, body } = binary_rows(path, &bytes)?;
-        Ok(Self { path: path.to_owned(), index, columns: binary_columns(body, width, f64::from_le_bytes) })
+        let body_at = bytes.iter().position(|b| *b == b'\n').map_or(bytes.len(), |i| i + 1);
+        let (index, width) = read_header(path, &bytes[..body_at])?;
+        let body = &bytes[body_at..];
+        let row_bytes = width * binary_twin::NUMBER_BYTES;
+        if width == 0 || !body.len().is_multiple_of(row_bytes) {
+            return Err(ReadColumnsError::PartialRow { path: path.to_owned(), bytes: body.len() as u64, width });
+        }
+        let mut columns = vec![Vec::with_capacity(body.len() / row_bytes); width];
+        body.chunks_exact(row_bytes).for_each(|row| push_row(&mut columns, row, f64::from_le_bytes));
+        Ok(Self { path: path.to_owned(), index, columns })
     }
 
     /// Reads the binary twin at `twin` of the record file `csv` (`binary_twin`), if it holds
@@ -169,9 +177,7 @@ impl Columns {
         let mut row = vec![0; row_bytes];
         for _ in 0..rows {
             reader.read_exact(&mut row).ok()?;
-            for (column, cell) in columns.iter_mut().zip(row.chunks_exact(8)) {
-                column.push(decode(cell.try_into().expect("chunks of 8 bytes")));
-            }
+            push_row(&mut columns, &row, decode);
         }
         // Errors name the file the user has: the twin is removed after the run.
         Some(Self { path: csv.to_owned(), index, columns })
@@ -205,34 +211,11 @@ impl Columns {
     }
 }
 
-/// A binary rows file, split: its header's column index and width, and the rows' bytes.
-struct BinaryRows<'a> {
-    index: HashMap<String, usize>,
-    width: usize,
-    body: &'a [u8],
-}
-
-/// Splits the binary rows file `bytes` read from `path`; an error if it does not end at a row
-/// boundary.
-fn binary_rows<'a>(path: &Path, bytes: &'a [u8]) -> Result<BinaryRows<'a>, ReadColumnsError> {
-    let body_at = bytes.iter().position(|b| *b == b'\n').map_or(bytes.len(), |i| i + 1);
-    let (index, width) = read_header(path, &bytes[..body_at])?;
-    let body = &bytes[body_at..];
-    if width == 0 || !body.len().is_multiple_of(width * binary_twin::NUMBER_BYTES) {
-        return Err(ReadColumnsError::PartialRow { path: path.to_owned(), bytes: body.len() as u64, width });
+/// Appends a binary row's 8-byte numbers, each decoded by `decode`, to their columns.
+fn push_row(columns: &mut [Vec<f64>], row: &[u8], decode: fn([u8; 8]) -> f64) {
+    for (column, cell) in columns.iter_mut().zip(row.chunks_exact(binary_twin::NUMBER_BYTES)) {
+        column.push(decode(cell.try_into().expect("chunks of 8 bytes")));
     }
-    Ok(BinaryRows { index, width, body })
-}
-
-/// The columns of binary rows of `width` 8-byte numbers, each decoded by `decode`.
-fn binary_columns(body: &[u8], width: usize, decode: fn([u8; 8]) -> f64) -> Vec<Vec<f64>> {
-    let mut columns = vec![Vec::with_capacity(body.len() / (width * 8)); width];
-    for row in body.chunks_exact(width * 8) {
-        for (column, cell) in columns.iter_mut().zip(row.chunks_exact(8)) {
-            column.push(decode(cell.try_into().expect("chunks of 8 bytes")));
-        }
-    }
-    columns
 }
 
 /// The columns of the record file `csv` (`"timing.csv"`, `"controller.csv"`) of the run folder

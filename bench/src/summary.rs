@@ -371,9 +371,8 @@ pub fn summarize(dir: &Path, scenario: &ControllerScenario, pair: &str) -> Resul
     // The two files are read side by side, from their binary twins where the launcher asked for
     // them: after a lockstep run the reading is most of what the launcher does
     // (docs/performance.md, "Lockstep end to end").
-    let rows_of =
-        |records: &[RecordFileReport], file: &str| records.iter().find(|r| r.file == file).map(|r| r.rows_written);
-    let (timing_rows, log_rows) = (rows_of(&plant.records, "timing.csv"), rows_of(&ctrl.records, CSV_NAME));
+    let timing_rows = RecordFileReport::rows_written_to(&plant.records, "timing.csv");
+    let log_rows = RecordFileReport::rows_written_to(&ctrl.records, CSV_NAME);
     let (timing, log) = std::thread::scope(|scope| {
         let log = scope.spawn(|| crate::run_folder::read_controller_log(dir, log_rows));
         let timing = crate::run_folder::read_record(dir, "timing.csv", timing_rows);

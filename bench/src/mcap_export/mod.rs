@@ -266,9 +266,9 @@ impl TwinRows {
     fn match_the_csvs(&self, dir: &Path) -> bool {
         use pair_runtime::process::stats::{ControllerStats, PlantStats, read_json};
         use pair_runtime::records::RecordFileReport;
-        let rows_of = |records: &[RecordFileReport], file: &str| {
-            records.iter().find(|r| r.file == file).map_or(0, |r| r.rows_written)
-        };
+        // A file a process did not write (`--no-telemetry`) has no rows, nor has its twin.
+        let rows_of =
+            |reports: &[RecordFileReport], file: &str| RecordFileReport::rows_written_to(reports, file).unwrap_or(0);
         let (Ok(plant), Ok(controller)) = (
             read_json::<PlantStats>(&dir.join("plant_stats.json")),
             read_json::<ControllerStats>(&dir.join("controller_stats.json")),

@@ -204,7 +204,7 @@ fn start_record_files(
     // A log in binary rows is its own twin.
     let twin = (args.process.binary_twins && !args.f64_log).then(|| TwinFile {
         path: binary_twin::path(dir, binary_twin::CONTROLLER_LOG),
-        format_row: |r: &LogRecord, out: &mut Vec<u8>| r.write_f64_row(out),
+        format_row: LogRecord::write_f64_row,
     });
     let file = CsvRecordFile {
         path: dir.join(name),

@@ -52,6 +52,12 @@ impl RecordFileReport {
         self.error.is_none() && self.rows_written == self.rows_recorded
     }
 
+    /// The rows in `file`, as its report among `reports` (a stats file's `records`) says; `None`
+    /// if none of them is `file`'s.
+    pub fn rows_written_to(reports: &[RecordFileReport], file: &str) -> Option<u64> {
+        reports.iter().find(|r| r.file == file).map(|r| r.rows_written)
+    }
+
     /// One line for a summary: "telemetry.csv: 2344 of 10000 rows written (No space left …)".
     pub fn describe(&self) -> String {
         let reason = self.error.as_deref().map(|e| format!(" ({e})")).unwrap_or_default();
